@@ -1,0 +1,1 @@
+"""pickcell behaviours layer."""

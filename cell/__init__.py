@@ -1,0 +1,1 @@
+"""pickcell cell layer."""

@@ -1,0 +1,106 @@
+"""The simulated UR5: joint position servos that follow a :class:`JointTrajectory`."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as pb
+
+from robots.interface import JointTrajectory, MotionStatus
+from robots.pybullet.motion import SimMotion
+from robots.pybullet.world import SimWorld
+
+#: Joint torque limits of the UR5 (base, shoulder, elbow: 150 N m; wrists: 28 N m).
+UR5_EFFORT = np.array([150.0, 150.0, 150.0, 28.0, 28.0, 28.0])
+#: A trajectory ends once every joint is this close to its final sample, rad.
+GOAL_TOLERANCE = 2e-3
+#: Time allowed after a trajectory's last sample for the servos to settle, s.
+SETTLE_TIME = 0.5
+
+
+class SimArm:
+    """The arm's six joints under PyBullet position control, updated every physics step."""
+
+    def __init__(self, world: SimWorld, body: int, joint_indices: list[int], names: tuple[str, ...]) -> None:
+        self._world = world
+        self._body = body
+        self._joints = joint_indices
+        self._names = names
+        self._trajectory: JointTrajectory | None = None
+        self._motion: SimMotion | None = None
+        self._t0 = 0.0
+        self._hold = self.joint_positions()
+        world.on_pre_step(self._servo)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self._names
+
+    def joint_positions(self) -> np.ndarray:
+        states = pb.getJointStates(self._body, self._joints, physicsClientId=self._world.client)
+        return np.array([s[0] for s in states])
+
+    def joint_velocities(self) -> np.ndarray:
+        states = pb.getJointStates(self._body, self._joints, physicsClientId=self._world.client)
+        return np.array([s[1] for s in states])
+
+    def reset(self, q: np.ndarray) -> None:
+        """Teleport the joints to ``q`` at rest (scene set-up only, never during a task)."""
+        for j, value in zip(self._joints, q, strict=True):
+            pb.resetJointState(self._body, j, float(value), 0.0, physicsClientId=self._world.client)
+        self._abort(MotionStatus.CANCELLED, "arm reset")
+        self._hold = np.asarray(q, float).copy()
+
+    def follow(self, trajectory: JointTrajectory) -> SimMotion:
+        if trajectory.positions.shape[1] != len(self._joints):
+            raise ValueError(
+                f"trajectory has {trajectory.positions.shape[1]} joints, the arm has {len(self._joints)}"
+            )
+        self._abort(MotionStatus.CANCELLED, "replaced by a new trajectory")
+        self._trajectory = trajectory
+        self._t0 = self._world.now()
+        self._motion = SimMotion(on_cancel=self.stop)
+        return self._motion
+
+    def stop(self) -> None:
+        self._abort(MotionStatus.CANCELLED, "stopped")
+        self._hold = self.joint_positions()
+
+    def _abort(self, status: MotionStatus, message: str) -> None:
+        if self._motion is not None:
+            self._motion.finish(status, message)
+        self._trajectory = None
+        self._motion = None
+
+    def _servo(self) -> None:
+        if self._trajectory is None:
+            q_ref, v_ref = self._hold, np.zeros(len(self._joints))
+        else:
+            t = self._world.now() - self._t0
+            q_ref, v_ref = self._trajectory.sample(t)
+            if t >= self._trajectory.duration:
+                self._check_arrival(q_ref, t - self._trajectory.duration)
+        pb.setJointMotorControlArray(
+            self._body,
+            self._joints,
+            pb.POSITION_CONTROL,
+            targetPositions=q_ref,
+            targetVelocities=v_ref,
+            forces=UR5_EFFORT,
+            positionGains=[0.3] * len(self._joints),
+            velocityGains=[1.0] * len(self._joints),
+            physicsClientId=self._world.client,
+        )
+
+    def _check_arrival(self, q_goal: np.ndarray, overtime: float) -> None:
+        error = float(np.max(np.abs(self.joint_positions() - q_goal)))
+        if error <= GOAL_TOLERANCE:
+            self._motion.finish(MotionStatus.SUCCEEDED)
+        elif overtime > SETTLE_TIME:
+            self._motion.finish(
+                MotionStatus.FAILED, f"arm stopped {np.degrees(error):.1f} deg short of its goal (blocked?)"
+            )
+        else:
+            return
+        self._hold = q_goal
+        self._trajectory = None
+        self._motion = None

@@ -1,0 +1,180 @@
+"""Assembly of the simulated cell and its ground truth (for evaluation code only).
+
+``build_sim_cell(layout, objects)`` returns a :class:`SimCell` whose ``robot`` is the
+:class:`robots.interface.Robot` the layers above use; ``ground_truth()`` and ``remove_object()``
+are for evaluation protocols and tests, never for behaviours.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+
+from robots.description import (
+    ARM_JOINTS,
+    COMPOSITE_HAND,
+    CUP_TIP_FRAME,
+    FINGER_JOINTS,
+    ROD_JOINT,
+    arm_with_hand_urdf,
+)
+from robots.interface import Robot
+from robots.layout import CellLayout
+from robots.pybullet.arm import SimArm
+from robots.pybullet.camera import SimCamera
+from robots.pybullet.hand import SimHand
+from robots.pybullet.objects import ObjectSpec, spawn
+from robots.pybullet.suction import ROBOT_COLLISION_GROUP, SuctionCup
+from robots.pybullet.world import SimWorld
+
+#: A body below this height (m) has fallen off the table.
+FALLEN_Z = -0.05
+
+
+@dataclass(frozen=True)
+class ObjectState:
+    """Where one object is (ground truth).
+
+    Attributes:
+        name, cls: the object's name and sort class.
+        pose: 4x4 world pose.
+        location: "workspace", "bin:<name>", "table" (on the table outside the workspace),
+            "fallen", "held" (by the suction cup) or "removed".
+    """
+
+    name: str
+    cls: str
+    pose: np.ndarray
+    location: str
+
+
+class SimCell:
+    """The simulated cell: the robot interface plus the simulator's privileged view."""
+
+    def __init__(self, world: SimWorld, robot: Robot, robot_body: int, links: dict[str, int]) -> None:
+        self.world = world
+        self.robot = robot
+        self.robot_body = robot_body
+        self.links = links
+        self.specs: dict[str, ObjectSpec] = {}
+        self.bodies: dict[str, int] = {}
+        self.removed: set[str] = set()
+
+    @property
+    def arm(self) -> SimArm:
+        return self.robot.arm  # type: ignore[return-value]
+
+    @property
+    def hand(self) -> SimHand:
+        return self.robot.hand  # type: ignore[return-value]
+
+    def add_objects(self, specs: Sequence[ObjectSpec], settle: float = 1.0) -> None:
+        """Spawn objects and let them come to rest for ``settle`` seconds of simulated time."""
+        for spec in specs:
+            if spec.name in self.specs:
+                raise ValueError(f"two objects are named {spec.name!r}")
+            self.specs[spec.name] = spec
+            self.bodies[spec.name] = spawn(spec, self.world.client)
+        if settle > 0:
+            self.world.advance(settle)
+
+    def remove_object(self, name: str) -> None:
+        """Take an object out of the world (the paper's simulation protocol removes it at Φ ≥ 0.85)."""
+        body = self.bodies[name]
+        self.hand.suction.release_body(body)
+        pb.removeBody(body, physicsClientId=self.world.client)
+        self.removed.add(name)
+
+    def object_at(self, body: int) -> str | None:
+        """Name of the object with PyBullet id ``body`` (evaluation only)."""
+        for name, b in self.bodies.items():
+            if b == body and name not in self.removed:
+                return name
+        return None
+
+    def ground_truth(self) -> list[ObjectState]:
+        """Pose and location class of every object, removed ones included."""
+        states = []
+        held = self.hand.suction.held_body()
+        layout = self.world.layout
+        for name, spec in self.specs.items():
+            if name in self.removed:
+                states.append(ObjectState(name, spec.cls, np.eye(4), "removed"))
+                continue
+            pose = self.world.body_pose(self.bodies[name])
+            p = pose[:3, 3]
+            if self.bodies[name] == held:
+                location = "held"
+            elif p[2] < FALLEN_Z:
+                location = "fallen"
+            elif (inside := next((b.name for b in layout.bins if b.contains(p)), None)) is not None:
+                location = f"bin:{inside}"
+            elif layout.in_workspace(p):
+                location = "workspace"
+            else:
+                location = "table"
+            states.append(ObjectState(name, spec.cls, pose, location))
+        return states
+
+    def close(self) -> None:
+        self.world.close()
+
+
+def build_sim_cell(
+    layout: CellLayout | None = None,
+    objects: Sequence[ObjectSpec] = (),
+    seed: int = 0,
+    gui: bool = False,
+    control_period: float = 0.02,
+    settle: float = 1.0,
+) -> SimCell:
+    """Make the world, load the UR5 + composite hand at its home pose, and add ``objects``.
+
+    Args:
+        layout: table, workspace, bins and camera (default :class:`CellLayout`).
+        objects: what to place; settled for ``settle`` seconds.
+        seed: seeds the camera noise (object placement is decided by the caller's specs).
+        gui: open a PyBullet window (needs a display).
+        control_period: the runner's tick, s (the Robot reports it; physics stays at 240 Hz).
+    """
+    layout = layout or CellLayout()
+    world = SimWorld(layout, gui=gui)
+    client = world.client
+    body = pb.loadURDF(str(arm_with_hand_urdf()), basePosition=[0, 0, 0], useFixedBase=True,
+                       flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
+    links: dict[str, int] = {}
+    joints: dict[str, int] = {}
+    for i in range(pb.getNumJoints(body, physicsClientId=client)):
+        info = pb.getJointInfo(body, i, physicsClientId=client)
+        joints[info[1].decode()] = i
+        links[info[12].decode()] = i
+        pb.setCollisionFilterGroupMask(body, i, ROBOT_COLLISION_GROUP, 0xFFFF, physicsClientId=client)
+        pb.changeDynamics(body, i, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+    for name in ("finger_left", "finger_right"):
+        pb.changeDynamics(body, links[name], lateralFriction=1.2, physicsClientId=client)
+    arm_idx = [joints[n] for n in ARM_JOINTS]
+    finger_idx = [joints[n] for n in FINGER_JOINTS]
+    rod_idx = joints[ROD_JOINT]
+    open_width = COMPOSITE_HAND.finger_max_width
+    for j, q in zip(arm_idx, layout.home_joints, strict=True):
+        pb.resetJointState(body, j, q, physicsClientId=client)
+    for j in finger_idx:
+        pb.resetJointState(body, j, open_width / 2, physicsClientId=client)
+
+    arm = SimArm(world, body, arm_idx, ARM_JOINTS)
+
+    def body_mass(b: int) -> float:
+        return float(pb.getDynamicsInfo(b, -1, physicsClientId=client)[0])
+
+    suction = SuctionCup(world, body, links[CUP_TIP_FRAME], COMPOSITE_HAND, body_mass)
+    hand = SimHand(world, body, finger_idx, rod_idx, links[CUP_TIP_FRAME], COMPOSITE_HAND, suction)
+    hand.hold_targets(open_width, 0.0)
+    camera = SimCamera(world, layout.camera, seed=seed)
+    robot = Robot(arm=arm, hand=hand, camera=camera, clock=world, control_period=control_period,
+                  name="pybullet", closer=world.close)
+    cell = SimCell(world, robot, body, links)
+    cell.add_objects(objects, settle=settle)
+    return cell
