@@ -25,9 +25,11 @@ __all__ = [
     "CUP_TIP_FRAME",
     "FINGER_JOINTS",
     "FINGER_MID_FRAME",
+    "FINGER_TIP_FRAME",
     "ROD_JOINT",
     "TOOL_FRAME",
     "arm_with_hand_urdf",
+    "arm_with_hand_urdf_text",
     "example_robot_data_share",
     "ur5_velocity_limits",
 ]
@@ -123,13 +125,19 @@ def arm_with_hand_urdf() -> Path:
     return path
 
 
-def ur5_velocity_limits() -> np.ndarray:
-    """Joint velocity limits of the six arm joints from the URDF, rad/s."""
+@functools.lru_cache(maxsize=1)
+def _velocity_limits() -> tuple[float, ...]:
     text = _arm_urdf_text()
     limits = []
     for name in ARM_JOINTS:
-        m = re.search(rf'<joint name="{name}".*?velocity="([0-9.]+)"', text, flags=re.S)
-        if m is None:
+        joint = re.search(rf'<joint name="{name}".*?</joint>', text, flags=re.S)
+        limit = re.search(r'velocity="([0-9.]+)"', joint.group(0)) if joint else None
+        if limit is None:
             raise RuntimeError(f"joint {name} has no velocity limit in the UR5 URDF")
-        limits.append(float(m.group(1)))
-    return np.array(limits)
+        limits.append(float(limit.group(1)))
+    return tuple(limits)
+
+
+def ur5_velocity_limits() -> np.ndarray:
+    """Joint velocity limits of the six arm joints from the URDF, rad/s."""
+    return np.array(_velocity_limits())

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import collections
+
 import numpy as np
 import pybullet as pb
 
@@ -12,11 +14,14 @@ from robots.pybullet.world import SimWorld
 
 #: A motion is over when its joint is this close to the target, m.
 POSITION_TOLERANCE = 1e-3
-#: A joint slower than this (m/s) for STALL_STEPS physics steps is blocked.
-STALL_SPEED = 2e-3
+#: A motion that advanced less than STALL_PROGRESS (m) over the last STALL_STEPS physics steps is blocked.
+STALL_PROGRESS = 5e-4
 STALL_STEPS = 12
 #: Push-rod force of the pneumatic cylinder, N.
 ROD_FORCE = 25.0
+#: Speeds of the pneumatic rod and of the finger opening (both fingers together), m/s.
+ROD_SPEED = 0.5
+FINGER_SPEED = 0.4
 #: Fingers read as holding something when stopped at least this far from closed, m.
 HOLDING_MIN_WIDTH = 0.004
 
@@ -33,24 +38,18 @@ class _PrismaticServo:
         self.target = self.position()
         self.force = 20.0
         self.motion: SimMotion | None = None
-        self._stalled = 0
-        self._steps = 0
+        self._recent: collections.deque[float] = collections.deque(maxlen=STALL_STEPS)
 
     def position(self) -> float:
         states = pb.getJointStates(self._body, self._joints, physicsClientId=self._world.client)
         return float(np.mean([s[0] for s in states])) / self._scale
-
-    def speed(self) -> float:
-        states = pb.getJointStates(self._body, self._joints, physicsClientId=self._world.client)
-        return float(np.max(np.abs([s[1] for s in states]))) / self._scale
 
     def start(self, target: float, force: float) -> SimMotion:
         if self.motion is not None:
             self.motion.finish(MotionStatus.CANCELLED, "replaced by a new command")
         self.target = target
         self.force = force
-        self._stalled = 0
-        self._steps = 0
+        self._recent.clear()
         self.motion = SimMotion(on_cancel=self._hold_here)
         return self.motion
 
@@ -65,14 +64,15 @@ class _PrismaticServo:
                                      physicsClientId=self._world.client)
         if self.motion is None:
             return
-        self._steps += 1
         position = self.position()
         if abs(position - self.target) <= POSITION_TOLERANCE:
             self.motion.finish(MotionStatus.SUCCEEDED)
             self.motion = None
             return
-        self._stalled = self._stalled + 1 if self.speed() < STALL_SPEED else 0
-        if self._stalled >= STALL_STEPS and self._steps > STALL_STEPS:
+        full = len(self._recent) == STALL_STEPS
+        progress = abs(self._recent[0] - self.target) - abs(position - self.target) if full else np.inf
+        self._recent.append(position)
+        if progress < STALL_PROGRESS:
             self.motion.finish(MotionStatus.BLOCKED, f"stopped at {position * 1e3:.1f} mm")
             self.motion = None
 
@@ -92,8 +92,8 @@ class SimHand:
     ) -> None:
         self._geometry = geometry
         # finger joints are half the opening each
-        self._fingers = _PrismaticServo(world, body, finger_joints, scale=0.5, max_speed=0.2)
-        self._rod = _PrismaticServo(world, body, [rod_joint], scale=1.0, max_speed=0.25)
+        self._fingers = _PrismaticServo(world, body, finger_joints, scale=0.5, max_speed=FINGER_SPEED)
+        self._rod = _PrismaticServo(world, body, [rod_joint], scale=1.0, max_speed=ROD_SPEED)
         self._rod.force = ROD_FORCE
         self._suction = suction
         world.on_pre_step(self._fingers.step)

@@ -1,0 +1,209 @@
+"""The composite grasp, in the paper's order: suction lift, retract between the fingers, close, carry.
+
+``lift_point_from_pixel`` turns the affordance map's best pixel into a 3D lift point with a surface
+normal estimated from the depth around it; ``GraspSkill`` builds the steps that pick the object
+there and put it in a bin.  Each step reports success or the reason it failed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.description import CUP_TIP_FRAME
+from robots.interface import MotionStatus, RGBDFrame, Robot
+from robots.layout import Bin
+from skills.motion import ArmMotions, pose
+from skills.steps import ConditionStep, HandMotionStep, Step
+
+#: Clearance of the pre-grasp pose above the reach of the extended rod, m.
+APPROACH_CLEARANCE = 0.05
+#: How far the fully extended rod would go past the surface (guarantees contact), m.
+OVERTRAVEL = 0.012
+#: Height of the cup face above the table while carrying, m.
+CARRY_HEIGHT = 0.25
+#: Lift distance along the approach axis after the fingers close, m.
+LIFT_DISTANCE = 0.12
+#: Finger force when closing on the object, N.
+GRIP_FORCE = 30.0
+SEAL_TIMEOUT = 0.3  # s
+
+
+class GraspError(ValueError):
+    """The lift point cannot be used (no depth there, surface too steep, ...)."""
+
+
+@dataclass(frozen=True)
+class LiftPoint:
+    """Where and how the cup approaches.
+
+    Attributes:
+        pixel: (row, col) in the frame.
+        position: world point on the surface, m.
+        normal: unit surface normal (world, pointing away from the surface).
+        approach: unit approach axis of the cup (world, pointing into the surface): minus the
+            normal, tilted toward vertical to stay within the cup's angle limit.
+    """
+
+    pixel: tuple[int, int]
+    position: np.ndarray
+    normal: np.ndarray
+    approach: np.ndarray
+
+    def cup_pose(self, standoff: float) -> np.ndarray:
+        """4x4 pose of the cup face ``standoff`` m back from the point along the approach axis."""
+        z = self.approach
+        x = np.cross([0.0, 1.0, 0.0], z)
+        if np.linalg.norm(x) < 1e-6:
+            x = np.array([1.0, 0.0, 0.0])
+        x /= np.linalg.norm(x)
+        y = np.cross(z, x)
+        return pose(self.position - standoff * z, np.stack([x, y, z], axis=1))
+
+
+def lift_point_from_pixel(frame: RGBDFrame, pixel: tuple[int, int], window_m: float, max_tilt: float) -> LiftPoint:
+    """Deproject ``pixel`` (row, col) and fit the surface normal over a window of ``window_m`` metres.
+
+    The normal is the smallest principal axis of the deprojected points within the window; the
+    approach axis follows it but is limited to ``max_tilt`` rad from vertical.
+
+    Raises:
+        GraspError: no depth at or around the pixel.
+    """
+    row, col = int(pixel[0]), int(pixel[1])
+    h, w = frame.shape
+    if not (0 <= row < h and 0 <= col < w):
+        raise GraspError(f"lift pixel {pixel} is outside the {h}x{w} image")
+    z = float(frame.depth[row, col])
+    if not np.isfinite(z) or z <= 0:
+        valid = np.isfinite(frame.depth) & (frame.depth > 0)
+        if not valid[max(0, row - 3):row + 4, max(0, col - 3):col + 4].any():
+            raise GraspError(f"no depth reading at lift pixel {pixel}")
+        z = float(np.median(frame.depth[max(0, row - 3):row + 4, max(0, col - 3):col + 4][
+            valid[max(0, row - 3):row + 4, max(0, col - 3):col + 4]]))
+    radius = max(2, int(round(window_m * frame.intrinsics.fx / z)))
+    r0, r1 = max(0, row - radius), min(h, row + radius + 1)
+    c0, c1 = max(0, col - radius), min(w, col + radius + 1)
+    sub = frame.depth[r0:r1, c0:c1]
+    rows, cols = np.nonzero(np.isfinite(sub) & (sub > 0) & (np.abs(sub - z) < 0.02))
+    k = frame.intrinsics
+    d = sub[rows, cols].astype(float)
+    pts_cam = np.stack([(cols + c0 - k.cx) * d / k.fx, (rows + r0 - k.cy) * d / k.fy, d], axis=1)
+    pts = pts_cam @ frame.world_T_camera[:3, :3].T + frame.world_T_camera[:3, 3]
+    position = frame.deproject(row, col, z)
+    if len(pts) >= 3:
+        centred = pts - pts.mean(axis=0)
+        normal = np.linalg.svd(centred, full_matrices=False)[2][2]
+        normal = normal if normal[2] >= 0 else -normal
+    else:
+        normal = np.array([0.0, 0.0, 1.0])
+    return LiftPoint((row, col), position, normal, _limited_approach(normal, max_tilt))
+
+
+def _limited_approach(normal: np.ndarray, max_tilt: float) -> np.ndarray:
+    """Minus ``normal``, rotated toward straight down until it is within ``max_tilt`` rad of it."""
+    down = np.array([0.0, 0.0, -1.0])
+    approach = -normal / np.linalg.norm(normal)
+    tilt = float(np.arccos(np.clip(approach @ down, -1.0, 1.0)))
+    if tilt <= max_tilt:
+        return approach
+    horizontal = approach - (approach @ down) * down
+    horizontal /= np.linalg.norm(horizontal)
+    return np.cos(max_tilt) * down + np.sin(max_tilt) * horizontal
+
+
+class GraspSkill:
+    """The steps of one composite pick: lift by suction, retract, close the fingers, carry, release.
+
+    Args:
+        robot: the cell's devices.
+        motions: builds the arm motions.
+    """
+
+    def __init__(self, robot: Robot, motions: ArmMotions) -> None:
+        self.robot = robot
+        self.motions = motions
+        self.geometry = robot.hand.geometry
+
+    # -- the paper's grasp sequence ----------------------------------------------------------------
+    def prepare(self) -> Step:
+        """Fingers open (the rod is retracted by the steps before a pick)."""
+        hand = self.robot.hand
+        return HandMotionStep("open fingers", lambda: hand.move_fingers(self.geometry.finger_max_width),
+                              {MotionStatus.SUCCEEDED}, "the fingers did not open fully")
+
+    def move_above(self, lift: LiftPoint) -> Step:
+        g = self.geometry
+        target = lift.cup_pose(g.rod_travel - OVERTRAVEL + APPROACH_CLEARANCE)
+        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME)
+
+    def descend(self, lift: LiftPoint) -> Step:
+        target = lift.cup_pose(self.geometry.rod_travel - OVERTRAVEL)
+        return self.motions.line_to("descend to the lift point", target, CUP_TIP_FRAME)
+
+    def extend_rod(self) -> Step:
+        hand = self.robot.hand
+        return HandMotionStep("extend the suction cup", lambda: hand.move_rod(self.geometry.rod_travel),
+                              {MotionStatus.BLOCKED}, "the cup reached full travel without touching a surface")
+
+    def vacuum_on(self) -> Step:
+        hand = self.robot.hand
+
+        def reason() -> str:
+            attempt = hand.last_suction()
+            return f"no seal ({attempt.outcome.value}: {attempt.detail})" if attempt else "no seal"
+
+        return ConditionStep("vacuum on and seal", self.robot, hand.vacuum_sealed, SEAL_TIMEOUT, reason,
+                             on_start=lambda: hand.set_vacuum(True))
+
+    def retract_rod(self) -> Step:
+        hand = self.robot.hand
+        return HandMotionStep("retract the rod", lambda: hand.move_rod(0.0),
+                              {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
+
+    def close_fingers(self) -> Step:
+        hand = self.robot.hand
+        return HandMotionStep("close the fingers", lambda: hand.move_fingers(0.0, GRIP_FORCE),
+                              {MotionStatus.BLOCKED}, "the fingers closed on nothing")
+
+    def lift(self) -> Step:
+        return self.motions.line_by("lift", np.array([0.0, 0.0, LIFT_DISTANCE]), CUP_TIP_FRAME)
+
+    def check_held(self) -> Step:
+        hand = self.robot.hand
+        return ConditionStep("check the object is held", self.robot, lambda: hand.holding() or hand.vacuum_sealed(),
+                             0.0, lambda: "the object slipped out of the hand")
+
+    def move_to_bin(self, target: Bin) -> Step:
+        above = pose(np.array([target.center[0], target.center[1], CARRY_HEIGHT]))
+        return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME)
+
+    def release(self) -> Step:
+        hand = self.robot.hand
+
+        def open_and_vent():
+            hand.set_vacuum(False)
+            return hand.move_fingers(self.geometry.finger_max_width)
+
+        return HandMotionStep("release", open_and_vent, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
+
+    def pick_steps(self, lift: LiftPoint) -> list[Step]:
+        """From the observation pose to the object held and lifted."""
+        return [self.prepare(), self.move_above(lift), self.descend(lift), self.extend_rod(), self.vacuum_on(),
+                self.retract_rod(), self.close_fingers(), self.lift(), self.check_held()]
+
+    def place_steps(self, target: Bin) -> list[Step]:
+        """Carry the held object to ``target`` and let it go."""
+        return [self.move_to_bin(target), self.check_held(), self.release()]
+
+    def abort_steps(self) -> list[Step]:
+        """After a failed lift: vacuum off, rod in, fingers open."""
+        hand = self.robot.hand
+
+        def vent_and_retract():
+            hand.set_vacuum(False)
+            return hand.move_rod(0.0)
+
+        return [HandMotionStep("vent and retract", vent_and_retract, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED}),
+                self.prepare()]

@@ -1,0 +1,212 @@
+"""Non-blocking skill steps: the unit a behaviour starts, polls and cancels.
+
+A :class:`Step` is one primitive of a skill (an arm motion, a finger closure, a vacuum check).  It
+is started once, polled every control period until it reports success or a failure with its
+reason, and cancelled if its owner is interrupted.  Skills are lists of steps; behaviours wrap one
+step each (``behaviours/``), and :func:`run_steps` executes a list directly for scripts, tests and
+benchmarks.
+"""
+
+from __future__ import annotations
+
+import enum
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.interface import JointTrajectory, MotionHandle, MotionStatus, Robot
+from skills.trajectory import MotionLimits, MotionPlanningError, plan_stop
+
+
+class StepStatus(enum.Enum):
+    RUNNING = "running"
+    SUCCESS = "success"
+    FAILURE = "failure"
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """A step's status and, when it failed, why (or what it achieved)."""
+
+    status: StepStatus
+    message: str = ""
+
+    @classmethod
+    def running(cls) -> StepResult:
+        return cls(StepStatus.RUNNING)
+
+    @classmethod
+    def success(cls, message: str = "") -> StepResult:
+        return cls(StepStatus.SUCCESS, message)
+
+    @classmethod
+    def failure(cls, message: str) -> StepResult:
+        return cls(StepStatus.FAILURE, message)
+
+
+class Step(ABC):
+    """One primitive of a skill; ``start`` once, ``poll`` until not RUNNING, ``cancel`` to abort."""
+
+    name: str = "step"
+
+    @abstractmethod
+    def start(self) -> None: ...
+
+    @abstractmethod
+    def poll(self) -> StepResult: ...
+
+    def cancel(self) -> None:  # noqa: B027 - steps without motion have nothing to stop
+        """Stop what the step started (default: nothing to stop)."""
+
+
+class ArmMotionStep(Step):
+    """Follow a trajectory planned when the step starts, from the arm's state at that moment.
+
+    Args:
+        name: what the motion is for (shown in failures).
+        robot: the cell's devices.
+        plan: maps the current joints (rad) to the trajectory to follow; may raise
+            :class:`MotionPlanningError`, reported as the step's failure.
+        limits: used to plan the smooth stop on cancel.
+    """
+
+    def __init__(self, name: str, robot: Robot, plan: Callable[[np.ndarray], JointTrajectory],
+                 limits: MotionLimits) -> None:
+        self.name = name
+        self._robot = robot
+        self._plan = plan
+        self._limits = limits
+        self._motion: MotionHandle | None = None
+        self._error = ""
+        self.planned_duration = 0.0
+
+    def start(self) -> None:
+        try:
+            trajectory = self._plan(self._robot.arm.joint_positions())
+        except MotionPlanningError as exc:
+            self._error = str(exc)
+            return
+        self.planned_duration = trajectory.duration
+        self._motion = self._robot.arm.follow(trajectory)
+
+    def poll(self) -> StepResult:
+        if self._motion is None:
+            return StepResult.failure(f"{self.name}: {self._error}")
+        status = self._motion.status
+        if status is MotionStatus.RUNNING:
+            return StepResult.running()
+        if status is MotionStatus.SUCCEEDED:
+            return StepResult.success()
+        return StepResult.failure(f"{self.name}: {self._motion.message or status.value}")
+
+    def cancel(self) -> None:
+        """Brake smoothly (Ruckig velocity control to zero) instead of stopping dead."""
+        if self._motion is None or self._motion.done():
+            return
+        arm = self._robot.arm
+        stop = plan_stop(arm.joint_positions(), arm.joint_velocities(), np.zeros(6), self._limits,
+                         self._robot.control_period)
+        self._motion = arm.follow(stop)
+
+
+class HandMotionStep(Step):
+    """Start a finger or rod motion and judge how it ended.
+
+    Args:
+        name: what the motion is for.
+        command: starts the motion and returns its handle.
+        expect: the end statuses that count as success, with the failure message for the others,
+            e.g. ``{MotionStatus.BLOCKED}`` for "close until the object stops the fingers".
+        failure: message when the motion ends in any other status.
+    """
+
+    def __init__(self, name: str, command: Callable[[], MotionHandle], expect: set[MotionStatus],
+                 failure: str = "") -> None:
+        self.name = name
+        self._command = command
+        self._expect = expect
+        self._failure = failure
+        self._motion: MotionHandle | None = None
+
+    def start(self) -> None:
+        self._motion = self._command()
+
+    def poll(self) -> StepResult:
+        status = self._motion.status
+        if status is MotionStatus.RUNNING:
+            return StepResult.running()
+        if status in self._expect:
+            return StepResult.success(self._motion.message)
+        reason = self._failure or f"ended {status.value}"
+        return StepResult.failure(f"{self.name}: {reason}")
+
+    def cancel(self) -> None:
+        if self._motion is not None:
+            self._motion.cancel()
+
+
+class ConditionStep(Step):
+    """Wait until a sensor condition holds, or fail with a reason after ``timeout`` seconds."""
+
+    def __init__(self, name: str, robot: Robot, condition: Callable[[], bool], timeout: float,
+                 reason: Callable[[], str], on_start: Callable[[], None] | None = None) -> None:
+        self.name = name
+        self._robot = robot
+        self._condition = condition
+        self._timeout = timeout
+        self._reason = reason
+        self._on_start = on_start
+        self._deadline = 0.0
+
+    def start(self) -> None:
+        if self._on_start is not None:
+            self._on_start()
+        self._deadline = self._robot.clock.now() + self._timeout
+
+    def poll(self) -> StepResult:
+        if self._condition():
+            return StepResult.success()
+        if self._robot.clock.now() >= self._deadline:
+            return StepResult.failure(f"{self.name}: {self._reason()}")
+        return StepResult.running()
+
+
+@dataclass(frozen=True)
+class SkillReport:
+    """What :func:`run_steps` did: success, the failing step's message, and per-step timing."""
+
+    success: bool
+    message: str
+    step_times: tuple[tuple[str, float], ...]
+
+    @property
+    def duration(self) -> float:
+        """Seconds of clock time from the first step's start to the last step's end."""
+        return sum(t for _, t in self.step_times)
+
+
+def run_steps(robot: Robot, steps: Sequence[Step], timeout: float = 60.0) -> SkillReport:
+    """Run ``steps`` in order, advancing the clock one control period between polls.
+
+    Stops at the first failure.  ``timeout`` (clock seconds) bounds the whole sequence.
+    """
+    clock = robot.clock
+    deadline = clock.now() + timeout
+    times: list[tuple[str, float]] = []
+    for step in steps:
+        t0 = clock.now()
+        step.start()
+        result = step.poll()
+        while result.status is StepStatus.RUNNING:
+            if clock.now() > deadline:
+                step.cancel()
+                times.append((step.name, clock.now() - t0))
+                return SkillReport(False, f"{step.name}: timed out after {timeout:.0f} s", tuple(times))
+            clock.advance(robot.control_period)
+            result = step.poll()
+        times.append((step.name, clock.now() - t0))
+        if result.status is StepStatus.FAILURE:
+            return SkillReport(False, result.message, tuple(times))
+    return SkillReport(True, "", tuple(times))

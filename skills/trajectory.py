@@ -1,0 +1,301 @@
+"""Time-optimal, jerk-limited arm motions (Ruckig), sampled at the control period.
+
+Three kinds of motion, each returned as a :class:`robots.interface.JointTrajectory` whose first
+sample is the requested start state and whose last sample is the exact end of the motion (so
+``trajectory.duration`` is Ruckig's time-optimal duration, not rounded up to a control period):
+
+- :func:`plan_joint_move`: state to rest at a joint goal;
+- :func:`plan_cartesian_line`: a straight line of a hand frame, from rest to rest;
+- :func:`plan_stop`: from any state to a standstill (velocity control toward zero).
+
+Ruckig is used state to state only: its intermediate-waypoint feature needs a cloud service.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Trajectory
+
+from robots.description import ARM_JOINTS, ur5_velocity_limits
+from robots.interface import JointTrajectory
+from skills.kinematics import Kinematics
+
+__all__ = ["MotionLimits", "MotionPlanningError", "plan_cartesian_line", "plan_joint_move", "plan_stop"]
+
+_DOF = len(ARM_JOINTS)
+#: A last control period shorter than this fraction of ``dt`` is merged into the one before, so
+#: no two samples are closer than about a thousandth of a period.
+_MERGE_FRACTION = 1e-3
+#: How far the start pose of a Cartesian line may be from the pose of its start configuration.
+_START_POSITION_TOLERANCE = 1e-3  # m
+_START_ROTATION_TOLERANCE = np.radians(0.5)  # rad
+#: A line shorter than this (m) and turning less than this (rad) does not move.
+_STILL = 1e-9
+
+
+class MotionPlanningError(RuntimeError):
+    """A motion cannot be planned within the limits (the message says where and why)."""
+
+
+@dataclass(frozen=True)
+class MotionLimits:
+    """Kinematic limits of arm motions, SI units.
+
+    The defaults are brisk but well inside the UR5's capability, for a cell whose hand carries
+    objects held by a suction seal:
+
+    - joint velocity: ``velocity_scale`` (0.5) times the URDF limits (3.15 rad/s for the base,
+      shoulder and elbow, 3.2 rad/s for the wrists, the datasheet's 180 deg/s), about 1.6 rad/s;
+    - joint acceleration 8 rad/s^2: half speed in 0.2 s, as quick as UR's own fast moves, and
+      moderate enough to keep the inertial load on a held object below its seal force;
+    - joint jerk 60 rad/s^3: the acceleration ramps in 8/60 = 0.13 s, which does not excite the
+      arm's structural modes or swing a held object;
+    - Cartesian speed 0.5 m/s (half the UR5's 1 m/s tool speed), acceleration 3 m/s^2 and jerk
+      40 m/s^3 (ramp 75 ms): the lines are approach, lift and push segments of a few centimetres
+      where most of the time is spent accelerating;
+    - angular speed 1.5 rad/s, acceleration 8 rad/s^2, jerk 60 rad/s^3 for the rotation part of a
+      line (the wrist joints' own scale).
+
+    Attributes:
+        velocity_scale: fraction of the URDF joint velocity limits used, in (0, 1].
+        joint_acceleration: rad/s^2, every joint.
+        joint_jerk: rad/s^3, every joint.
+        cartesian_speed: m/s of the hand frame's origin along a line.
+        cartesian_acceleration: m/s^2.
+        cartesian_jerk: m/s^3.
+        angular_speed: rad/s of the hand frame's rotation along a line.
+        angular_acceleration: rad/s^2.
+        angular_jerk: rad/s^3.
+    """
+
+    velocity_scale: float = 0.5
+    joint_acceleration: float = 8.0
+    joint_jerk: float = 60.0
+    cartesian_speed: float = 0.5
+    cartesian_acceleration: float = 3.0
+    cartesian_jerk: float = 40.0
+    angular_speed: float = 1.5
+    angular_acceleration: float = 8.0
+    angular_jerk: float = 60.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.velocity_scale <= 1.0:
+            raise ValueError(f"MotionLimits.velocity_scale must be in (0, 1], got {self.velocity_scale}")
+        for name, value in vars(self).items():
+            if not value > 0.0:
+                raise ValueError(f"MotionLimits.{name} must be positive, got {value}")
+
+    @property
+    def joint_velocity(self) -> np.ndarray:
+        """(6,) joint velocity limits, rad/s: the URDF's scaled by ``velocity_scale``."""
+        return self.velocity_scale * ur5_velocity_limits()
+
+
+def plan_joint_move(
+    q_start: np.ndarray,
+    q_goal: np.ndarray,
+    limits: MotionLimits,
+    dt: float,
+    v_start: np.ndarray | None = None,
+    a_start: np.ndarray | None = None,
+) -> JointTrajectory:
+    """The time-optimal jerk-limited joint motion from a state to rest at ``q_goal``.
+
+    Args:
+        q_start, q_goal: (6,) joint positions, rad.
+        limits: the joint limits used (the Cartesian ones are ignored).
+        dt: control period, s: samples at 0, dt, 2 dt, ... and at the exact end.
+        v_start: (6,) start velocity, rad/s (default rest).
+        a_start: (6,) start acceleration, rad/s^2 (default zero).
+
+    Raises:
+        MotionPlanningError: Ruckig rejects the input (e.g. a NaN in a state).
+    """
+    inp = _joint_input(q_start, v_start, a_start, limits)
+    inp.target_position = np.asarray(q_goal, float)
+    return _sampled(_time_optimal(inp), dt)
+
+
+def plan_stop(q: np.ndarray, v: np.ndarray, a: np.ndarray, limits: MotionLimits, dt: float) -> JointTrajectory:
+    """The quickest jerk-limited stop from the state (``q`` rad, ``v`` rad/s, ``a`` rad/s^2).
+
+    Ruckig in velocity control toward zero velocity and acceleration; where the arm comes to rest
+    is whatever the braking distance makes it.  Samples as in :func:`plan_joint_move`.
+    """
+    inp = _joint_input(q, v, a, limits)
+    inp.control_interface = ControlInterface.Velocity
+    inp.target_velocity = np.zeros(_DOF)
+    inp.target_acceleration = np.zeros(_DOF)
+    return _sampled(_time_optimal(inp), dt)
+
+
+def plan_cartesian_line(
+    kin: Kinematics,
+    q_start: np.ndarray,
+    start_T: np.ndarray,
+    goal_T: np.ndarray,
+    frame: str,
+    rod_extension: float,
+    limits: MotionLimits,
+    dt: float,
+) -> JointTrajectory:
+    """A straight-line motion of ``frame`` from ``start_T`` to ``goal_T`` (4x4 world poses), rest to rest.
+
+    The position moves along the segment and the orientation turns about one fixed axis (slerp),
+    both following one jerk-limited Ruckig profile of the path parameter, timed so that neither
+    the Cartesian nor the angular limits are exceeded.  Each control sample is converted to
+    joints by IK warm-started from the sample before; joint velocities are finite differences.
+
+    Args:
+        kin: the kinematics of the arm.
+        q_start: (6,) joint positions at the start, rad; ``start_T`` must be their pose.
+        start_T, goal_T: world poses of ``frame`` at the ends.
+        frame: the hand frame that moves straight (see :data:`skills.kinematics.HAND_FRAMES`).
+        rod_extension: push-rod extension during the line, m.
+        limits: Cartesian limits time the line; the joint velocity limits are checked.
+        dt: control period, s.
+
+    Raises:
+        MotionPlanningError: ``start_T`` is not the pose of ``q_start``, IK fails at a sample
+            (named), or a joint would exceed its velocity limit (named with the sample).
+    """
+    q_start = np.asarray(q_start, float)
+    _check_start_pose(kin, q_start, start_T, frame, rod_extension)
+    line = _StraightLine(start_T, goal_T)
+    profile = _time_optimal(_path_input(line, limits))
+    times = _sample_times(profile.duration, dt)
+    positions = np.empty((len(times), _DOF))
+    positions[0] = q_start
+    for i in range(1, len(times)):
+        s = profile.at_time(times[i])[0][0]
+        result = kin.ik(line.pose(s), positions[i - 1], frame, rod_extension)
+        if not result.success:
+            raise MotionPlanningError(
+                f"Cartesian line of {frame}: sample {i} of {len(times) - 1} (t = {times[i]:.3f} s, "
+                f"{100 * s:.0f}% along) is unreachable: {result.message}"
+            )
+        positions[i] = result.q
+    velocities = _rest_to_rest_velocities(times, positions)
+    _check_joint_velocities(times, velocities, limits, f"Cartesian line of {frame}")
+    return JointTrajectory(times, positions, velocities)
+
+
+class _StraightLine:
+    """A pose segment: position linear in s in [0, 1], rotation about one fixed axis (geodesic)."""
+
+    def __init__(self, start_T: np.ndarray, goal_T: np.ndarray) -> None:
+        start, goal = pin.SE3(np.asarray(start_T, float)), pin.SE3(np.asarray(goal_T, float))
+        self._start_rotation = start.rotation
+        self._start_position = start.translation
+        self._displacement = goal.translation - start.translation
+        #: Axis-angle from the start orientation to the goal's, in the start frame, rad.
+        self._rotation = pin.log3(start.rotation.T @ goal.rotation)
+        self.length = float(np.linalg.norm(self._displacement))  # m
+        self.angle = float(np.linalg.norm(self._rotation))  # rad
+
+    def pose(self, s: float) -> np.ndarray:
+        """4x4 pose at path parameter ``s`` (0: start, 1: goal)."""
+        pose = np.eye(4)
+        pose[:3, :3] = self._start_rotation @ pin.exp3(s * self._rotation)
+        pose[:3, 3] = self._start_position + s * self._displacement
+        return pose
+
+
+def _joint_input(q: np.ndarray, v: np.ndarray | None, a: np.ndarray | None, limits: MotionLimits) -> InputParameter:
+    """Ruckig input from the state (rad, rad/s, rad/s^2) with the joint limits, at rest at the end."""
+    inp = InputParameter(_DOF)
+    inp.current_position = np.asarray(q, float)
+    inp.current_velocity = np.zeros(_DOF) if v is None else np.asarray(v, float)
+    inp.current_acceleration = np.zeros(_DOF) if a is None else np.asarray(a, float)
+    inp.max_velocity = limits.joint_velocity
+    inp.max_acceleration = np.full(_DOF, limits.joint_acceleration)
+    inp.max_jerk = np.full(_DOF, limits.joint_jerk)
+    return inp
+
+
+def _path_input(line: _StraightLine, limits: MotionLimits) -> InputParameter:
+    """1-DOF Ruckig input for the path parameter s: 0 -> 1 at rest, bounded so that the Cartesian
+    and angular limits hold (ds/dt * length <= speed, ds/dt * angle <= angular speed, and so on)."""
+    extents = np.array([line.length, line.angle])
+    bounds = np.array(
+        [
+            [limits.cartesian_speed, limits.cartesian_acceleration, limits.cartesian_jerk],
+            [limits.angular_speed, limits.angular_acceleration, limits.angular_jerk],
+        ]
+    )
+    moving = extents > _STILL
+    path_bounds = (bounds[moving] / extents[moving, None]).min(axis=0) if moving.any() else bounds[0]
+    inp = InputParameter(1)
+    inp.current_position = [0.0]
+    inp.target_position = [1.0 if moving.any() else 0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = ([bound] for bound in path_bounds)
+    return inp
+
+
+def _time_optimal(inp: InputParameter) -> Trajectory:
+    """Ruckig's offline time-optimal trajectory for ``inp``."""
+    trajectory = Trajectory(inp.degrees_of_freedom)
+    try:
+        result = Ruckig(inp.degrees_of_freedom).calculate(inp, trajectory)
+    except RuckigError as exc:
+        raise MotionPlanningError(f"Ruckig rejected the motion: {str(exc).strip()}") from exc
+    if result not in (Result.Working, Result.Finished):
+        raise MotionPlanningError(f"Ruckig could not plan the motion: {result.name}")
+    return trajectory
+
+
+def _sample_times(duration: float, dt: float) -> np.ndarray:
+    """0, dt, 2 dt, ... and ``duration`` itself (s); a single 0 for a motion of no duration."""
+    if not dt > 0.0:
+        raise ValueError(f"the control period dt must be positive, got {dt} s")
+    if duration <= 0.0:
+        return np.zeros(1)
+    periods = max(1, int(np.ceil(duration / dt - _MERGE_FRACTION)))
+    return np.append(np.arange(periods) * dt, duration)
+
+
+def _sampled(trajectory: Trajectory, dt: float) -> JointTrajectory:
+    """A Ruckig trajectory sampled at the control period (see :func:`_sample_times`)."""
+    times = _sample_times(trajectory.duration, dt)
+    states = [trajectory.at_time(t) for t in times]
+    positions = np.array([position for position, _, _ in states])
+    velocities = np.array([velocity for _, velocity, _ in states])
+    return JointTrajectory(times, positions, velocities)
+
+
+def _rest_to_rest_velocities(times: np.ndarray, positions: np.ndarray) -> np.ndarray:
+    """Joint velocities (rad/s) by central finite differences, zero at both ends (at rest)."""
+    velocities = np.zeros_like(positions)
+    if len(times) > 2:
+        velocities[1:-1] = (positions[2:] - positions[:-2]) / (times[2:] - times[:-2])[:, None]
+    return velocities
+
+
+def _check_joint_velocities(times: np.ndarray, velocities: np.ndarray, limits: MotionLimits, motion: str) -> None:
+    """Raise :class:`MotionPlanningError` naming the first joint and sample beyond its velocity limit."""
+    excess = np.abs(velocities) > limits.joint_velocity
+    if not excess.any():
+        return
+    sample, joint = np.argwhere(excess)[0]
+    raise MotionPlanningError(
+        f"{motion}: {ARM_JOINTS[joint]} would move at {abs(velocities[sample, joint]):.2f} rad/s at sample "
+        f"{sample} (t = {times[sample]:.3f} s), above its limit {limits.joint_velocity[joint]:.2f} rad/s "
+        "(slow the line, or keep it away from a singularity or a joint limit)"
+    )
+
+
+def _check_start_pose(
+    kin: Kinematics, q_start: np.ndarray, start_T: np.ndarray, frame: str, rod_extension: float
+) -> None:
+    """Raise :class:`MotionPlanningError` unless ``start_T`` is the pose of ``frame`` at ``q_start``."""
+    start_M = pin.SE3(kin.fk(q_start, frame, rod_extension)).actInv(pin.SE3(np.asarray(start_T, float)))
+    position_error = float(np.linalg.norm(start_M.translation))
+    rotation_error = float(np.linalg.norm(pin.log3(start_M.rotation)))
+    if position_error > _START_POSITION_TOLERANCE or rotation_error > _START_ROTATION_TOLERANCE:
+        raise MotionPlanningError(
+            f"Cartesian line of {frame}: start_T is {position_error * 1e3:.1f} mm and "
+            f"{np.degrees(rotation_error):.2f} deg away from the pose of q_start"
+        )

@@ -1,0 +1,211 @@
+"""The simulated cell works in the simulator: hand, camera, suction seal, objects, seeding."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as pb
+import pytest
+from skills.trajectory import MotionLimits, plan_joint_move
+
+from robots.description import COMPOSITE_HAND
+from robots.interface import Arm, Camera, Clock, Hand, MotionStatus, SuctionOutcome
+from robots.pybullet import ObjectSpec
+from robots.pybullet.objects import random_objects
+from skills.kinematics import Kinematics
+
+DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing at the table
+
+
+@pytest.fixture(scope="module")
+def kin() -> Kinematics:
+    return Kinematics()
+
+
+def run_until_done(cell, motion, timeout: float = 5.0):
+    t_end = cell.world.now() + timeout
+    while not motion.done() and cell.world.now() < t_end:
+        cell.world.advance(cell.robot.control_period)
+    return motion
+
+
+def move_cup_over(cell, kin, xy, z) -> None:
+    """Put the retracted cup face at (x, y, z), pointing down."""
+    target = np.eye(4)
+    target[:3, :3] = DOWN
+    target[:3, 3] = [xy[0], xy[1], z]
+    q0 = cell.arm.joint_positions()
+    result = kin.ik(target, q0, frame="cup_tip")
+    assert result.success, result.message
+    trajectory = plan_joint_move(q0, result.q, MotionLimits(), cell.robot.control_period)
+    trajectory = getattr(trajectory, "trajectory", trajectory)
+    motion = run_until_done(cell, cell.arm.follow(trajectory))
+    assert motion.status is MotionStatus.SUCCEEDED, motion.message
+
+
+def suction_attempt(cell, kin, xy, surface_z):
+    """Hover over ``xy``, extend the rod onto the surface, switch the vacuum on."""
+    hand = cell.hand
+    move_cup_over(cell, kin, xy, surface_z + 0.06)
+    rod = run_until_done(cell, hand.move_rod(COMPOSITE_HAND.rod_travel))
+    assert rod.status is MotionStatus.BLOCKED, "the rod should stop on the surface"
+    hand.set_vacuum(True)
+    cell.world.advance(0.1)
+    return hand.last_suction()
+
+
+def lift(cell, kin, xy, z) -> None:
+    run_until_done(cell, cell.hand.move_rod(0.0))
+    move_cup_over(cell, kin, xy, z)
+
+
+def test_backend_implements_the_interface(make_cell):
+    cell = make_cell()
+    robot = cell.robot
+    assert isinstance(robot.arm, Arm)
+    assert isinstance(robot.hand, Hand)
+    assert isinstance(robot.camera, Camera)
+    assert isinstance(robot.clock, Clock)
+
+
+def test_hand_joints_move_within_limits(make_cell):
+    cell = make_cell()
+    hand = cell.hand
+    geometry = hand.geometry
+    assert run_until_done(cell, hand.move_fingers(0.0)).status is MotionStatus.SUCCEEDED
+    assert hand.finger_width() == pytest.approx(0.0, abs=1.5e-3)
+    # commands beyond the limits are clamped, never exceeded
+    assert run_until_done(cell, hand.move_fingers(0.5)).status is MotionStatus.SUCCEEDED
+    assert hand.finger_width() == pytest.approx(geometry.finger_max_width, abs=1.5e-3)
+    assert run_until_done(cell, hand.move_rod(1.0)).status is MotionStatus.SUCCEEDED
+    assert hand.rod_extension() == pytest.approx(geometry.rod_travel, abs=1.5e-3)
+    assert run_until_done(cell, hand.move_rod(-1.0)).status is MotionStatus.SUCCEEDED
+    assert hand.rod_extension() == pytest.approx(0.0, abs=1.5e-3)
+    # the two fingers stay symmetric (parallel, coupled)
+    left, right = (pb.getJointState(cell.robot_body, cell.links[n], physicsClientId=cell.world.client)[0]
+                   for n in ("finger_left", "finger_right"))
+    assert left == pytest.approx(right, abs=1e-3)
+
+
+def test_depth_deprojects_to_the_table_height(make_cell):
+    cell = make_cell()
+    frame = cell.robot.camera.capture()
+    assert frame.rgb.shape == (480, 640, 3) and frame.rgb.dtype == np.uint8
+    assert frame.depth.dtype == np.float32
+    points = frame.point_cloud()
+    lo, hi = cell.world.layout.workspace_bounds()
+    rows, cols = np.mgrid[40:440:40, 40:600:40]
+    table = []
+    for r, c in zip(rows.ravel(), cols.ravel(), strict=True):
+        p = points[r, c]
+        if lo[0] <= p[0] <= hi[0] and lo[1] <= p[1] <= hi[1]:
+            table.append(p[2])
+    assert len(table) > 50
+    assert np.max(np.abs(table)) < 0.002
+
+
+def test_camera_sees_an_object_where_it_is(make_cell):
+    box = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.55, -0.08, None))
+    cell = make_cell(objects=[box])
+    frame = cell.robot.camera.capture()
+    row, col = frame.project(np.array([0.55, -0.08, 0.05]))
+    top = frame.deproject(row, col)
+    assert top == pytest.approx([0.55, -0.08, 0.05], abs=0.003)
+    assert frame.rgb[int(row), int(col), 0] > 150  # red
+
+
+def test_lower_resolution_and_depth_imperfections(make_cell):
+    from robots.layout import CameraMount, CellLayout
+
+    layout = CellLayout(camera=CameraMount(width=320, height_px=240, depth_noise=0.002, missing_depth=0.05))
+    frame = make_cell(layout=layout).robot.camera.capture()
+    assert frame.depth.shape == (240, 320)
+    missing = float(np.mean(frame.depth == 0))
+    assert 0.03 < missing < 0.07
+
+
+def test_flat_box_top_seals_and_lifts(make_cell, kin):
+    box = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.5, 0.0, None))
+    cell = make_cell(objects=[box])
+    attempt = suction_attempt(cell, kin, (0.5, 0.0), 0.05)
+    assert attempt.outcome is SuctionOutcome.SEALED, attempt.detail
+    assert cell.hand.vacuum_sealed()
+    lift(cell, kin, (0.5, 0.0), 0.25)
+    z = cell.world.body_pose(cell.bodies["box"])[2, 3]
+    assert z > 0.15, "the sealed box rises with the cup"
+    assert cell.hand.vacuum_sealed()
+    cell.hand.set_vacuum(False)
+    cell.world.advance(1.0)
+    assert cell.hand.last_suction().outcome is SuctionOutcome.RELEASED
+    assert cell.world.body_pose(cell.bodies["box"])[2, 3] < 0.05, "released, it falls"
+
+
+def test_cup_over_two_touching_boxes_does_not_seal(make_cell, kin):
+    boxes = [
+        ObjectSpec("a", "box", (0.05, 0.05, 0.05), "red", (0.5, -0.025, None)),
+        ObjectSpec("b", "box", (0.05, 0.05, 0.05), "blue", (0.5, 0.025, None)),
+    ]
+    cell = make_cell(objects=boxes)
+    attempt = suction_attempt(cell, kin, (0.5, 0.0), 0.05)
+    assert attempt.outcome is SuctionOutcome.TWO_OBJECTS
+    assert "2 bodies" in attempt.detail
+    assert not cell.hand.vacuum_sealed()
+
+
+def test_tilted_box_beyond_the_angle_limit_does_not_seal(make_cell, kin):
+    # a box leaning 40 deg on a wedge (the limit is 30 deg)
+    angle = np.radians(40.0)
+    wedge = ObjectSpec("wedge", "prism", (0.10, 0.10, 0.05 * np.tan(angle)), "yellow", (0.5, 0.0, None),
+                       mass=2.0, friction=1.0)
+    slope_mid = np.array([0.5 - 0.025, 0.0, 0.05 * np.tan(angle) / 2])
+    normal = np.array([-np.sin(angle), 0.0, np.cos(angle)])
+    centre = slope_mid + normal * 0.015
+    box = ObjectSpec("box", "box", (0.05, 0.05, 0.03), "green", tuple(centre), rpy=(0.0, -angle, 0.0),
+                     friction=1.0)
+    cell = make_cell(objects=[wedge, box])
+    top_centre = cell.world.body_pose(cell.bodies["box"]) @ np.array([0, 0, 0.015, 1.0])
+    hand = cell.hand
+    move_cup_over(cell, kin, top_centre[:2], top_centre[2] + 0.06)
+    run_until_done(cell, hand.move_rod(COMPOSITE_HAND.rod_travel))
+    hand.set_vacuum(True)
+    cell.world.advance(0.1)
+    attempt = hand.last_suction()
+    assert attempt.outcome is SuctionOutcome.TILTED, attempt.detail
+    assert not hand.vacuum_sealed()
+
+
+def test_over_heavy_object_drops(make_cell, kin):
+    heavy = ObjectSpec("heavy", "box", (0.05, 0.05, 0.05), "blue", (0.5, 0.0, None), mass=8.0)
+    cell = make_cell(objects=[heavy])
+    assert suction_attempt(cell, kin, (0.5, 0.0), 0.05).outcome is SuctionOutcome.SEALED
+    lift(cell, kin, (0.5, 0.0), 0.25)
+    attempt = cell.hand.last_suction()
+    assert attempt.outcome is SuctionOutcome.TOO_HEAVY, attempt.detail
+    assert not cell.hand.vacuum_sealed()
+    assert cell.world.body_pose(cell.bodies["heavy"])[2, 3] < 0.05
+
+
+def test_same_seed_gives_the_same_scene(make_cell):
+    def scene(seed):
+        specs = random_objects(np.random.default_rng(seed), 8, (0.5, 0.0), (0.3, 0.3))
+        cell = make_cell(objects=specs, settle=1.5)
+        return np.array([s.pose[:3, 3] for s in cell.ground_truth()])
+
+    a, b, c = scene(3), scene(3), scene(4)
+    np.testing.assert_allclose(a, b, atol=1e-9)
+    assert np.abs(a - c).max() > 0.01
+
+
+def test_removed_object_is_accounted_for(make_cell):
+    cell = make_cell(objects=[ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.5, 0.0, None))])
+    cell.remove_object("box")
+    (state,) = cell.ground_truth()
+    assert state.location == "removed"
+
+
+def test_object_spec_validation():
+    with pytest.raises(ValueError, match="shape 'sphere'"):
+        ObjectSpec("x", "sphere", (0.05, 0.05, 0.05), "red", (0.5, 0, None))
+    with pytest.raises(ValueError, match="size"):
+        ObjectSpec("x", "box", (0.5, 0.05, 0.05), "red", (0.5, 0, None))
+    with pytest.raises(ValueError, match="class 'purple'"):
+        ObjectSpec("x", "box", (0.05, 0.05, 0.05), "purple", (0.5, 0, None))
