@@ -136,11 +136,10 @@ class GraspSkill:
     def move_above(self, lift: LiftPoint) -> Step:
         g = self.geometry
         target = lift.cup_pose(g.rod_travel - OVERTRAVEL + APPROACH_CLEARANCE)
-        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME)
+        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True)
 
     def descend(self, lift: LiftPoint) -> Step:
-        target = lift.cup_pose(self.geometry.rod_travel - OVERTRAVEL)
-        return self.motions.line_to("descend to the lift point", target, CUP_TIP_FRAME)
+        return self.motions.line_by("descend to the lift point", APPROACH_CLEARANCE * lift.approach, CUP_TIP_FRAME)
 
     def extend_rod(self) -> Step:
         hand = self.robot.hand
@@ -177,7 +176,7 @@ class GraspSkill:
 
     def move_to_bin(self, target: Bin) -> Step:
         above = pose(np.array([target.center[0], target.center[1], CARRY_HEIGHT]))
-        return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME)
+        return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
 
     def release(self) -> Step:
         hand = self.robot.hand

@@ -13,6 +13,23 @@ from skills.trajectory import MotionLimits, MotionPlanningError, plan_cartesian_
 DOWN = np.diag([1.0, -1.0, -1.0])
 
 
+#: A posture reaching down over the workspace (elbow up, tool vertical), rad.
+READY_JOINTS = np.array([0.0, -1.6, 1.8, -1.771, -1.571, 0.0])
+#: Lateral offset of the UR5's wrist line from the base axis (shoulder - elbow + wrist 1 offsets), m.
+WRIST_OFFSET = 0.10915
+
+
+def _pan_toward(point: np.ndarray) -> float:
+    """Base angle (rad) that brings the offset wrist line over ``point``'s (x, y)."""
+    r = max(float(np.hypot(point[0], point[1])), WRIST_OFFSET + 1e-3)
+    return float(np.arctan2(point[1], point[0]) - np.arcsin(WRIST_OFFSET / r))
+
+
+def _elbow_up(q: np.ndarray) -> bool:
+    """The branch this cell works in: shoulder lifted (q1 < 0) with the elbow bent up (q2 > 0)."""
+    return bool(-np.pi < q[1] < 0.0 and q[2] > 0.0)
+
+
 def pose(position: np.ndarray, rotation: np.ndarray = DOWN) -> np.ndarray:
     """4x4 pose from a position (3,) in metres and a 3x3 rotation (default: pointing down)."""
     t = np.eye(4)
@@ -41,23 +58,31 @@ class ArmMotions:
         self.kin = kinematics
         self.limits = limits or MotionLimits()
 
-    def solve(self, target_T: np.ndarray, q_seed: np.ndarray, frame: str, rod_extension: float = 0.0) -> np.ndarray:
-        """Joints reaching ``target_T`` for ``frame``; raises MotionPlanningError when unreachable.
+    def solve(self, target_T: np.ndarray, q_seed: np.ndarray, frame: str, rod_extension: float = 0.0,
+              free_yaw: bool = False) -> np.ndarray:
+        """Elbow-up joints reaching ``target_T`` for ``frame``, nearest ``q_seed`` (rad).
 
-        The seed is first turned about the base toward the target, which keeps the solver on the
-        seed's elbow-up branch for long moves (a carry to a bin) instead of wandering to another.
+        IK is tried from the seed itself, from the seed turned about the base toward the target,
+        and from a ready posture turned toward it; long moves (a carry to a bin) otherwise let
+        the solver wander to another branch.  ``free_yaw`` leaves the spin about the frame's z
+        axis free (a symmetric suction cup).  Raises MotionPlanningError when none reaches.
         """
-        turned = np.asarray(q_seed, float).copy()
-        here = self.kin.fk(turned, frame, rod_extension)[:3, 3]
-        there = target_T[:3, 3]
-        turned[0] += np.arctan2(there[1], there[0]) - np.arctan2(here[1], here[0])
-        result = self.kin.ik(target_T, turned, frame, rod_extension)
-        if not result.success:
-            result = self.kin.ik(target_T, q_seed, frame, rod_extension)
-        if not result.success:
+        q_seed = np.asarray(q_seed, float)
+        pan = _pan_toward(target_T[:3, 3])
+        seeds = [q_seed, np.r_[pan, q_seed[1:]], np.r_[pan, READY_JOINTS[1:]]]
+        best, best_distance, last = None, np.inf, None
+        for seed in seeds:
+            last = self.kin.ik(target_T, seed, frame, rod_extension, free_yaw=free_yaw)
+            if not (last.success and _elbow_up(last.q)):
+                continue
+            q = self.kin.nearest_equivalent(last.q, q_seed)
+            distance = float(np.abs(q - q_seed).max())
+            if distance < best_distance:
+                best, best_distance = q, distance
+        if best is None:
             where = np.round(target_T[:3, 3], 3).tolist()
-            raise MotionPlanningError(f"{frame} pose at {where} m is unreachable: {result.message}")
-        return result.q
+            raise MotionPlanningError(f"{frame} pose at {where} m is unreachable elbow-up: {last.message}")
+        return best
 
     def to_joints(self, name: str, q_goal: np.ndarray) -> ArmMotionStep:
         """Time-optimal joint move to ``q_goal`` (rad)."""
@@ -68,12 +93,14 @@ class ArmMotions:
 
         return ArmMotionStep(name, self.robot, plan, self.limits)
 
-    def to_pose(self, name: str, target_T: np.ndarray, frame: str, rod_extension: float = 0.0) -> ArmMotionStep:
+    def to_pose(self, name: str, target_T: np.ndarray, frame: str, rod_extension: float = 0.0,
+                free_yaw: bool = False) -> ArmMotionStep:
         """Time-optimal joint move that puts ``frame`` at ``target_T`` (IK from the start state)."""
         dt = self.robot.control_period
 
         def plan(q: np.ndarray) -> JointTrajectory:
-            return plan_joint_move(q, self.solve(target_T, q, frame, rod_extension), self.limits, dt)
+            q_goal = self.solve(target_T, q, frame, rod_extension, free_yaw)
+            return plan_joint_move(q, q_goal, self.limits, dt)
 
         return ArmMotionStep(name, self.robot, plan, self.limits)
 

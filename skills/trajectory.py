@@ -88,6 +88,15 @@ class MotionLimits:
             if not value > 0.0:
                 raise ValueError(f"MotionLimits.{name} must be positive, got {value}")
 
+    @classmethod
+    def fast(cls) -> MotionLimits:
+        """Production speed for a fenced cell: the UR5's full joint speed, 15 rad/s^2 and 150 rad/s^3
+        (ramps of 0.1 s), and 1 m/s, 8 m/s^2, 150 m/s^3 along lines.  The inertial load on a
+        held 0.3 kg object stays near 3 N, well under the 48 N seal."""
+        return cls(velocity_scale=1.0, joint_acceleration=15.0, joint_jerk=150.0, cartesian_speed=1.0,
+                   cartesian_acceleration=8.0, cartesian_jerk=150.0, angular_speed=3.0,
+                   angular_acceleration=15.0, angular_jerk=150.0)
+
     @property
     def joint_velocity(self) -> np.ndarray:
         """(6,) joint velocity limits, rad/s: the URDF's scaled by ``velocity_scale``."""

@@ -1,0 +1,135 @@
+"""Speed and accuracy of the motion skills.
+
+Run from the repository root: ``python benchmarks/motion.py``.  The last line is one JSON object:
+
+- ``ik_ms``: one warm-started IK solve (targets 10 mm apart, the previous solution as seed), ms
+  (target <= 0.3);
+- ``ruckig_us``: one time-optimal 6-DOF Ruckig calculation, µs;
+- ``fk_err_mm``: largest Pinocchio-vs-PyBullet tool-frame error over random configurations, mm;
+- ``pick_sim_s``: simulated time of one steady-state pick-and-place cycle of an isolated box with
+  a 0.5 m carry — from above a bin, pick, carry to the other bin, release — with the production
+  limits (``MotionLimits.fast()``), s (target <= 3.0);
+- ``time_optimal_ratio``: executed time of the arm segments over the sum of their Ruckig
+  time-optimal durations (target <= 1.15);
+- ``pick_wall_s``: wall time of that cycle, headless, s (target <= 0.25);
+- ``pick_steps``: the cycle's steps and their simulated durations, s.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+from ruckig import InputParameter, Ruckig, Trajectory
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from robots.description import ARM_JOINTS, TOOL_FRAME, arm_with_hand_urdf  # noqa: E402
+from robots.pybullet import ObjectSpec, build_sim_cell  # noqa: E402
+from skills.grasp import GraspSkill, lift_point_from_pixel  # noqa: E402
+from skills.kinematics import Kinematics  # noqa: E402
+from skills.motion import ArmMotions, pose  # noqa: E402
+from skills.steps import ArmMotionStep, run_steps  # noqa: E402
+from skills.trajectory import MotionLimits  # noqa: E402
+
+
+def ik_ms(kin: Kinematics, n: int = 2000) -> float:
+    q = np.array([0.0, -1.6, 1.8, -1.77, -1.571, 0.0])
+    centre = kin.fk(q, "cup_tip")[:3, 3]
+    radius = 0.10  # m; consecutive targets 10 mm apart along the circle
+    angles = np.arange(n) * (0.01 / radius)
+    targets = [pose(centre + [radius * (np.cos(a) - 1), radius * np.sin(a), 0.0]) for a in angles]
+    start = time.perf_counter()
+    for target in targets:
+        result = kin.ik(target, q, "cup_tip")
+        q = result.q
+    return (time.perf_counter() - start) / n * 1e3
+
+
+def ruckig_us(n: int = 2000) -> float:
+    rng = np.random.default_rng(0)
+    otg, trajectory = Ruckig(6), Trajectory(6)
+    inp = InputParameter(6)
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [3.15] * 6, [15.0] * 6, [150.0] * 6
+    goals = rng.uniform(-2, 2, size=(n, 6))
+    start = time.perf_counter()
+    for goal in goals:
+        inp.target_position = goal.tolist()
+        otg.calculate(inp, trajectory)
+    return (time.perf_counter() - start) / n * 1e6
+
+
+def fk_err_mm(kin: Kinematics, n: int = 100) -> float:
+    client = pb.connect(pb.DIRECT)
+    try:
+        body = pb.loadURDF(str(arm_with_hand_urdf()), useFixedBase=True, physicsClientId=client)
+        index = {pb.getJointInfo(body, i, physicsClientId=client)[1].decode(): i
+                 for i in range(pb.getNumJoints(body, physicsClientId=client))}
+        tool_link = next(i for i in range(pb.getNumJoints(body, physicsClientId=client))
+                         if pb.getJointInfo(body, i, physicsClientId=client)[12].decode() == TOOL_FRAME)
+        rng = np.random.default_rng(1)
+        worst = 0.0
+        for _ in range(n):
+            q = rng.uniform(-np.pi, np.pi, 6)
+            for name, value in zip(ARM_JOINTS, q, strict=True):
+                pb.resetJointState(body, index[name], value, physicsClientId=client)
+            state = pb.getLinkState(body, tool_link, computeForwardKinematics=True, physicsClientId=client)
+            worst = max(worst, float(np.linalg.norm(np.array(state[4]) - kin.fk(q, TOOL_FRAME)[:3, 3])))
+        return worst * 1e3
+    finally:
+        pb.disconnect(client)
+
+
+def pick_cycle(kin: Kinematics) -> dict:
+    box = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.5, 0.0, None))
+    cell = build_sim_cell(objects=[box])
+    try:
+        robot = cell.robot
+        motions = ArmMotions(robot, kin, MotionLimits.fast())
+        grasp = GraspSkill(robot, motions)
+        left, right = cell.world.layout.bins
+        # the steady state: the previous pick ended above a bin
+        assert run_steps(robot, [grasp.move_to_bin(right)]).success
+        frame = robot.camera.capture()
+        row, col = frame.project(np.array([0.5, 0.0, 0.05]))
+        lift = lift_point_from_pixel(frame, (int(round(row)), int(round(col))), robot.hand.geometry.cup_radius,
+                                     robot.hand.geometry.max_seal_angle)
+        steps = grasp.pick_steps(lift) + grasp.place_steps(left)
+        start = time.perf_counter()
+        report = run_steps(robot, steps)
+        wall = time.perf_counter() - start
+        if not report.success:
+            raise RuntimeError(f"the benchmark pick failed: {report.message}")
+        (state,) = cell.ground_truth()
+        if state.location != f"bin:{left.name}":
+            raise RuntimeError(f"the benchmark box ended in {state.location}")
+        arm_steps = [(s, t) for s, (_, t) in zip(steps, report.step_times, strict=True) if isinstance(s, ArmMotionStep)]
+        executed = sum(t for _, t in arm_steps)
+        optimal = sum(s.planned_duration for s, _ in arm_steps)
+        return {
+            "pick_sim_s": round(report.duration, 3),
+            "time_optimal_ratio": round(executed / optimal, 3),
+            "pick_wall_s": round(wall, 3),
+            "pick_steps": {name: round(t, 3) for name, t in report.step_times},
+        }
+    finally:
+        cell.close()
+
+
+def main() -> None:
+    kin = Kinematics()
+    result = {
+        "ik_ms": round(ik_ms(kin), 4),
+        "ruckig_us": round(ruckig_us(), 2),
+        "fk_err_mm": round(fk_err_mm(kin), 6),
+        **pick_cycle(kin),
+    }
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()

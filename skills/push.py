@@ -1,0 +1,153 @@
+"""The push primitive: closed fingers swept over the table in one of 8 directions.
+
+Directions follow :mod:`skills.policy.actions`: direction i moves along the world angle i·45°
+measured from +x toward +y in the table plane.  The fingers descend just behind the start point,
+sweep ``distance`` metres at ``push height`` above the table, and rise.  Start and end are clipped
+to the workspace; a push that would leave it or pass near a bin is refused with a reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.description import FINGER_TIP_FRAME
+from robots.interface import MotionStatus, RGBDFrame, Robot
+from robots.layout import CellLayout
+from skills.motion import ArmMotions, pose, yaw_down
+from skills.steps import HandMotionStep, Step
+
+#: Height of the finger tips above the table while pushing, m.
+PUSH_HEIGHT = 0.012
+#: Height of the finger tips above the table when moving to and from a push, m.
+TRAVEL_HEIGHT = 0.14
+#: The fingers land this far behind the start point (half a closed finger pair plus margin), m.
+LANDING_OFFSET = 0.02
+#: Margin kept from the workspace edge for the fingers' centre, m.
+EDGE_MARGIN = 0.015
+#: Shortest push worth making after clipping, m.
+MIN_PUSH = 0.01
+#: Clearance kept between the push segment and any bin wall, m.
+BIN_CLEARANCE = 0.04
+
+
+class PushRefused(ValueError):
+    """The push cannot be made (it would leave the workspace or pass near a bin)."""
+
+
+@dataclass(frozen=True)
+class PushPlan:
+    """A push ready to execute.
+
+    Attributes:
+        start, end: (x, y) of the finger tips' path on the table, m.
+        angle: push direction in the table plane, rad from +x toward +y.
+        height: finger-tip height above the table during the sweep, m.
+        clipped: True when the requested start or end was moved into the workspace.
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    angle: float
+    height: float
+    clipped: bool
+
+    @property
+    def distance(self) -> float:
+        return float(np.linalg.norm(self.end - self.start))
+
+
+def plan_push(layout: CellLayout, start_xy: np.ndarray, angle: float, distance: float,
+              height: float = PUSH_HEIGHT) -> PushPlan:
+    """Clip a push to the workspace and check it against the bins.
+
+    Args:
+        layout: the cell (workspace bounds, bins).
+        start_xy: requested start (x, y), m.
+        angle: direction, rad from +x toward +y.
+        distance: requested sweep length, m.
+        height: finger-tip height above the table, m.
+
+    Raises:
+        PushRefused: nothing of the push is left inside the workspace, or it passes near a bin.
+    """
+    direction = np.array([np.cos(angle), np.sin(angle)])
+    lo, hi = layout.workspace_bounds(EDGE_MARGIN)
+    start = np.asarray(start_xy, float)[:2]
+    end = start + distance * direction
+    start_c, end_c = np.clip(start, lo, hi), np.clip(end, lo, hi)
+    clipped = bool(np.any(start_c != start) or np.any(end_c != end))
+    # keep the push direction: the clipped end is the farthest point along it inside the workspace
+    length = float((end_c - start_c) @ direction)
+    if length < MIN_PUSH:
+        raise PushRefused(
+            f"push from ({start[0]:.3f}, {start[1]:.3f}) m toward {np.degrees(angle):.0f} deg would leave the workspace"
+        )
+    end_c = start_c + length * direction
+    for b in layout.bins:
+        if _segment_near_box(start_c, end_c, np.asarray(b.center), np.asarray(b.size) / 2 + BIN_CLEARANCE):
+            raise PushRefused(f"push toward {np.degrees(angle):.0f} deg would pass within "
+                              f"{BIN_CLEARANCE * 100:.0f} cm of bin {b.name!r}")
+    return PushPlan(start_c, end_c, float(angle), float(height), clipped)
+
+
+def push_height_over(frame: RGBDFrame, xy: np.ndarray, radius: float = 0.02) -> float:
+    """Sweep height (m) that clears whatever stands where the fingers land: normally PUSH_HEIGHT.
+
+    If an object stands under the landing point (tallest point within ``radius`` m), the fingers
+    land on top of it plus 5 mm instead of crashing into it; capped at 0.10 m.
+    """
+    points = frame.point_cloud()
+    near = np.linalg.norm(points[..., :2] - np.asarray(xy)[:2], axis=-1) < radius
+    heights = points[..., 2][near]
+    heights = heights[np.isfinite(heights)]
+    tallest = float(heights.max()) if heights.size else 0.0
+    return float(np.clip(max(PUSH_HEIGHT, tallest + 0.005), PUSH_HEIGHT, 0.10))
+
+
+def _segment_near_box(a: np.ndarray, b: np.ndarray, centre: np.ndarray, half: np.ndarray) -> bool:
+    """True if the segment a-b (2D) passes through the axis-aligned box centre ± half."""
+    for s in np.linspace(0.0, 1.0, 21):
+        p = a + s * (b - a)
+        if np.all(np.abs(p - centre) <= half):
+            return True
+    return False
+
+
+class PushSkill:
+    """Builds the steps of one push."""
+
+    def __init__(self, robot: Robot, motions: ArmMotions) -> None:
+        self.robot = robot
+        self.motions = motions
+
+    def steps(self, plan: PushPlan) -> list[Step]:
+        """Close the fingers, go above the landing point, descend, sweep, rise."""
+        hand = self.robot.hand
+        direction = np.array([np.cos(plan.angle), np.sin(plan.angle)])
+        landing = plan.start - LANDING_OFFSET * direction
+        rotation = yaw_down(_wrapped_yaw(plan.angle))
+
+        def close_and_retract():
+            hand.move_rod(0.0)
+            return hand.move_fingers(0.0)
+
+        above = pose(np.array([*landing, TRAVEL_HEIGHT]), rotation)
+        down = pose(np.array([*landing, plan.height]), rotation)
+        sweep_end = pose(np.array([*plan.end, plan.height]), rotation)
+        return [
+            HandMotionStep("close the fingers to push", close_and_retract, {MotionStatus.SUCCEEDED},
+                           "the fingers could not close (something between them)"),
+            self.motions.to_pose("move above the push", above, FINGER_TIP_FRAME),
+            self.motions.line_to("descend to push height", down, FINGER_TIP_FRAME),
+            self.motions.line_to("push", sweep_end, FINGER_TIP_FRAME),
+            self.motions.line_by("rise after the push", np.array([0.0, 0.0, TRAVEL_HEIGHT - plan.height]),
+                                 FINGER_TIP_FRAME),
+        ]
+
+
+def _wrapped_yaw(angle: float) -> float:
+    """Hand yaw for a push along ``angle``: the closed fingers are symmetric, so any of the two
+    opposite yaws works; take the one in [-pi/2, pi/2] (less wrist travel from the pick pose)."""
+    return float((angle + np.pi / 2) % np.pi - np.pi / 2)

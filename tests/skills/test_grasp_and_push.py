@@ -1,0 +1,114 @@
+"""The grasp and push skills on the simulated cell."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from robots.pybullet import ObjectSpec
+from skills.grasp import GraspError, GraspSkill, lift_point_from_pixel
+from skills.kinematics import Kinematics
+from skills.motion import ArmMotions, pose
+from skills.push import PushRefused, PushSkill, plan_push
+from skills.steps import StepStatus, run_steps
+from skills.trajectory import MotionLimits
+
+BOX = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.5, 0.0, None))
+
+
+@pytest.fixture(scope="module")
+def kin() -> Kinematics:
+    return Kinematics()
+
+
+def lift_point_at(cell, point):
+    frame = cell.robot.camera.capture()
+    row, col = frame.project(np.asarray(point))
+    g = cell.hand.geometry
+    return lift_point_from_pixel(frame, (int(round(row)), int(round(col))), g.cup_radius, g.max_seal_angle)
+
+
+def test_grasp_skill_picks_an_isolated_box_into_the_bin(make_cell, kin):
+    cell = make_cell(objects=[BOX])
+    grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
+    lift = lift_point_at(cell, [0.5, 0.0, 0.05])
+    assert lift.position == pytest.approx([0.5, 0.0, 0.05], abs=0.004)
+    assert lift.normal[2] > 0.99
+    target = cell.world.layout.bin("right")
+    report = run_steps(cell.robot, grasp.pick_steps(lift) + grasp.place_steps(target))
+    assert report.success, report.message
+    cell.world.advance(1.0)
+    (state,) = cell.ground_truth()
+    assert state.location == "bin:right"
+
+
+def test_grasp_reports_the_failed_step_and_why(make_cell, kin):
+    pair = [ObjectSpec("a", "box", (0.05, 0.05, 0.05), "red", (0.5, -0.025, None)),
+            ObjectSpec("b", "box", (0.05, 0.05, 0.05), "red", (0.5, 0.025, None))]
+    cell = make_cell(objects=pair)
+    grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin))
+    report = run_steps(cell.robot, grasp.pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05])))
+    assert not report.success
+    assert report.message.startswith("vacuum on and seal")
+    assert "rim over two objects" in report.message
+
+
+def test_lift_point_without_depth_is_refused(make_cell):
+    cell = make_cell()
+    frame = cell.robot.camera.capture()
+    frame.depth[200:260, 300:340] = 0.0
+    with pytest.raises(GraspError, match="no depth"):
+        lift_point_from_pixel(frame, (230, 320), 0.016, np.radians(30))
+
+
+def test_a_cancelled_move_stops_smoothly(make_cell, kin):
+    cell = make_cell()
+    robot = cell.robot
+    motions = ArmMotions(robot, kin)
+    step = motions.to_pose("far", pose(np.array([0.5, 0.2, 0.2])), "cup_tip")
+    step.start()
+    cell.world.advance(0.3)
+    moving = np.abs(robot.arm.joint_velocities()).max()
+    assert moving > 0.2
+    step.cancel()
+    velocities = []
+    for _ in range(60):
+        cell.world.advance(robot.control_period)
+        velocities.append(robot.arm.joint_velocities())
+    velocities = np.array(velocities)
+    assert np.abs(velocities[-1]).max() < 0.02, "the arm came to rest"
+    steps = np.abs(np.diff(velocities, axis=0)).max() / robot.control_period
+    assert steps < 2 * motions.limits.joint_acceleration, "braking stays near the acceleration limit"
+
+
+@pytest.mark.parametrize("direction", [0, 2, 5])
+def test_push_moves_a_box_along_the_commanded_direction(make_cell, kin, direction):
+    cell = make_cell(objects=[BOX])
+    angle = direction * np.pi / 4
+    u = np.array([np.cos(angle), np.sin(angle)])
+    plan = plan_push(cell.world.layout, np.array([0.5, 0.0]) - 0.03 * u, angle, 0.08)
+    report = run_steps(cell.robot, PushSkill(cell.robot, ArmMotions(cell.robot, kin)).steps(plan))
+    assert report.success, report.message
+    moved = cell.ground_truth()[0].pose[:2, 3] - np.array([0.5, 0.0])
+    along = float(moved @ u)
+    across = abs(float(moved @ np.array([-u[1], u[0]])))
+    assert 0.05 < along < 0.12
+    assert across < 0.02
+
+
+def test_push_is_clipped_to_the_workspace_or_refused(make_cell):
+    layout = make_cell().world.layout
+    lo, hi = layout.workspace_bounds()
+    clipped = plan_push(layout, np.array([hi[0] - 0.05, 0.0]), 0.0, 0.1)
+    assert clipped.clipped and clipped.end[0] <= hi[0]
+    with pytest.raises(PushRefused, match="leave the workspace"):
+        plan_push(layout, np.array([hi[0] - 0.001, 0.0]), 0.0, 0.1)
+
+
+def test_step_failure_status_is_reported(make_cell, kin):
+    cell = make_cell()
+    step = ArmMotions(cell.robot, kin).to_pose("unreachable", pose(np.array([2.0, 0.0, 0.2])), "cup_tip")
+    step.start()
+    result = step.poll()
+    assert result.status is StepStatus.FAILURE
+    assert "unreachable" in result.message
