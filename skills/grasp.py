@@ -146,15 +146,20 @@ class GraspSkill:
         return HandMotionStep("extend the suction cup", lambda: hand.move_rod(self.geometry.rod_travel),
                               {MotionStatus.BLOCKED}, "the cup reached full travel without touching a surface")
 
+    def _no_seal_reason(self) -> str:
+        attempt = self.robot.hand.last_suction()
+        return f"no seal ({attempt.outcome.value}: {attempt.detail})" if attempt else "no seal"
+
     def vacuum_on(self) -> Step:
+        """Switch the vacuum on (done at once; :meth:`check_seal` waits for the seal)."""
         hand = self.robot.hand
-
-        def reason() -> str:
-            attempt = hand.last_suction()
-            return f"no seal ({attempt.outcome.value}: {attempt.detail})" if attempt else "no seal"
-
-        return ConditionStep("vacuum on and seal", self.robot, hand.vacuum_sealed, SEAL_TIMEOUT, reason,
+        return ConditionStep("vacuum on", self.robot, lambda: True, 0.0, self._no_seal_reason,
                              on_start=lambda: hand.set_vacuum(True))
+
+    def check_seal(self) -> Step:
+        """Wait up to SEAL_TIMEOUT for the vacuum sensor; fails with the seal model's reason."""
+        return ConditionStep("check the seal", self.robot, self.robot.hand.vacuum_sealed, SEAL_TIMEOUT,
+                             self._no_seal_reason)
 
     def retract_rod(self) -> Step:
         hand = self.robot.hand
@@ -190,7 +195,7 @@ class GraspSkill:
     def pick_steps(self, lift: LiftPoint) -> list[Step]:
         """From the observation pose to the object held and lifted."""
         return [self.prepare(), self.move_above(lift), self.descend(lift), self.extend_rod(), self.vacuum_on(),
-                self.retract_rod(), self.close_fingers(), self.lift(), self.check_held()]
+                self.check_seal(), self.retract_rod(), self.close_fingers(), self.lift(), self.check_held()]
 
     def place_steps(self, target: Bin) -> list[Step]:
         """Carry the held object to ``target`` and let it go."""

@@ -92,6 +92,11 @@ def plan_push(layout: CellLayout, start_xy: np.ndarray, angle: float, distance: 
     return PushPlan(start_c, end_c, float(angle), float(height), clipped)
 
 
+def landing_point(plan: PushPlan) -> np.ndarray:
+    """(x, y) where the fingers touch down: LANDING_OFFSET behind the start, m."""
+    return plan.start - LANDING_OFFSET * np.array([np.cos(plan.angle), np.sin(plan.angle)])
+
+
 def push_height_over(frame: RGBDFrame, xy: np.ndarray, radius: float = 0.02) -> float:
     """Sweep height (m) that clears whatever stands where the fingers land: normally PUSH_HEIGHT.
 
@@ -125,8 +130,7 @@ class PushSkill:
     def steps(self, plan: PushPlan) -> list[Step]:
         """Close the fingers, go above the landing point, descend, sweep, rise."""
         hand = self.robot.hand
-        direction = np.array([np.cos(plan.angle), np.sin(plan.angle)])
-        landing = plan.start - LANDING_OFFSET * direction
+        landing = landing_point(plan)
         rotation = yaw_down(_wrapped_yaw(plan.angle))
 
         def close_and_retract():

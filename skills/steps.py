@@ -173,6 +173,44 @@ class ConditionStep(Step):
         return StepResult.running()
 
 
+class SequenceStep(Step):
+    """Several steps run one after the other as one step (fails at the first failure)."""
+
+    def __init__(self, name: str, steps: Sequence[Step]) -> None:
+        self.name = name
+        self._steps = list(steps)
+        self._index = 0
+
+    def start(self) -> None:
+        self._index = 0
+        self._steps[0].start()
+
+    def poll(self) -> StepResult:
+        while True:
+            result = self._steps[self._index].poll()
+            if result.status is not StepStatus.SUCCESS or self._index == len(self._steps) - 1:
+                return result
+            self._index += 1
+            self._steps[self._index].start()
+
+    def cancel(self) -> None:
+        self._steps[self._index].cancel()
+
+
+class RefusedStep(Step):
+    """A step that could not be made (e.g. a push outside the workspace): fails with the reason."""
+
+    def __init__(self, name: str, reason: str) -> None:
+        self.name = name
+        self._reason = reason
+
+    def start(self) -> None:
+        pass
+
+    def poll(self) -> StepResult:
+        return StepResult.failure(f"{self.name}: {self._reason}")
+
+
 @dataclass(frozen=True)
 class SkillReport:
     """What :func:`run_steps` did: success, the failing step's message, and per-step timing."""

@@ -49,7 +49,7 @@ def test_grasp_reports_the_failed_step_and_why(make_cell, kin):
     grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin))
     report = run_steps(cell.robot, grasp.pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05])))
     assert not report.success
-    assert report.message.startswith("vacuum on and seal")
+    assert report.message.startswith("check the seal")
     assert "rim over two objects" in report.message
 
 

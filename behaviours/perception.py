@@ -1,0 +1,121 @@
+"""Seeing and judging: capture, affordance, Φ, the lift/push decision, classification, emptiness."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from behaviours.base import AFFORDANCE, FRAME, LIFT_POINT, OBJECT_CLASS, PHI, CellBehaviour
+from skills.classify import classify_colour
+from skills.grasp import GraspError, lift_point_from_pixel
+from skills.perception.phi import evaluate_phi
+from skills.workspace import occupied_area, workspace_mask
+
+#: Below this occupied table area (m²) the workspace counts as empty (a 2.5 cm cube covers 6.25 cm²).
+EMPTY_AREA = 2e-4
+
+
+class Capture(CellBehaviour):
+    """Take an RGB-D frame (the arm must be out of the camera's view)."""
+
+    writes = (FRAME,)
+
+    def update(self) -> Status:
+        frame = self.services.robot.camera.capture()
+        self.write(FRAME, frame)
+        self.feedback_message = f"captured {frame.shape[1]}x{frame.shape[0]}"
+        return Status.SUCCESS
+
+
+class WorkspaceEmpty(CellBehaviour):
+    """SUCCESS (and the run finished) when the latest frame shows no object in the workspace."""
+
+    reads = (FRAME,)
+
+    def update(self) -> Status:
+        area = occupied_area(self.read(FRAME), self.services.layout)
+        self.feedback_message = f"occupied {area * 1e4:.1f} cm^2"
+        if area < EMPTY_AREA:
+            services = self.services
+            services.record.finished = True
+            services.emit("workspace_empty")
+            return Status.SUCCESS
+        return Status.FAILURE
+
+
+class ScoreAffordance(CellBehaviour):
+    """The suction affordance map of the latest frame (configured model), zero outside the workspace
+    (objects already in the bins are in view but not to be picked)."""
+
+    reads = (FRAME,)
+    writes = (AFFORDANCE,)
+
+    def update(self) -> Status:
+        frame = self.read(FRAME)
+        affordance = self.services.affordance(frame) * workspace_mask(frame, self.services.layout)
+        self.write(AFFORDANCE, affordance)
+        self.feedback_message = f"max affordance {float(affordance.max()):.2f}"
+        return Status.SUCCESS
+
+
+class EvaluatePhi(CellBehaviour):
+    """Judge the map with Φ and record it (p_M is None when the map has no positive value)."""
+
+    reads = (AFFORDANCE,)
+    writes = (PHI,)
+
+    def update(self) -> Status:
+        services = self.services
+        result = evaluate_phi(self.read(AFFORDANCE), services.phi)
+        self.write(PHI, result)
+        services.record.phi_history.append(round(result.phi, 4))
+        services.emit("phi", phi=round(result.phi, 4), phi_f=round(result.phi_f, 4), phi_d=round(result.phi_d, 4),
+                      v_max=round(result.v_max, 4), p_max=list(result.p_max) if result.p_max else None)
+        self.feedback_message = f"phi {result.phi:.3f}"
+        return Status.SUCCESS
+
+
+class PhiAboveThreshold(CellBehaviour):
+    """The paper's decision: SUCCESS when Φ > threshold (lift), FAILURE otherwise (push)."""
+
+    reads = (PHI,)
+
+    def update(self) -> Status:
+        result = self.read(PHI)
+        self.feedback_message = f"phi {result.phi:.3f} vs {self.services.phi.threshold:.2f}"
+        return Status.SUCCESS if result.above_threshold else Status.FAILURE
+
+
+class ChooseLiftPoint(CellBehaviour):
+    """Turn p_M into a 3D lift point with its surface normal; FAILURE if there is no depth there."""
+
+    reads = (FRAME, PHI)
+    writes = (LIFT_POINT,)
+
+    def update(self) -> Status:
+        geometry = self.services.robot.hand.geometry
+        p_max = self.read(PHI).p_max
+        if p_max is None:
+            self.feedback_message = "the affordance map is zero everywhere: no lift point"
+            return Status.FAILURE
+        try:
+            lift = lift_point_from_pixel(self.read(FRAME), p_max, geometry.cup_radius,
+                                         geometry.max_seal_angle)
+        except GraspError as exc:
+            self.feedback_message = str(exc)
+            return Status.FAILURE
+        self.write(LIFT_POINT, lift)
+        self.feedback_message = f"lift at {lift.position.round(3).tolist()} m"
+        return Status.SUCCESS
+
+
+class Classify(CellBehaviour):
+    """The object's sort class from the colour around the lift pixel (the image only)."""
+
+    reads = (FRAME, LIFT_POINT)
+    writes = (OBJECT_CLASS,)
+
+    def update(self) -> Status:
+        result = classify_colour(self.read(FRAME).rgb, self.read(LIFT_POINT).pixel)
+        self.write(OBJECT_CLASS, result.cls)
+        self.feedback_message = f"class {result.cls} ({result.confidence:.0%} of {result.votes} px)"
+        return Status.SUCCESS

@@ -1,0 +1,74 @@
+"""Active exploration as behaviours: choose a push with the policy, execute it."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from py_trees.common import Status
+
+from behaviours.base import AFFORDANCE, FRAME, PHI, PUSH_ACTION, CellBehaviour, StepBehaviour
+from skills.policy.actions import push_distance_m
+from skills.push import PushRefused, landing_point, plan_push, push_height_over
+from skills.steps import RefusedStep, SequenceStep, Step
+from skills.workspace import occupied_mask, table_point
+
+
+class NoPushPolicy(CellBehaviour):
+    """SUCCESS when the cell has no push policy (static affordance: lift whatever Φ says)."""
+
+    def update(self) -> Status:
+        return Status.SUCCESS if self.services.policy is None else Status.FAILURE
+
+
+class ChoosePush(CellBehaviour):
+    """Ask the push policy (DQN or random) for a push around p_M; FAILURE when there is none (static)."""
+
+    reads = (FRAME, AFFORDANCE, PHI)
+    writes = (PUSH_ACTION,)
+
+    def update(self) -> Status:
+        services = self.services
+        if services.policy is None:
+            self.feedback_message = "no push policy (static affordance)"
+            return Status.FAILURE
+        frame = self.read(FRAME)
+        centre = self.read(PHI).p_max or _occupied_centre(frame, services.layout)
+        if centre is None:
+            self.feedback_message = "nothing to push"
+            return Status.FAILURE
+        action = services.policy.choose(frame, self.read(AFFORDANCE), centre, services.rng)
+        self.write(PUSH_ACTION, action)
+        self.feedback_message = f"push {action.direction} at {action.image_rc}"
+        return Status.SUCCESS
+
+
+def _occupied_centre(frame, layout) -> tuple[int, int] | None:
+    """Pixel (row, col) at the centre of what occupies the workspace (where to push when the map is all zero)."""
+    rows, cols = np.nonzero(occupied_mask(frame, layout))
+    if rows.size == 0:
+        return None
+    return int(np.median(rows)), int(np.median(cols))
+
+
+class ExecutePush(StepBehaviour):
+    """Sweep the closed fingers from the chosen start pixel; one operation, refused pushes included."""
+
+    reads = (FRAME, PUSH_ACTION)
+
+    def make_step(self) -> Step:
+        services = self.services
+        frame, action = self.read(FRAME), self.read(PUSH_ACTION)
+        record = services.record
+        record.operations += 1
+        record.pushes += 1
+        start = table_point(frame, action.image_rc)
+        distance = push_distance_m(frame, action.image_rc)
+        services.emit("push", direction=int(action.direction), start=start[:2].round(4).tolist(),
+                      distance=round(distance, 4))
+        try:
+            plan = plan_push(services.layout, start[:2], action.angle_rad, distance)
+        except PushRefused as exc:
+            return RefusedStep("push", str(exc))
+        plan = replace(plan, height=push_height_over(frame, landing_point(plan)))
+        return SequenceStep("push", services.push.steps(plan))

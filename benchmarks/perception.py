@@ -1,0 +1,252 @@
+"""Speed and quality of the perception skills: Φ, the analytic affordance and the Affordance ConvNet.
+
+Run from the repository root: ``python benchmarks/perception.py [--scenes N] [--seed S]``.  The last
+line printed is one JSON object:
+
+* ``phi_ms``, ``analytic_ms``, ``convnet_ms``: median milliseconds per 640x480 frame (or map) on
+  ray-cast synthetic scenes of boxes; the ConvNet (untrained weights: speed does not depend on them)
+  runs on one CPU thread, pre-processing and upsampling included.
+* ``top1_analytic``, ``top1_convnet``: top-1 suction precision (Zeng et al.): the fraction of scenes
+  whose affordance maximum lies on a pixel where suction lifts exactly one object.  That ground truth
+  comes from the simulated cell's suction model (per-pixel outcomes), which synthetic boxes do not
+  give, so these are null unless :func:`top1_precision` is given a scene source by the simulator.
+* ``sigma_separation``: for each reading of σ ("paper", "rms") and each family of synthetic maps,
+  the area under the ROC curve of Φ and of Φ_f for good vs bad maps, and the balanced accuracy of
+  the decision Φ > threshold.  Families: ``analytic`` (analytic affordance of scenes with isolated
+  boxes vs gathered, tilted and covering ones) and ``blobs`` (ConvNet-like heat maps: lone Gaussian
+  humps vs merged double humps, skewed and ridge-shaped ones).  :func:`sigma_separation` takes any
+  good and bad maps, e.g. the simulator's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+import torch
+
+from robots.interface import RGBDFrame
+from robots.layout import CameraMount
+from skills.perception.analytic import analytic_affordance
+from skills.perception.convnet import AffordanceConvNet
+from skills.perception.phi import PhiConfig, evaluate_phi, phi_separation
+from skills.perception.synthetic import Box, box_on_table, render_boxes
+
+#: Scene i -> (frame, bool HxW mask of the pixels where suction lifts exactly one object).
+SceneSource = Callable[[int], tuple[RGBDFrame, np.ndarray]]
+AffordanceModel = Callable[[RGBDFrame], np.ndarray]
+
+_MOUNT = CameraMount(depth_noise=0.001, missing_depth=0.005)
+_ROWS, _COLS = _MOUNT.height_px, _MOUNT.width
+
+
+def top1_precision(affordance: AffordanceModel, scenes: SceneSource, count: int) -> float:
+    """Fraction of ``count`` scenes whose affordance maximum (argmax) lies in the scene's success mask."""
+    if count < 1:
+        raise ValueError(f"top1_precision needs at least one scene, got count={count}")
+    hits = 0
+    for i in range(count):
+        frame, lifts_one = scenes(i)
+        hits += bool(lifts_one.flat[int(np.argmax(affordance(frame)))])
+    return hits / count
+
+
+def sigma_separation(maps_good: list[np.ndarray], maps_bad: list[np.ndarray]) -> dict[str, dict[str, float]]:
+    """Per σ reading: AUC of Φ and of Φ_f (good ranked above bad) and the balanced accuracy of the
+    decision Φ > threshold."""
+    out = {}
+    for mode in ("paper", "rms"):
+        config = PhiConfig(sigma_mode=mode)
+        good = [evaluate_phi(m, config).above_threshold for m in maps_good]
+        bad = [evaluate_phi(m, config).above_threshold for m in maps_bad]
+        out[mode] = {
+            "auc_phi": round(phi_separation(maps_good, maps_bad, config), 3),
+            "auc_phi_f": round(phi_separation(maps_good, maps_bad, config, component="phi_f"), 3),
+            "balanced_accuracy": round((np.mean(good) + 1 - np.mean(bad)) / 2, 3),
+        }
+    return out
+
+
+# --- synthetic scenes of boxes (metres, world frame; the camera looks down at (0.5, 0)) ------------
+
+
+def _random_box(
+    rng: np.random.Generator, x: float, y: float, yaw: float | None = None, tilt: float = 0.0
+) -> Box:
+    """A box of random size (sides 55-90 mm, height 30-80 mm) and colour, of random yaw unless given."""
+    size = (rng.uniform(0.055, 0.09), rng.uniform(0.055, 0.09), rng.uniform(0.03, 0.08))
+    color = tuple(int(c) for c in rng.integers(40, 230, 3))
+    yaw = rng.uniform(0, np.pi) if yaw is None else yaw
+    return box_on_table(x, y, size, yaw=yaw, tilt=tilt, color=color)
+
+
+def isolated_boxes(rng: np.random.Generator) -> list[Box]:
+    """One to three upright boxes at least 3 cm apart."""
+    boxes: list[Box] = []
+    while len(boxes) < rng.integers(1, 4):
+        box = _random_box(rng, rng.uniform(0.38, 0.62), rng.uniform(-0.15, 0.15))
+        if all(_gap(box, other) > 0.03 for other in boxes):
+            boxes.append(box)
+    return boxes
+
+
+def _gap(a: Box, b: Box) -> float:
+    """Distance between the footprints' circumscribed circles, metres (a lower bound on the gap)."""
+    between = np.hypot(a.center[0] - b.center[0], a.center[1] - b.center[1])
+    return float(between - np.hypot(*a.size[:2]) / 2 - np.hypot(*b.size[:2]) / 2)
+
+
+def gathered_pair(rng: np.random.Generator) -> list[Box]:
+    """Two boxes of equal height and yaw touching face to face (one flat surface to the camera)."""
+    first = _random_box(rng, rng.uniform(0.42, 0.58), rng.uniform(-0.1, 0.1))
+    second_size = (rng.uniform(0.055, 0.09), rng.uniform(0.055, 0.09), first.size[2])
+    axis = first.rotation[:2, 0]
+    x, y = np.asarray(first.center[:2]) + axis * (first.size[0] + second_size[0]) / 2
+    yaw = float(np.arctan2(axis[1], axis[0]))
+    return [first, box_on_table(x, y, second_size, yaw=yaw, color=(90, 160, 200))]
+
+
+def tilted_box(rng: np.random.Generator) -> list[Box]:
+    """One box tipped 15-30° (the hand seals up to 30°)."""
+    return [
+        _random_box(
+            rng, rng.uniform(0.42, 0.58), rng.uniform(-0.1, 0.1), tilt=np.radians(rng.uniform(15, 30))
+        )
+    ]
+
+
+def covering_pair(rng: np.random.Generator) -> list[Box]:
+    """A box leaning on another: its far edge rests on the lower box's top, its near edge on the table."""
+    lower = _random_box(rng, rng.uniform(0.42, 0.58), rng.uniform(-0.1, 0.1), yaw=0.0)
+    size = (rng.uniform(0.06, 0.09), rng.uniform(0.08, 0.11), rng.uniform(0.02, 0.04))
+    tilt = float(np.arcsin(min(0.9, lower.size[2] / size[1])))
+    y = lower.center[1] + lower.size[1] / 2
+    upper = box_on_table(lower.center[0], y, size, tilt=tilt, color=(200, 200, 80))
+    return [lower, upper]
+
+
+def analytic_maps(rng: np.random.Generator, count: int) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Analytic affordance maps of ``count`` isolated-box scenes and ``count`` bad ones (a third each
+    gathered, tilted, covering)."""
+    bad_scenes = (gathered_pair, tilted_box, covering_pair)
+    good = [analytic_affordance(render_boxes(isolated_boxes(rng), _MOUNT, rng)) for _ in range(count)]
+    bad = [analytic_affordance(render_boxes(bad_scenes[i % 3](rng), _MOUNT, rng)) for i in range(count)]
+    return good, bad
+
+
+# --- ConvNet-like heat maps (pixels) --------------------------------------------------------------
+
+_GRID_ROWS, _GRID_COLS = np.mgrid[0:_ROWS, 0:_COLS].astype(np.float32)
+
+
+def _hump(center: tuple[float, float], spread: float, aspect: float = 1.0, angle: float = 0.0) -> np.ndarray:
+    """A Gaussian hump of peak 1: ``spread`` px along its major axis (at ``angle`` rad from the
+    columns), ``spread / aspect`` across."""
+    du, dv = _GRID_COLS - center[1], _GRID_ROWS - center[0]
+    along = du * np.cos(angle) + dv * np.sin(angle)
+    across = -du * np.sin(angle) + dv * np.cos(angle)
+    return np.exp(-0.5 * ((along / spread) ** 2 + (across * aspect / spread) ** 2))
+
+
+def _merged_pair(rng: np.random.Generator, center: np.ndarray, spread: float) -> np.ndarray:
+    """Two humps 1.2-2.2 spreads apart: one elongated hump, as two gathered objects look."""
+    angle = rng.uniform(0, np.pi)
+    offset = np.array([np.sin(angle), np.cos(angle)]) * rng.uniform(1.2, 2.2) * spread / 2
+    return _hump(center + offset, spread, 1.2, angle) + rng.uniform(0.7, 1) * _hump(
+        center - offset, spread, 1.2, angle
+    )
+
+
+def _skewed_hump(rng: np.random.Generator, center: np.ndarray, spread: float) -> np.ndarray:
+    """A hump cut off on one side (a logistic ramp across it), as a tilted object looks."""
+    angle = rng.uniform(0, np.pi)
+    ramp = ((_GRID_COLS - center[1]) * np.cos(angle) + (_GRID_ROWS - center[0]) * np.sin(angle)) / spread
+    return _hump(center, spread) / (1 + np.exp(-3 * ramp))
+
+
+def _ridge(rng: np.random.Generator, center: np.ndarray, spread: float) -> np.ndarray:
+    """A flat-topped ridge 4-8 spreads long, as the boundary of two overlapping objects looks."""
+    along = np.maximum(0, np.abs(_GRID_COLS - center[1]) - rng.uniform(2, 4) * spread)
+    return np.exp(-0.5 * (((_GRID_ROWS - center[0]) ** 2 + along**2) / (0.5 * spread) ** 2))
+
+
+def blob_maps(rng: np.random.Generator, count: int) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """``count`` good ConvNet-like maps (a lone hump of spread 10-25 px, a lower one far away) and
+    ``count`` bad ones (a third each merged pair, skewed hump, ridge), all with smooth noise."""
+
+    def noise() -> np.ndarray:
+        coarse = rng.normal(0, 0.02, (_ROWS // 8, _COLS // 8)).astype(np.float32)
+        return np.kron(coarse, np.ones((8, 8), np.float32))
+
+    def center() -> np.ndarray:
+        return np.array([rng.uniform(120, _ROWS - 120), rng.uniform(160, _COLS - 160)])
+
+    good, bad = [], []
+    for i in range(count):
+        spread = rng.uniform(10, 25)
+        c = center()
+        lone = _hump(c, spread, rng.uniform(1, 2), rng.uniform(0, np.pi))
+        far = _hump((c[0], c[1] + (200 if c[1] < _COLS / 2 else -200)), 15)
+        good.append(rng.uniform(0.85, 1.0) * np.maximum(lone, rng.uniform(0.4, 0.7) * far) + noise())
+        shape = (_merged_pair, _skewed_hump, _ridge)[i % 3](rng, center(), spread)
+        bad.append(rng.uniform(0.85, 1.0) * shape / shape.max() + noise())
+    return good, bad
+
+
+# --- timings ----------------------------------------------------------------------------------------
+
+
+def _median_ms(function: Callable[[object], object], inputs: list, repeats: int) -> float:
+    """Median milliseconds of ``function(x)`` over ``repeats`` calls on each of ``inputs`` (after one
+    warm-up call)."""
+    function(inputs[0])
+    times = []
+    for x in inputs:
+        for _ in range(repeats):
+            start = time.perf_counter()
+            function(x)
+            times.append(time.perf_counter() - start)
+    return round(1e3 * statistics.median(times), 2)
+
+
+def timings(frames: list[RGBDFrame], maps: list[np.ndarray], repeats: int = 5) -> dict[str, float]:
+    """Median ms per frame of the analytic map and the ConvNet (one thread) and per map of Φ."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        convnet_ms = _median_ms(AffordanceConvNet().eval().predict, frames, repeats)
+    finally:
+        torch.set_num_threads(threads)
+    return {
+        "phi_ms": _median_ms(evaluate_phi, maps, repeats),
+        "analytic_ms": _median_ms(analytic_affordance, frames, repeats),
+        "convnet_ms": convnet_ms,
+    }
+
+
+def main(argv: list[str] | None = None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenes", type=int, default=30, help="good and bad maps per family (default 30)")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+
+    frames = [render_boxes(isolated_boxes(rng) + gathered_pair(rng), _MOUNT, rng) for _ in range(4)]
+    analytic_good, analytic_bad = analytic_maps(rng, args.scenes)
+    blobs_good, blobs_bad = blob_maps(rng, args.scenes)
+    result = timings(frames, [analytic_affordance(f) for f in frames] + blobs_bad[:4])
+    result |= {"top1_analytic": None, "top1_convnet": None}
+    result["sigma_separation"] = {
+        "analytic": sigma_separation(analytic_good, analytic_bad),
+        "blobs": sigma_separation(blobs_good, blobs_bad),
+    }
+    print(json.dumps(result))
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,82 @@
+"""``pickcell run``: run a scenario's tree to the end with a live progress line, then write the report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from cell.cell import Cell
+from cell.recording import RunRecorder
+from cell.report import plot_phi, render_tree_png, write_json
+
+
+def progress_line(cell: Cell) -> str:
+    """One line of the run's state: objects picked, operations, Φ, times."""
+    record = cell.record
+    phi = f"{record.phi_history[-1]:.3f}" if record.phi_history else "  -  "
+    total = cell.scenario.object_count
+    return (f"picked {record.lifts_succeeded}/{total}  ops {record.operations:3d} (pushes {record.pushes}, "
+            f"lifts {record.lift_attempts})  Φ {phi}  sim {cell.robot.clock.now():6.1f} s  wall {cell._wall:5.1f} s")
+
+
+def run_scenario(path: str | Path, seed: int | None = None, report_dir: Path | None = None, gui: bool = False,
+                 live: bool = True, **options) -> dict:
+    """Run one scenario; write ``report_dir`` (report.json, phi.png, tree.png, overlays/, run.gif)."""
+    cell = Cell.from_scenario(path, seed=seed, gui=gui, **options)
+    stream = sys.stderr
+    recorder = None
+    if report_dir is not None:
+        report_dir.mkdir(parents=True, exist_ok=True)
+        recorder = RunRecorder(cell, report_dir)
+        render_tree_png(cell.root, report_dir)
+    interactive = live and stream.isatty()
+
+    def show(c: Cell) -> None:
+        if interactive:
+            stream.write("\r\033[K" + progress_line(c))
+        else:
+            stream.write(progress_line(c) + "\n")
+        stream.flush()
+
+    started = time.perf_counter()
+    try:
+        cell.run(progress=show if live else None)
+    except KeyboardInterrupt:
+        cell.record.stop_reason = "interrupted by the user"
+        raise
+    finally:
+        cell.stop()  # an interrupted motion brakes smoothly before the report is taken
+        if interactive:
+            stream.write("\n")
+        report = cell.report()
+        if report_dir is not None:
+            write_json(report_dir / "report.json", report)
+            plot_phi(report_dir / "phi.png", {report["policy"]: report["phi_history"]}, cell.services.phi.threshold,
+                     f"{cell.scenario.name}: Φ over operations")
+            recorder.write_animation()
+        cell.close()
+    report["wall_seconds_total"] = round(time.perf_counter() - started, 3)
+    return report
+
+
+def summary(report: dict) -> str:
+    """The closing lines printed after a run."""
+    verdict = "success" if report["success"] else f"stopped: {report['stop_reason'] or 'not finished'}"
+    return (f"{report['scenario_name']} (seed {report['seed']}, policy {report['policy']}, affordance "
+            f"{report['affordance']}): {verdict}\n"
+            f"  objects {report['objects_total']}: sorted correctly {report['objects_sorted_correctly']}, "
+            f"picked {report['objects_picked']}, lost {report['objects_lost']}\n"
+            f"  operations {report['operations']} (pushes {report['pushes']}, lift attempts {report['lift_attempts']}, "
+            f"lifts succeeded {report['lifts_succeeded']})\n"
+            f"  simulated {report['sim_seconds']:.1f} s, wall {report['wall_seconds']:.1f} s")
+
+
+def run_command(args: argparse.Namespace) -> int:
+    report_dir = Path(args.report) if args.report else None
+    report = run_scenario(args.scenario, seed=args.seed, report_dir=report_dir, gui=args.gui)
+    print(summary(report))
+    if report_dir is not None:
+        print(f"  report: {report_dir / 'report.json'}")
+    return 0

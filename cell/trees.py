@@ -1,0 +1,192 @@
+"""Tree factories: the cell's tasks composed from the behaviours of ``behaviours/``.
+
+A tree factory is any callable ``factory(goal_objects: int | None = None) -> Behaviour`` returning the
+root of a tree whose one pass is one *operation* (a push or a lift): the runner ticks the root until
+it is no longer RUNNING, then starts the next pass.  The run is over when a pass leaves
+``record.finished`` set (the workspace is empty, or ``goal_objects`` objects were lifted) or a
+guard fails (the operations budget, the paper's three-failed-lifts rule).
+
+Built-in factories, by name (``tree:`` in a scenario file):
+
+- ``static_pick_and_sort``: always lift at the affordance map's best point;
+- ``active_pick_and_sort``: the paper's pipeline: push (policy: DQN or random) until Φ reaches the
+  threshold, then lift; without a policy it falls back to lifting;
+- ``paper_sim``: the paper's simulation protocol: remove the object at p_M once Φ passes the
+  threshold, push otherwise;
+Write your own in any importable module and name it ``module:function`` in the scenario;
+``cell/examples/one_class.py`` is a documented example (sort only the red objects).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import py_trees
+from py_trees.behaviour import Behaviour
+from py_trees.composites import Selector, Sequence
+from py_trees.decorators import FailureIsSuccess
+
+from behaviours.grasping import (
+    AbortLift,
+    BeginLift,
+    CheckSeal,
+    CloseFingers,
+    ExtendSuction,
+    Lift,
+    LiftSucceeded,
+    MoveToBin,
+    MoveToLiftPoint,
+    MoveToObservePose,
+    OpenFingers,
+    Release,
+    RemoveAtLiftPoint,
+    RetractRod,
+    VacuumOn,
+)
+from behaviours.guards import EnoughObjects, LiftFailureGuard, OperationsBudget
+from behaviours.perception import (
+    Capture,
+    ChooseLiftPoint,
+    Classify,
+    EvaluatePhi,
+    PhiAboveThreshold,
+    ScoreAffordance,
+    WorkspaceEmpty,
+)
+from behaviours.pushing import ChoosePush, ExecutePush, NoPushPolicy
+
+TreeFactory = Callable[..., Behaviour]
+
+
+# -- building blocks ---------------------------------------------------------------------------------
+def guards() -> Behaviour:
+    """The run's stop rules, checked before every operation."""
+    return Sequence("guards", memory=False, children=[OperationsBudget(), LiftFailureGuard()])
+
+
+def observe() -> Behaviour:
+    """Arm out of the camera's view, then capture."""
+    return Sequence("observe", memory=True, children=[MoveToObservePose(), Capture()])
+
+
+def judge(*refine: Behaviour) -> Behaviour:
+    """Affordance map (then the ``refine`` behaviours, e.g. a mask), then Φ."""
+    return Sequence("judge", memory=True, children=[ScoreAffordance(), *refine, EvaluatePhi()])
+
+
+def finished(goal_objects: int | None, done: Behaviour | None = None) -> Behaviour:
+    """SUCCESS when the run's goal is reached: ``done`` (default: the workspace is empty) or
+    ``goal_objects`` objects lifted."""
+    done = done or WorkspaceEmpty()
+    if goal_objects is None:
+        return done
+    return Selector("finished?", memory=False, children=[EnoughObjects(goal_objects), done])
+
+
+def pick_and_place() -> Behaviour:
+    """The paper's grasp: suction lift, retract between the fingers, close, lift, carry, release.
+
+    A failure anywhere aborts the lift (vent, retract, open) and counts toward the same-object rule;
+    the operation itself then ends normally.
+    """
+    attempt = Sequence("pick and place", memory=True, children=[
+        OpenFingers(), MoveToLiftPoint(), ExtendSuction(), VacuumOn(), CheckSeal(), RetractRod(),
+        CloseFingers(), Lift(), LiftSucceeded(), MoveToBin(), Release()])
+    return Sequence("lift", memory=True, children=[
+        ChooseLiftPoint(), Classify(), BeginLift(), Selector("lift or abort", memory=True, children=[
+            attempt, AbortLift()])])
+
+
+def push() -> Behaviour:
+    """Ask the policy for a push and make it; a refused or failed push still ends the operation."""
+    return Sequence("push", memory=True, children=[ChoosePush(), FailureIsSuccess("push done", ExecutePush())])
+
+
+def operation_tree(name: str, operate: Behaviour, goal_objects: int | None, judgement: Behaviour | None = None,
+                   done: Behaviour | None = None) -> Behaviour:
+    """One pass: guards, observe, then finish (``done``) or judge (default :func:`judge`) and ``operate``."""
+    work = Sequence("judge and operate", memory=True, children=[judgement or judge(), operate])
+    return Sequence(name, memory=True, children=[
+        guards(), observe(), Selector("finish or operate", memory=True, children=[finished(goal_objects, done), work])])
+
+
+# -- the built-in trees -----------------------------------------------------------------------------------
+def static_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
+    """Lift at the best affordance every time (the paper's "static affordance map" baseline)."""
+    return operation_tree("static pick and sort", pick_and_place(), goal_objects)
+
+
+def active_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
+    """Push until Φ reaches the threshold, then lift (the paper's active exploration)."""
+    lift_now = Selector("lift now?", memory=False, children=[PhiAboveThreshold(), NoPushPolicy()])
+    decide = Selector("lift or push", memory=True, children=[
+        Sequence("lift when the map is good", memory=True, children=[lift_now, pick_and_place()]),
+        push(),
+    ])
+    return operation_tree("active pick and sort", decide, goal_objects)
+
+
+def paper_sim(goal_objects: int | None = 5) -> Behaviour:
+    """The paper's simulation protocol: remove the object at p_M when Φ passes, else push."""
+    decide = Selector("remove or push", memory=True, children=[
+        Sequence("good map: remove", memory=True, children=[PhiAboveThreshold(), ChooseLiftPoint(),
+                                                            RemoveAtLiftPoint()]),
+        push(),
+    ])
+    return operation_tree("paper simulation protocol", decide, goal_objects)
+
+
+BUILTIN_TREES: dict[str, TreeFactory] = {
+    "static_pick_and_sort": static_pick_and_sort,
+    "active_pick_and_sort": active_pick_and_sort,
+    "paper_sim": paper_sim,
+}
+
+
+def build_tree(tree: str, protocol: str = "pick-and-sort", goal_objects: int | None = None) -> Behaviour:
+    """The root for a scenario's ``tree`` (built-in name or "module:function") under ``protocol``;
+    the paper-sim protocol always uses :func:`paper_sim` (its goal defaults to 5 removals)."""
+    from cell.errors import UserError
+    from cell.scenario import load_tree_factory
+
+    if protocol == "paper-sim":
+        return paper_sim() if goal_objects is None else paper_sim(goal_objects)
+    factory = BUILTIN_TREES.get(tree) or load_tree_factory(tree)
+    root = factory(goal_objects=goal_objects)
+    if not isinstance(root, Behaviour):
+        raise UserError(f"tree {tree} returned {type(root).__name__}, not a py_trees behaviour")
+    return root
+
+
+def render_tree(root: Behaviour, fmt: str = "ascii") -> str:
+    """The tree as text: ``ascii`` (py_trees' unicode art) or ``dot`` (Graphviz source)."""
+    if fmt == "ascii":
+        return py_trees.display.unicode_tree(root)
+    if fmt == "dot":
+        return py_trees.display.dot_tree(root).to_string()
+    raise ValueError(f"unknown tree format {fmt!r} (ascii, dot, png)")
+
+
+def tree_command(args) -> int:
+    """``pickcell tree SCENARIO --format ascii|dot|png [--output FILE]``."""
+    from pathlib import Path
+
+    from cell.errors import UserError
+    from cell.report import render_tree_png
+    from cell.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    root = build_tree(scenario.tree, scenario.protocol)
+    if args.format == "png":
+        target = Path(args.output or f"{Path(args.scenario).stem}_tree.png")
+        written = render_tree_png(root, target.parent, target.stem)
+        if written is None:
+            raise UserError("pickcell tree --format png needs Graphviz's `dot` (apt-get install graphviz)")
+        print(written)
+        return 0
+    text = render_tree(root, args.format)
+    if args.output:
+        Path(args.output).write_text(text + "\n")
+    else:
+        print(text)
+    return 0

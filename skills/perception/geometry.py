@@ -1,0 +1,42 @@
+"""Per-pixel camera geometry of an :class:`RGBDFrame` as float32 images, for image filters.
+
+A pixel (row, col) with depth z deprojects to the camera-frame point
+P = z · (x_per_z[col], y_per_z[row], 1) (x right, y down, z forward, metres).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robots.interface import CameraIntrinsics, RGBDFrame
+
+
+def valid_depth(depth: np.ndarray) -> np.ndarray:
+    """Bool HxW: True where ``depth`` (metres) holds a reading (finite and > 0)."""
+    return np.isfinite(depth) & (depth > 0)
+
+
+def ray_slopes(intrinsics: CameraIntrinsics, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(x_per_z (1, W), y_per_z (H, 1)) float32: the camera-frame x/z of each column and y/z of each row
+    of an image of ``shape`` (H, W)."""
+    h, w = shape
+    x_per_z = (np.arange(w, dtype=np.float32) - np.float32(intrinsics.cx)) / np.float32(intrinsics.fx)
+    y_per_z = (np.arange(h, dtype=np.float32) - np.float32(intrinsics.cy)) / np.float32(intrinsics.fy)
+    return x_per_z[None, :], y_per_z[:, None]
+
+
+def world_up_in_camera(frame: RGBDFrame) -> np.ndarray:
+    """The world's +z axis in the camera frame, (3,) float32 unit vector."""
+    return np.asarray(frame.world_T_camera[2, :3], dtype=np.float32)
+
+
+def height_above_table(frame: RGBDFrame, table_height: float = 0.0) -> np.ndarray:
+    """World z of every pixel's point minus ``table_height``, HxW float32 metres; NaN where depth is
+    missing."""
+    depth = np.asarray(frame.depth, dtype=np.float32)
+    z = np.where(valid_depth(depth), depth, np.float32(np.nan))
+    x_per_z, y_per_z = ray_slopes(frame.intrinsics, z.shape)
+    up = world_up_in_camera(frame)
+    offset = np.float32(frame.world_T_camera[2, 3] - table_height)
+    # world z = up . P + t_z with P = z * (x_per_z, y_per_z, 1)
+    return z * (up[0] * x_per_z + up[1] * y_per_z + up[2]) + offset

@@ -1,0 +1,314 @@
+"""The metric Φ of an affordance map (Deng et al. 2019, "The metric of affordance map").
+
+Φ = λ_f·Φ_f + λ_d·Φ_d + λ_v·v_M judges whether the best suction point of a map is worth trying:
+
+* v_M, p_M: the map's maximum and where it is, p_M = argmax (first in row-major order on ties).
+* The region: the map binarised at ``region_level``·v_M; the 8-connected component holding p_M.
+* Φ_f = exp(-σ) (flatness): a 2D Gaussian ŝ is fitted to the values s of the region's pixels, and σ
+  measures the relative deviation e = (ŝ - s)/v_M over every pixel of the region's bounding box
+  (m rows x n columns, the paper's double sum; so a neighbour reaching into the box counts too).
+  A lone object gives a compact, Gaussian-like hump; piled-up or tilted ones a "directional" one.
+* Φ_d = min(min_i ||p_M - p_i|| / a, 1) (interpeak interval), a = (w + l)/2 the mean side of the
+  region's bounding box, p_i the other peaks; 1 when there are none.  Close peaks mean objects
+  crowding the lift point.
+
+The map is sanitised first: NaN -> 0, +inf -> 1, -inf -> 0, then clipped to [0, 1], so Φ is in
+[0, 1] and finite for any input.  A map with no positive value (or no pixel) has Φ = 0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import cv2
+import numpy as np
+
+SigmaMode = Literal["paper", "rms"]
+
+# Above this many bounding-box pixels the Gaussian fit and σ use a regular subsample (stride grid).
+_MAX_FIT_SAMPLES = 16384
+# The fitted Gaussian may be no wider (standard deviation) than this many region bounding-box sides;
+# it keeps a flat or bowl-shaped region's fit a Gaussian (a peak), as the metric assumes.
+_MAX_SPREAD_SIDES = 2.0
+# At most this many peaks inside p_M's region, the nearest, get the dip test (a bound for noisy maps).
+_MAX_DIP_TESTS = 64
+
+
+@dataclass(frozen=True)
+class PhiConfig:
+    """Parameters of :func:`evaluate_phi`.  Fractions are of the map's maximum v_M.
+
+    Attributes:
+        lambda_f, lambda_d, lambda_v: weights of Φ_f, Φ_d and v_M; non-negative, summing to 1.
+        threshold: Φ above which the map is good enough to lift (the paper's 0.85).
+        region_level: binarisation level of the region around p_M.
+        sigma_mode: how σ aggregates e over the m x n bounding box.  "paper" is the printed formula
+            σ = sqrt(Σ e²)/(m·n); "rms" is the root mean square σ = sqrt(Σ e²/(m·n)).  The printed
+            one divides the RMS by sqrt(m·n) (by 40 for a 40x40 px region), so Φ_f > 0.99 for
+            almost any map and Φ stops telling gathered objects from lone ones; on synthetic maps
+            "rms" separates them (benchmarks/perception.py measures both, on any maps given).
+        peak_window: side, pixels (odd), of the window a peak must be the maximum of.
+        peak_floor: lowest value an other peak may have.
+        peak_dip: how far below the lower of two peaks in the same region the map must dip on the
+            segment between them for them to count as separate peaks.
+    """
+
+    lambda_f: float = 0.75
+    lambda_d: float = 0.15
+    lambda_v: float = 0.10
+    threshold: float = 0.85
+    region_level: float = 0.5
+    sigma_mode: SigmaMode = "rms"
+    peak_window: int = 7
+    peak_floor: float = 0.3
+    peak_dip: float = 0.1
+
+    def __post_init__(self) -> None:
+        weights = {"lambda_f": self.lambda_f, "lambda_d": self.lambda_d, "lambda_v": self.lambda_v}
+        for name, value in weights.items():
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"PhiConfig.{name} must be a non-negative number, got {value!r}")
+        if abs(sum(weights.values()) - 1.0) > 1e-6:
+            raise ValueError(
+                "PhiConfig weights lambda_f + lambda_d + lambda_v must sum to 1, got "
+                f"{self.lambda_f} + {self.lambda_d} + {self.lambda_v} = {sum(weights.values())}"
+            )
+        for name in ("threshold", "peak_floor", "peak_dip"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"PhiConfig.{name} must be in [0, 1], got {getattr(self, name)!r}")
+        if not 0.0 < self.region_level <= 1.0:
+            raise ValueError(f"PhiConfig.region_level must be in (0, 1], got {self.region_level!r}")
+        if self.sigma_mode not in ("paper", "rms"):
+            raise ValueError(f"PhiConfig.sigma_mode must be 'paper' or 'rms', got {self.sigma_mode!r}")
+        if not (isinstance(self.peak_window, int) and self.peak_window >= 3 and self.peak_window % 2):
+            raise ValueError(f"PhiConfig.peak_window must be an odd integer >= 3, got {self.peak_window!r}")
+
+
+@dataclass(frozen=True)
+class PixelBox:
+    """An axis-aligned box of pixels: top-left (row, col) and size (height rows, width columns)."""
+
+    row: int
+    col: int
+    height: int
+    width: int
+
+    @property
+    def center(self) -> tuple[float, float]:
+        """(row, col) of the box's centre, pixels."""
+        return self.row + (self.height - 1) / 2, self.col + (self.width - 1) / 2
+
+
+@dataclass(frozen=True, eq=False)
+class PhiResult:
+    """Φ of one affordance map and the pieces it is made of.
+
+    Attributes:
+        phi: Φ in [0, 1].
+        phi_f: flatness Φ_f = exp(-σ) in [0, 1].
+        phi_d: interpeak interval Φ_d in [0, 1].
+        v_max: the map's maximum v_M in [0, 1] (after sanitising).
+        sigma: σ of the Gaussian fit's relative deviation (inf when the map has no region).
+        p_max: (row, col) of the maximum p_M, the lift point; None when no value is positive.
+        region_box: bounding box of the region around p_M; None when no value is positive.
+        region_mask: bool array of region_box's shape, True on the region's pixels ((0, 0) if none).
+        other_peaks: (row, col) of the other peaks, nearest to p_M first.
+        above_threshold: Φ > the config's threshold (the map is good enough to lift).
+    """
+
+    phi: float
+    phi_f: float
+    phi_d: float
+    v_max: float
+    sigma: float
+    p_max: tuple[int, int] | None
+    region_box: PixelBox | None
+    region_mask: np.ndarray
+    other_peaks: tuple[tuple[int, int], ...]
+    above_threshold: bool
+
+
+def sanitize_affordance(affordance: np.ndarray) -> np.ndarray:
+    """``affordance`` as a float32 2D array in [0, 1]: NaN -> 0, +inf -> 1, -inf -> 0, then clipped."""
+    values = np.asarray(affordance, dtype=np.float32)
+    if values.ndim != 2:
+        raise ValueError(f"an affordance map must be a 2D array (rows, cols), got shape {values.shape}")
+    values = np.clip(values, 0.0, 1.0)  # a copy; +inf -> 1, -inf -> 0, NaN stays
+    missing = np.isnan(values)
+    if missing.any():
+        values[missing] = 0.0
+    return values
+
+
+def evaluate_phi(affordance: np.ndarray, config: PhiConfig = PhiConfig()) -> PhiResult:
+    """Φ of an affordance map (2D, values expected in [0, 1]; see :func:`sanitize_affordance`)."""
+    s = sanitize_affordance(affordance)
+    if s.size == 0 or not s.any():
+        return PhiResult(0.0, 0.0, 0.0, 0.0, math.inf, None, None, np.zeros((0, 0), bool), (), False)
+    flat_index = int(np.argmax(s))
+    p_max = divmod(flat_index, s.shape[1])
+    v_max = float(s.flat[flat_index])
+
+    relative = s / np.float32(v_max)  # in [0, 1] with maximum 1: every level below is a fraction of v_M
+
+    region, box = _region(relative, p_max, config.region_level)
+    box_rows = slice(box.row, box.row + box.height)
+    box_cols = slice(box.col, box.col + box.width)
+    region_mask = region[box_rows, box_cols].copy()
+    region_mask.flags.writeable = False
+
+    rms = _gaussian_fit_rms(relative[box_rows, box_cols], region_mask)
+    sigma = rms if config.sigma_mode == "rms" else rms / math.sqrt(box.height * box.width)
+    phi_f = math.exp(-sigma)
+
+    peaks = _other_peaks(relative, p_max, region, config)
+    a = (box.height + box.width) / 2
+    phi_d = min(_distance(p_max, peaks[0]) / a, 1.0) if peaks else 1.0
+
+    phi = config.lambda_f * phi_f + config.lambda_d * phi_d + config.lambda_v * v_max
+    phi = min(max(phi, 0.0), 1.0)
+    return PhiResult(
+        phi=phi,
+        phi_f=phi_f,
+        phi_d=phi_d,
+        v_max=v_max,
+        sigma=sigma,
+        p_max=p_max,
+        region_box=box,
+        region_mask=region_mask,
+        other_peaks=peaks,
+        above_threshold=phi > config.threshold,
+    )
+
+
+def push_reward(phi_prev: float, phi_now: float, delta: float = 0.01) -> float:
+    """The push policy's reward: +1 if Φ rose by more than ``delta`` (Φ_i > Φ_{i-1} + δ), else -1."""
+    return 1.0 if phi_now > phi_prev + delta else -1.0
+
+
+def phi_separation(
+    maps_good: list[np.ndarray],
+    maps_bad: list[np.ndarray],
+    config: PhiConfig = PhiConfig(),
+    component: Literal["phi", "phi_f", "phi_d"] = "phi",
+) -> float:
+    """How well Φ (or one of its terms, ``component``) ranks good maps above bad ones: the probability
+    that a random good map scores higher than a random bad one, ties counting half (the area under
+    the ROC curve).  1 separates perfectly, 0.5 is chance."""
+    if not maps_good or not maps_bad:
+        raise ValueError("phi_separation needs at least one good and one bad map")
+    good = np.array([getattr(evaluate_phi(m, config), component) for m in maps_good])[:, None]
+    bad = np.array([getattr(evaluate_phi(m, config), component) for m in maps_bad])[None, :]
+    return float(np.mean((good > bad) + 0.5 * (good == bad)))
+
+
+def _region(s: np.ndarray, p_max: tuple[int, int], level: float) -> tuple[np.ndarray, PixelBox]:
+    """Bool mask of the 8-connected component of ``s >= level`` holding p_max, and its bounding box."""
+    binary = (s >= np.float32(level)).astype(np.uint8)
+    labels = cv2.connectedComponents(binary, connectivity=8)[1]
+    region = labels == labels[p_max]
+    col, row, width, height = cv2.boundingRect(region.astype(np.uint8))
+    return region, PixelBox(row, col, height, width)
+
+
+def _gaussian_fit_rms(s: np.ndarray, mask: np.ndarray) -> float:
+    """Root mean square over the whole box of ŝ - s, ŝ the Gaussian fitted to ``s`` on ``mask``.
+
+    ``s`` is the box's values divided by v_M (so the deviation is already relative), positive on
+    ``mask``.  The fit is
+    Guo's weighted linear least squares: log s = c0 + c1 u + c2 v + c3 u² + c4 uv + c5 v² with
+    weights s² over the region's pixels, (u, v) the box's column and row coordinates scaled to about
+    [-1, 1].  If the quadratic part is not a peak of at most ``_MAX_SPREAD_SIDES`` box sides' spread,
+    its curvatures are clamped to that and the linear part refitted.
+    """
+    height, width = s.shape
+    stride = max(1, math.ceil(math.sqrt(height * width / _MAX_FIT_SAMPLES)))
+    s, mask = s[::stride, ::stride].astype(np.float64), mask[::stride, ::stride]
+    half_side = max(height, width) / 2
+    v = ((np.arange(s.shape[0]) * stride - (height - 1) / 2) / half_side)[:, None]
+    u = ((np.arange(s.shape[1]) * stride - (width - 1) / 2) / half_side)[None, :]
+    u, v = np.broadcast_to(u, s.shape), np.broadcast_to(v, s.shape)
+
+    values = s[mask]
+    log_values = np.log(values)
+    weights = values**2
+    linear = np.stack([np.ones_like(log_values), u[mask], v[mask]], axis=1)
+    quadratic = np.stack([u[mask] ** 2, u[mask] * v[mask], v[mask] ** 2], axis=1)
+    coef = _weighted_lstsq(np.hstack([linear, quadratic]), log_values, weights)
+
+    # Curvature matrix of the log-Gaussian; a peak needs both eigenvalues <= -1/spread².
+    curvature = np.array([[2 * coef[3], coef[4]], [coef[4], 2 * coef[5]]])
+    eigenvalues, eigenvectors = np.linalg.eigh(curvature)
+    max_eigenvalue = -1.0 / (_MAX_SPREAD_SIDES * 2) ** 2  # spread in units of half_side
+    if eigenvalues.max() > max_eigenvalue:
+        clamped = eigenvectors @ np.diag(np.minimum(eigenvalues, max_eigenvalue)) @ eigenvectors.T
+        coef[3:] = clamped[0, 0] / 2, clamped[0, 1], clamped[1, 1] / 2
+        coef[:3] = _weighted_lstsq(linear, log_values - quadratic @ coef[3:], weights)
+
+    log_fit = coef[0] + coef[1] * u + coef[2] * v + coef[3] * u**2 + coef[4] * u * v + coef[5] * v**2
+    # The guard keeps exp finite; a fit reaching e² x v_M inside its own box is a wild fit anyway.
+    error = np.exp(np.minimum(log_fit, 2.0)) - s
+    return float(np.sqrt(np.mean(error**2)))
+
+
+def _weighted_lstsq(design: np.ndarray, target: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """argmin_c Σ w (design c - target)² by the normal equations (minimum-norm when rank-deficient)."""
+    weighted = design * weights[:, None]
+    return np.linalg.lstsq(weighted.T @ design, weighted.T @ target, rcond=None)[0]
+
+
+def _other_peaks(
+    s: np.ndarray, p_max: tuple[int, int], in_region: np.ndarray, config: PhiConfig
+) -> tuple[tuple[int, int], ...]:
+    """(row, col) of the peaks of ``s`` (the map divided by v_M) other than p_max's own, nearest first.
+
+    A peak is a plateau of pixels equal to the maximum of their ``peak_window`` square, at least
+    ``peak_floor`` high, represented by its centroid.  p_max's plateau is not an other peak; a peak
+    inside p_max's region counts only if the map dips by ``peak_dip`` below the lower of the two
+    somewhere on the straight segment between them (otherwise it is a bump on the same hump); only
+    the ``_MAX_DIP_TESTS`` nearest such peaks are tested, farther ones are left out.
+    """
+    kernel = np.ones((config.peak_window, config.peak_window), np.uint8)
+    is_peak = (s == cv2.dilate(s, kernel)) & (s >= np.float32(config.peak_floor))
+    count, labels = cv2.connectedComponents(is_peak.astype(np.uint8), connectivity=8)
+    ids = np.arange(1, count)
+    ids = ids[ids != labels[p_max]]
+    if ids.size == 0:
+        return ()
+    peak_rows, peak_cols = np.nonzero(is_peak)
+    peak_labels = labels[peak_rows, peak_cols]
+    size = np.bincount(peak_labels, minlength=count)[ids]
+    rows = np.rint(np.bincount(peak_labels, peak_rows, count)[ids] / size).astype(np.intp)
+    cols = np.rint(np.bincount(peak_labels, peak_cols, count)[ids] / size).astype(np.intp)
+    plateau_value = np.empty(count, np.float32)
+    plateau_value[peak_labels] = s[peak_rows, peak_cols]
+    distance = np.hypot(rows - p_max[0], cols - p_max[1])
+
+    keep = ~in_region[rows, cols]
+    inside = np.flatnonzero(~keep)
+    inside = inside[np.argsort(distance[inside], kind="stable")[:_MAX_DIP_TESTS]]
+    if inside.size:
+        lowest = _lowest_on_segments(s, p_max, rows[inside], cols[inside], distance[inside])
+        keep[inside] = lowest < plateau_value[ids[inside]] - np.float32(config.peak_dip)
+    order = np.argsort(distance[keep], kind="stable")
+    return tuple((int(r), int(c)) for r, c in zip(rows[keep][order], cols[keep][order], strict=True))
+
+
+def _lowest_on_segments(
+    s: np.ndarray, start: tuple[int, int], rows: np.ndarray, cols: np.ndarray, lengths: np.ndarray
+) -> np.ndarray:
+    """Minimum of ``s`` on each straight segment from ``start`` to (rows[i], cols[i]), sampled at
+    about one point per pixel of its length (nearest pixel)."""
+    samples = np.ceil(lengths).astype(np.intp) + 1
+    segment = np.repeat(np.arange(samples.size), samples)
+    first = np.cumsum(samples) - samples
+    t = (np.arange(samples.sum()) - first[segment]) / np.maximum(samples[segment] - 1, 1)
+    r = np.rint(start[0] + t * (rows[segment] - start[0])).astype(np.intp)
+    c = np.rint(start[1] + t * (cols[segment] - start[1])).astype(np.intp)
+    return np.minimum.reduceat(s[r, c], first)
+
+
+def _distance(a: tuple[int, int], b: tuple[int, int]) -> float:
+    return math.hypot(a[0] - b[0], a[1] - b[1])

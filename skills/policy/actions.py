@@ -1,0 +1,173 @@
+"""The push action space: 8 directions x 32 x 32 start cells of the local patch.
+
+Paper, "Paralleled tiny U-Net": the robot pushes from one of 8 directions O_i = i * 45 deg
+(i = 0..7) over a fixed distance, half the local patch (64 image pixels, ~0.077 m on the table of
+the cell).  The network scores every (direction, cell) pair; a flat action index is
+
+    a = direction * cells**2 + row * cells + col        (cells = 32, so 0 <= a < 8192)
+
+with (row, col) the cell in the patch grid (row down, col right).
+
+Direction convention.  Direction i moves the closed fingers (and the object in front of them)
+along the world angle ``theta_i = i * pi / 4`` measured in the table plane from world +x toward
+world +y (counter-clockwise seen from above): ``push_vector_world(i) = (cos theta_i, sin theta_i)``.
+In the image of the cell's camera (robots/layout.py: image top toward +x, image right toward -y)
+direction 0 pushes toward the image top, 2 toward the left, 4 toward the bottom, 6 toward the
+right: (d_row, d_col) = (-cos theta_i, -sin theta_i).  :func:`push_vector_image` gives the image
+direction for any camera looking down at the table.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.interface import RGBDFrame
+
+from .patch import PATCH_CELLS, PATCH_PX, TABLE_Z_M, Patch
+
+__all__ = [
+    "NUM_ACTIONS",
+    "NUM_DIRECTIONS",
+    "PushAction",
+    "action_mask",
+    "decode_action",
+    "encode_action",
+    "epsilon_greedy",
+    "push_angle_rad",
+    "push_distance_m",
+    "push_vector_image",
+    "push_vector_world",
+    "sample_action",
+]
+
+NUM_DIRECTIONS = 8
+#: Size of the action space of the paper's patch: 8 x 32 x 32.
+NUM_ACTIONS = NUM_DIRECTIONS * PATCH_CELLS * PATCH_CELLS
+
+
+@dataclass(frozen=True)
+class PushAction:
+    """One push, decoded from a flat action index.
+
+    Attributes:
+        index: the flat action index.
+        direction: 0..7, the push direction O_i = i * 45 deg (module docstring).
+        patch_rc: the start cell (row, col) in the patch grid.
+        image_rc: the push start pixel (row, col) in the full image (centre of the cell); may lie
+            outside the image when the patch does (see :func:`action_mask`).
+        angle_rad: world angle of the push in the table plane, from +x toward +y, radians.
+        distance_px: push length, image pixels (half the patch); metres via :func:`push_distance_m`.
+    """
+
+    index: int
+    direction: int
+    patch_rc: tuple[int, int]
+    image_rc: tuple[int, int]
+    angle_rad: float
+    distance_px: int
+
+
+def encode_action(direction: int, row: int, col: int, cells: int = PATCH_CELLS) -> int:
+    """Flat index of pushing in ``direction`` from cell (``row``, ``col``) of a ``cells``-wide grid."""
+    if not 0 <= direction < NUM_DIRECTIONS:
+        raise ValueError(f"push direction {direction} is not in 0..{NUM_DIRECTIONS - 1}")
+    if not (0 <= row < cells and 0 <= col < cells):
+        raise ValueError(f"cell (row, col) = {(row, col)} is outside the {cells}x{cells} grid")
+    return (direction * cells + row) * cells + col
+
+
+def decode_action(index: int, patch: Patch) -> PushAction:
+    """The push of flat ``index`` in ``patch``, with its start pixel in the full image."""
+    cells = patch.cells
+    if not 0 <= index < NUM_DIRECTIONS * cells * cells:
+        raise ValueError(f"action index {index} is not in 0..{NUM_DIRECTIONS * cells * cells - 1}")
+    direction, rest = divmod(int(index), cells * cells)
+    row, col = divmod(rest, cells)
+    image_row, image_col = patch.cell_center_rc(row, col)
+    return PushAction(
+        index=int(index),
+        direction=direction,
+        patch_rc=(row, col),
+        image_rc=(image_row, image_col),
+        angle_rad=push_angle_rad(direction),
+        distance_px=patch.size_px // 2,
+    )
+
+
+def action_mask(patch: Patch) -> np.ndarray:
+    """bool (8 * cells**2,): True for the actions whose start pixel lies inside the image."""
+    return np.tile(patch.valid_cells().ravel(), NUM_DIRECTIONS)
+
+
+def push_angle_rad(direction: int) -> float:
+    """World angle of ``direction``, radians in [0, 2 pi), from world +x toward +y."""
+    if not 0 <= direction < NUM_DIRECTIONS:
+        raise ValueError(f"push direction {direction} is not in 0..{NUM_DIRECTIONS - 1}")
+    return direction * 2.0 * math.pi / NUM_DIRECTIONS
+
+
+def push_vector_world(direction: int) -> tuple[float, float]:
+    """Unit (dx, dy) of ``direction`` in the world table plane."""
+    angle = push_angle_rad(direction)
+    return math.cos(angle), math.sin(angle)
+
+
+def push_vector_image(direction: int, world_T_camera: np.ndarray) -> tuple[float, float]:
+    """Unit (d_row, d_col) of ``direction`` in the image of a camera looking down at the table.
+
+    Exact for an optical axis perpendicular to the table; for a tilted camera it is the direction
+    at the image centre.
+    """
+    dx, dy = push_vector_world(direction)
+    d_camera = world_T_camera[:3, :3].T @ np.array([dx, dy, 0.0])
+    d_image = np.array([d_camera[1], d_camera[0]])  # optical y is image down, x is image right
+    norm = float(np.linalg.norm(d_image))
+    if norm < 1e-9:
+        raise ValueError("the camera looks along the table plane; push directions have no image")
+    return float(d_image[0] / norm), float(d_image[1] / norm)
+
+
+def push_distance_m(frame: RGBDFrame, start_rc: tuple[int, int], patch_px: int = PATCH_PX) -> float:
+    """The push length, half of ``patch_px`` image pixels, in metres on the table at ``start_rc``.
+
+    The scale is the one of the table plane under the start pixel (depth of the ray through
+    ``start_rc`` to the plane z = TABLE_Z_M, over fx), not of the object top seen there, so every
+    push travels the same distance on the table (0.077 m for the cell's camera).
+    """
+    k = frame.intrinsics
+    row, col = start_rc
+    ray_camera = np.array([(col - k.cx) / k.fx, (row - k.cy) / k.fy, 1.0])
+    ray_world_z = float(frame.world_T_camera[2, :3] @ ray_camera)  # world z change per metre of depth
+    camera_above_table = float(frame.world_T_camera[2, 3]) - TABLE_Z_M
+    if ray_world_z * camera_above_table >= 0:
+        raise ValueError(f"the ray through pixel (row, col) = {start_rc} does not meet the table")
+    table_depth = -camera_above_table / ray_world_z
+    return (patch_px / 2) * table_depth / k.fx
+
+
+def sample_action(allowed: np.ndarray, rng: np.random.Generator) -> int:
+    """A uniformly random index among the ``allowed`` actions (bool, one entry per action)."""
+    candidates = np.flatnonzero(allowed)
+    if candidates.size == 0:
+        raise ValueError("no push action is allowed")
+    return int(candidates[rng.integers(candidates.size)])
+
+
+def epsilon_greedy(
+    q_values: np.ndarray, epsilon: float, rng: np.random.Generator, allowed: np.ndarray | None = None
+) -> int:
+    """With probability ``epsilon`` a random action, else the argmax of ``q_values`` (n_actions,).
+
+    ``allowed`` (bool, n_actions; default all) restricts both choices.  Each call draws one
+    ``rng.random()``, and one more number when it explores.
+    """
+    if allowed is None:
+        allowed = np.ones(q_values.shape, bool)
+    if rng.random() < epsilon:
+        return sample_action(allowed, rng)
+    if not allowed.any():
+        raise ValueError("no push action is allowed")
+    return int(np.argmax(np.where(allowed, q_values, -np.inf)))

@@ -1,0 +1,77 @@
+"""The local patch around p_M: crop, resize, channels, padding at the image border."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from robots.layout import CameraMount
+from skills.policy.patch import CHANNELS, HEIGHT_UNIT_M, NUM_CHANNELS, extract_patch
+
+HEIGHT = CHANNELS.index("height")
+AFFORDANCE = CHANNELS.index("affordance")
+
+
+def test_patch_shape_origin_and_channels(make_frame, affordance_at):
+    frame = make_frame()  # a 40 px, 5 cm box centred at (240, 320)
+    patch = extract_patch(frame, affordance_at((240, 320)), (240, 320))
+
+    assert patch.observation.shape == (NUM_CHANNELS, 32, 32)
+    assert patch.observation.dtype == np.float32
+    assert patch.origin_rc == (176, 256) and patch.scale == 4 and patch.size_px == 128
+    rgb = patch.observation[:3]
+    assert rgb.min() >= 0.0 and rgb.max() <= 1.0
+    assert rgb[:, 0, 0] == pytest.approx([128 / 255] * 3)  # table corner
+    height = patch.observation[HEIGHT] * HEIGHT_UNIT_M
+    assert height[16, 16] == pytest.approx(0.05, abs=1e-5)  # box top
+    assert height[0, 0] == pytest.approx(0.0, abs=1e-5)  # table
+    assert np.unravel_index(patch.observation[AFFORDANCE].argmax(), (32, 32)) in {
+        (15, 15),
+        (15, 16),
+        (16, 15),
+        (16, 16),
+    }
+    assert patch.valid_cells().all()
+
+
+def test_height_is_measured_from_the_table_not_the_camera(make_frame, affordance_at):
+    frame = make_frame(mount=CameraMount(height=1.0))
+    patch = extract_patch(frame, affordance_at((240, 320)), (240, 320))
+    assert patch.observation[HEIGHT, 16, 16] * HEIGHT_UNIT_M == pytest.approx(0.05, abs=1e-5)
+
+
+def test_border_patch_is_padded_with_empty_table(make_frame, affordance_at):
+    frame = make_frame(boxes=((20, 20, 15, 0.04),))
+    affordance = affordance_at((5, 5))
+    corner = extract_patch(frame, affordance, (5, 5))  # origin (-59, -59): 14 cells fully outside
+    inner = extract_patch(frame, affordance, (69, 69))  # origin (5, 5): cell j of it = cell j + 16
+
+    assert corner.origin_rc == (-59, -59)
+    np.testing.assert_array_equal(corner.observation[:, :14, :], 0.0)
+    np.testing.assert_array_equal(corner.observation[:, :, :14], 0.0)
+    np.testing.assert_allclose(corner.observation[:, 16:, 16:], inner.observation[:, :16, :16], atol=1e-6)
+    valid = corner.valid_cells()
+    assert not valid[:15].any() and not valid[:, :15].any() and valid[15:, 15:].all()
+
+
+def test_missing_depth_is_filled_with_the_crop_median(make_frame, affordance_at):
+    frame = make_frame(boxes=())
+    frame.depth[200:230, 300:330] = np.nan
+    frame.depth[250:260, 300:330] = 0.0
+    patch = extract_patch(frame, affordance_at((240, 320)), (240, 320))
+    assert np.isfinite(patch.observation).all()
+    np.testing.assert_allclose(patch.observation[HEIGHT], 0.0, atol=1e-5)
+
+    frame.depth[:] = np.nan  # no reading at all: the table
+    patch = extract_patch(frame, affordance_at((240, 320)), (240, 320))
+    np.testing.assert_array_equal(patch.observation[HEIGHT], 0.0)
+
+
+def test_bad_inputs_are_refused_with_a_reason(make_frame, affordance_at):
+    frame = make_frame()
+    with pytest.raises(ValueError, match="outside"):
+        extract_patch(frame, affordance_at((0, 0)), (480, 10))
+    with pytest.raises(ValueError, match="affordance map"):
+        extract_patch(frame, np.zeros((10, 10)), (240, 320))
+    with pytest.raises(ValueError, match="multiple"):
+        extract_patch(frame, affordance_at((0, 0)), (240, 320), patch_px=100)

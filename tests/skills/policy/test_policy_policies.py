@@ -1,0 +1,63 @@
+"""The random and DQN push policies."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from skills.policy.actions import decode_action
+from skills.policy.patch import extract_patch
+from skills.policy.policies import DQNPushPolicy, PushPolicy, RandomPushPolicy
+from skills.policy.qnet import PushQNetwork
+
+
+@pytest.fixture
+def scene(make_frame, affordance_at):
+    return make_frame(), affordance_at((240, 320)), (240, 320)
+
+
+@pytest.fixture
+def dqn_policy() -> DQNPushPolicy:
+    torch.manual_seed(0)
+    return DQNPushPolicy(PushQNetwork(base_channels=4))
+
+
+def test_policies_follow_the_protocol(dqn_policy):
+    assert isinstance(RandomPushPolicy(), PushPolicy) and isinstance(dqn_policy, PushPolicy)
+
+
+def test_random_policy_is_seeded(scene):
+    policy = RandomPushPolicy()
+
+    def indices(seed: int) -> list[int]:
+        rng = np.random.default_rng(seed)
+        return [policy.choose(*scene, rng).index for _ in range(20)]
+
+    assert indices(7) == indices(7)
+    assert indices(7) != indices(8)
+    assert len({policy.choose(*scene, np.random.default_rng(s)).direction for s in range(40)}) == 8
+
+
+def test_random_policy_starts_inside_the_image_at_the_border(make_frame, affordance_at):
+    frame, p_m = make_frame(), (3, 636)
+    affordance, rng = affordance_at(p_m), np.random.default_rng(0)
+    for _ in range(100):
+        row, col = RandomPushPolicy().choose(frame, affordance, p_m, rng).image_rc
+        assert 0 <= row < 480 and 0 <= col < 640
+
+
+def test_dqn_policy_is_greedy_on_the_q_values(scene, dqn_policy):
+    frame, affordance, p_m = scene
+    patch = extract_patch(frame, affordance, p_m)
+    q = dqn_policy.model(torch.from_numpy(patch.observation)[None]).detach()
+    expected = decode_action(int(q.argmax()), patch)
+    assert dqn_policy.choose(*scene, np.random.default_rng(0)) == expected
+
+
+def test_dqn_policy_explores_with_epsilon(scene, dqn_policy):
+    explorer = DQNPushPolicy(dqn_policy.model, epsilon=1.0)
+    rng = np.random.default_rng(0)
+    assert len({explorer.choose(*scene, rng).index for _ in range(10)}) > 1
+    with pytest.raises(ValueError, match="epsilon"):
+        DQNPushPolicy(dqn_policy.model, epsilon=1.5)
