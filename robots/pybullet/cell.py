@@ -21,7 +21,7 @@ from robots.description import (
     ROD_JOINT,
     arm_with_hand_urdf,
 )
-from robots.interface import Robot
+from robots.interface import Robot, SuctionOutcome
 from robots.layout import CellLayout
 from robots.pybullet.arm import SimArm
 from robots.pybullet.camera import SimCamera
@@ -94,6 +94,13 @@ class SimCell:
             if b == body and name not in self.removed:
                 return name
         return None
+
+    def suction_label(self, cup_T: np.ndarray) -> tuple[SuctionOutcome, str, str | None]:
+        """Would a seal hold with the cup face at ``cup_T`` (4x4, z into the surface)?  The seal
+        model's verdict without moving anything: (outcome, reason, object name or None).
+        Evaluation and training labels only."""
+        outcome, detail, body, _ = self.hand.suction.probe(cup_T)
+        return outcome, detail, (self.object_at(body) if body is not None else None)
 
     def ground_truth(self) -> list[ObjectState]:
         """Pose and location class of every object, removed ones included."""

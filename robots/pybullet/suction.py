@@ -107,13 +107,15 @@ class SuctionCup:
                                 physicsClientId=self._world.client)
         return pose_matrix(state[4], state[5])
 
-    def probe(self) -> tuple[SuctionOutcome, str, int | None, np.ndarray]:
-        """Judge the surface under the cup now: (outcome, reason, body, rim hit points (n, 3)).
+    def probe(self, cup: np.ndarray | None = None) -> tuple[SuctionOutcome, str, int | None, np.ndarray]:
+        """Judge the surface under the cup: (outcome, reason, body, rim hit points (n, 3)).
 
-        Rays reach ``cup_radius * tan(60 deg)`` beyond the contact gap so that a tilted surface is
-        seen (and refused as tilted) rather than mistaken for a gap.
+        ``cup`` is a 4x4 world pose of the cup face to judge instead of the real cup's (labelling:
+        "would a seal hold with the cup pressed here?"); nothing moves.  Rays reach
+        ``cup_radius * tan(60 deg)`` beyond the contact gap so that a tilted surface is seen (and
+        refused as tilted) rather than mistaken for a gap.
         """
-        cup = self.cup_pose()
+        cup = self.cup_pose() if cup is None else cup
         axis = cup[:3, 2]
         rim = self._rim @ cup[:3, :3].T + cup[:3, 3]
         reach = self._gap + self._geometry.cup_radius * np.tan(np.radians(60.0))
