@@ -27,6 +27,7 @@ class BeginLift(CellBehaviour):
         record = services.record
         record.operations += 1
         record.lift_attempts += 1
+        record.pushes_since_lift = 0
         lift = self.read(LIFT_POINT)
         services.emit("lift_attempt", position=lift.position.round(4).tolist(), pixel=list(lift.pixel),
                       object_class=self.read(OBJECT_CLASS))

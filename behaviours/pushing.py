@@ -21,6 +21,17 @@ class NoPushPolicy(CellBehaviour):
         return Status.SUCCESS if self.services.policy is None else Status.FAILURE
 
 
+class PushesExhausted(CellBehaviour):
+    """SUCCESS when ``max_pushes_before_lift`` pushes were made in a row: stop exploring, lift."""
+
+    def update(self) -> Status:
+        services = self.services
+        limit = services.max_pushes_before_lift
+        done = services.record.pushes_since_lift
+        self.feedback_message = f"{done} pushes since the last lift" + (f" (limit {limit})" if limit else "")
+        return Status.SUCCESS if limit is not None and done >= limit else Status.FAILURE
+
+
 class ChoosePush(CellBehaviour):
     """Ask the push policy (DQN or random) for a push around p_M; FAILURE when there is none (static)."""
 
@@ -62,6 +73,7 @@ class ExecutePush(StepBehaviour):
         record = services.record
         record.operations += 1
         record.pushes += 1
+        record.pushes_since_lift += 1
         start = table_point(frame, action.image_rc)
         distance = push_distance_m(frame, action.image_rc)
         services.emit("push", direction=int(action.direction), start=start[:2].round(4).tolist(),

@@ -36,6 +36,7 @@ class RunRecord:
         operations: pushes + lift attempts (+ removals in the paper-sim protocol).
         pushes, lift_attempts, lifts_succeeded: counts.
         placed: object classes placed, per bin name (the hand's view: what it released where).
+        pushes_since_lift: pushes made since the last lift attempt.
         consecutive_failed_lifts: failed lifts in a row at the same place.
         last_failed_lift: world point (3,) of the last failed lift, or None.
         phi_history: Φ of every evaluated map, in order.
@@ -49,6 +50,7 @@ class RunRecord:
     lift_attempts: int = 0
     lifts_succeeded: int = 0
     placed: dict[str, list[str]] = field(default_factory=dict)
+    pushes_since_lift: int = 0
     consecutive_failed_lifts: int = 0
     last_failed_lift: np.ndarray | None = None
     phi_history: list[float] = field(default_factory=list)
@@ -80,6 +82,8 @@ class CellServices:
         sort_rule: object class -> bin name; the "default" key catches the other classes.
         max_operations: the operations budget of the run.
         max_failed_lifts: consecutive failed lifts at the same object that end the run.
+        max_pushes_before_lift: after this many pushes in a row the cell lifts whatever Φ says
+            (exploration that does not raise Φ is given up); None: push until Φ passes.
         same_object_radius: lifts within this distance (m) count as "at the same object".
         rng: the run's random generator (policies).
         remove_object_at: the paper-sim protocol's oracle removing the object at a world point
@@ -99,6 +103,7 @@ class CellServices:
     sort_rule: dict[str, str]
     max_operations: int = 60
     max_failed_lifts: int = 3
+    max_pushes_before_lift: int | None = None
     same_object_radius: float = 0.03
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     remove_object_at: Callable[[np.ndarray], str | None] | None = None

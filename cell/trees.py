@@ -53,7 +53,7 @@ from behaviours.perception import (
     ScoreAffordance,
     WorkspaceEmpty,
 )
-from behaviours.pushing import ChoosePush, ExecutePush, NoPushPolicy
+from behaviours.pushing import ChoosePush, ExecutePush, NoPushPolicy, PushesExhausted
 
 TreeFactory = Callable[..., Behaviour]
 
@@ -118,7 +118,7 @@ def static_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
 
 def active_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
     """Push until Φ reaches the threshold, then lift (the paper's active exploration)."""
-    lift_now = Selector("lift now?", memory=False, children=[PhiAboveThreshold(), NoPushPolicy()])
+    lift_now = Selector("lift now?", memory=False, children=[PhiAboveThreshold(), NoPushPolicy(), PushesExhausted()])
     decide = Selector("lift or push", memory=True, children=[
         Sequence("lift when the map is good", memory=True, children=[lift_now, pick_and_place()]),
         push(),

@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 
 SigmaMode = Literal["paper", "rms"]
+GaussianShape = Literal["isotropic", "full"]
 
 # Above this many bounding-box pixels the Gaussian fit and σ use a regular subsample (stride grid).
 _MAX_FIT_SAMPLES = 16384
@@ -49,6 +50,8 @@ class PhiConfig:
             one divides the RMS by sqrt(m·n) (by 40 for a 40x40 px region), so Φ_f > 0.99 for
             almost any map and Φ stops telling gathered objects from lone ones; on synthetic maps
             "rms" separates them (benchmarks/perception.py measures both, on any maps given).
+        gaussian: the fitted Gaussian's covariance: "full" (any elongation and direction) or
+            "isotropic" (round), which also counts an elongated, "directional" hump as a bad fit.
         peak_window: side, pixels (odd), of the window a peak must be the maximum of.
         peak_floor: lowest value an other peak may have.
         peak_dip: how far below the lower of two peaks in the same region the map must dip on the
@@ -58,8 +61,9 @@ class PhiConfig:
     lambda_f: float = 0.75
     lambda_d: float = 0.15
     lambda_v: float = 0.10
+    gaussian: GaussianShape = "isotropic"
     threshold: float = 0.85
-    region_level: float = 0.5
+    region_level: float = 0.35
     sigma_mode: SigmaMode = "rms"
     peak_window: int = 7
     peak_floor: float = 0.3
@@ -82,6 +86,8 @@ class PhiConfig:
             raise ValueError(f"PhiConfig.region_level must be in (0, 1], got {self.region_level!r}")
         if self.sigma_mode not in ("paper", "rms"):
             raise ValueError(f"PhiConfig.sigma_mode must be 'paper' or 'rms', got {self.sigma_mode!r}")
+        if self.gaussian not in ("isotropic", "full"):
+            raise ValueError(f"PhiConfig.gaussian must be 'isotropic' or 'full', got {self.gaussian!r}")
         if not (isinstance(self.peak_window, int) and self.peak_window >= 3 and self.peak_window % 2):
             raise ValueError(f"PhiConfig.peak_window must be an odd integer >= 3, got {self.peak_window!r}")
 
@@ -159,7 +165,7 @@ def evaluate_phi(affordance: np.ndarray, config: PhiConfig = PhiConfig()) -> Phi
     region_mask = region[box_rows, box_cols].copy()
     region_mask.flags.writeable = False
 
-    rms = _gaussian_fit_rms(relative[box_rows, box_cols], region_mask)
+    rms = _gaussian_fit_rms(relative[box_rows, box_cols], region_mask, config.gaussian == "isotropic")
     sigma = rms if config.sigma_mode == "rms" else rms / math.sqrt(box.height * box.width)
     phi_f = math.exp(-sigma)
 
@@ -213,15 +219,15 @@ def _region(s: np.ndarray, p_max: tuple[int, int], level: float) -> tuple[np.nda
     return region, PixelBox(row, col, height, width)
 
 
-def _gaussian_fit_rms(s: np.ndarray, mask: np.ndarray) -> float:
+def _gaussian_fit_rms(s: np.ndarray, mask: np.ndarray, isotropic: bool = False) -> float:
     """Root mean square over the whole box of ŝ - s, ŝ the Gaussian fitted to ``s`` on ``mask``.
 
     ``s`` is the box's values divided by v_M (so the deviation is already relative), positive on
-    ``mask``.  The fit is
-    Guo's weighted linear least squares: log s = c0 + c1 u + c2 v + c3 u² + c4 uv + c5 v² with
-    weights s² over the region's pixels, (u, v) the box's column and row coordinates scaled to about
-    [-1, 1].  If the quadratic part is not a peak of at most ``_MAX_SPREAD_SIDES`` box sides' spread,
-    its curvatures are clamped to that and the linear part refitted.
+    ``mask``.  The fit is Guo's weighted linear least squares: log s = c0 + c1 u + c2 v + c3 u² +
+    c4 uv + c5 v² with weights s² over the region's pixels, (u, v) the box's column and row
+    coordinates scaled to about [-1, 1]; ``isotropic`` ties the quadratic part to c3 (u² + v²).  If
+    the quadratic part is not a peak of at most ``_MAX_SPREAD_SIDES`` box sides' spread, its
+    curvatures are clamped to that and the linear part refitted.
     """
     height, width = s.shape
     stride = max(1, math.ceil(math.sqrt(height * width / _MAX_FIT_SAMPLES)))
@@ -236,7 +242,11 @@ def _gaussian_fit_rms(s: np.ndarray, mask: np.ndarray) -> float:
     weights = values**2
     linear = np.stack([np.ones_like(log_values), u[mask], v[mask]], axis=1)
     quadratic = np.stack([u[mask] ** 2, u[mask] * v[mask], v[mask] ** 2], axis=1)
-    coef = _weighted_lstsq(np.hstack([linear, quadratic]), log_values, weights)
+    if isotropic:
+        radial = _weighted_lstsq(np.hstack([linear, quadratic[:, :1] + quadratic[:, 2:]]), log_values, weights)
+        coef = np.array([*radial[:3], radial[3], 0.0, radial[3]])
+    else:
+        coef = _weighted_lstsq(np.hstack([linear, quadratic]), log_values, weights)
 
     # Curvature matrix of the log-Gaussian; a peak needs both eigenvalues <= -1/spread².
     curvature = np.array([[2 * coef[3], coef[4]], [coef[4], 2 * coef[5]]])

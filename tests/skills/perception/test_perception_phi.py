@@ -52,8 +52,9 @@ def test_round_gaussian_is_flat_and_lone():
     assert result.above_threshold
     box = result.region_box
     assert box.center == pytest.approx((60, 80), abs=0.5)
-    # The 0.5·v_M level of a Gaussian lies at 1.18 spreads from its centre.
-    assert box.height == pytest.approx(2 * 1.18 * 12, abs=2)
+    # The region_level·v_M level of a Gaussian lies at sqrt(-2 ln level) spreads from its centre.
+    level = PhiConfig().region_level
+    assert box.height == pytest.approx(2 * np.sqrt(-2 * np.log(level)) * 12, abs=2)
     assert result.region_mask.shape == (box.height, box.width) and result.region_mask.dtype == bool
 
 
