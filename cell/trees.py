@@ -116,14 +116,19 @@ def static_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
     return operation_tree("static pick and sort", pick_and_place(), goal_objects)
 
 
-def active_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
-    """Push until Φ reaches the threshold, then lift (the paper's active exploration)."""
+def lift_or_push() -> Behaviour:
+    """The paper's decision: lift when Φ passes the threshold (or when there is no push policy, or
+    the pushes since the last lift are exhausted), push otherwise."""
     lift_now = Selector("lift now?", memory=False, children=[PhiAboveThreshold(), NoPushPolicy(), PushesExhausted()])
-    decide = Selector("lift or push", memory=True, children=[
+    return Selector("lift or push", memory=True, children=[
         Sequence("lift when the map is good", memory=True, children=[lift_now, pick_and_place()]),
         push(),
     ])
-    return operation_tree("active pick and sort", decide, goal_objects)
+
+
+def active_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
+    """Push until Φ reaches the threshold, then lift (the paper's active exploration)."""
+    return operation_tree("active pick and sort", lift_or_push(), goal_objects)
 
 
 def paper_sim(goal_objects: int | None = 5) -> Behaviour:

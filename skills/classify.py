@@ -29,6 +29,23 @@ class Classification:
     votes: int
 
 
+def class_mask(rgb: np.ndarray, cls: str, hues: dict[str, float] = DEFAULT_HUES) -> np.ndarray:
+    """HxW bool: coloured pixels of ``rgb`` (uint8 RGB) whose nearest class hue is ``cls``'s."""
+    if cls not in hues:
+        raise ValueError(f"unknown class {cls!r} (known: {', '.join(hues)})")
+    hsv = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV)
+    coloured = (hsv[..., 1] >= MIN_SATURATION) & (hsv[..., 2] >= MIN_VALUE)
+    nearest = _nearest_class(hsv[..., 0].astype(float), hues)
+    return coloured & (nearest == list(hues).index(cls))
+
+
+def _nearest_class(pixel_hues: np.ndarray, hues: dict[str, float]) -> np.ndarray:
+    """Index (into ``hues``) of the class hue nearest each hue of ``pixel_hues`` (circular, 0..180)."""
+    centres = np.array(list(hues.values()))
+    distance = np.abs(pixel_hues[..., None] - centres)
+    return np.argmin(np.minimum(distance, 180.0 - distance), axis=-1)
+
+
 def classify_colour(rgb: np.ndarray, pixel: tuple[int, int], radius_px: int = 8,
                     hues: dict[str, float] = DEFAULT_HUES) -> Classification:
     """Class of the object under ``pixel`` (row, col) of ``rgb`` (uint8 HxWx3, RGB order).
@@ -47,9 +64,6 @@ def classify_colour(rgb: np.ndarray, pixel: tuple[int, int], radius_px: int = 8,
     if pixel_hues.size < 5:
         return Classification(None, 0.0, int(pixel_hues.size))
     names = list(hues)
-    centres = np.array([hues[n] for n in names])
-    distance = np.abs(pixel_hues[:, None] - centres[None, :])
-    distance = np.minimum(distance, 180.0 - distance)  # hue is circular
-    counts = np.bincount(np.argmin(distance, axis=1), minlength=len(names))
+    counts = np.bincount(_nearest_class(pixel_hues, hues), minlength=len(names))
     best = int(np.argmax(counts))
     return Classification(names[best], float(counts[best] / pixel_hues.size), int(pixel_hues.size))

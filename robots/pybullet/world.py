@@ -43,6 +43,7 @@ class SimWorld:
         if gui:
             pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
         self._steps = 0
+        self._target = 0.0  # the simulated time advance() has been asked to reach, s
         self._pre_step: list[Callable[[], None]] = []
         self._post_step: list[Callable[[], None]] = []
         self.table = self._make_table()
@@ -54,8 +55,10 @@ class SimWorld:
         return self._steps * self.dt
 
     def advance(self, dt: float) -> None:
-        """Step physics for ``dt`` seconds (rounded to whole 1/240 s steps, at least one)."""
-        for _ in range(max(1, int(round(dt / self.dt)))):
+        """Step physics for ``dt`` seconds: whole 1/240 s steps, carrying the remainder to the next
+        call, so that 50 calls of 0.02 s are exactly 240 steps."""
+        self._target += dt
+        while self.now() + self.dt / 2 <= self._target:
             self.step()
 
     def step(self) -> None:

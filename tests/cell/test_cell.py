@@ -1,0 +1,89 @@
+"""The cell end to end: the demo sorts everything, runs are reproducible, hosts can drive it."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from cell.cell import Cell
+from cell.runner import run_scenario
+from cell.scenario import parse_scenario
+
+DEMO = "scenarios/demo.yaml"
+REPORT_KEYS = {"scenario", "seed", "policy", "affordance", "success", "operations", "pushes", "lift_attempts",
+               "lifts_succeeded", "objects_total", "objects_picked", "objects_sorted_correctly", "objects_lost",
+               "phi_history", "sim_seconds", "wall_seconds", "events"}
+
+
+def small_scene(**extra) -> object:
+    data = {"name": "two boxes", "tree": "active_pick_and_sort", "seed": 3, "policy": "random",
+            "sort": {"red": "left", "blue": "right"},
+            "objects": [{"name": "r", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05],
+                         "position": [0.45, 0.05]},
+                        {"name": "b", "shape": "cylinder", "class": "blue", "size": [0.05, 0.05, 0.05],
+                         "position": [0.56, -0.07]}], **extra}
+    return parse_scenario(data, "<two boxes>")
+
+
+def test_demo_sorts_every_object_into_its_bin(tmp_path):
+    report = run_scenario(DEMO, report_dir=tmp_path, live=False)
+    assert report["success"], report["stop_reason"]
+    assert report["objects_sorted_correctly"] == report["objects_total"] == 6
+    assert report["objects_lost"] == 0
+    assert REPORT_KEYS <= set(report)
+    written = json.loads((tmp_path / "report.json").read_text())
+    assert written["objects_sorted_correctly"] == 6
+    for picture in ("phi.png", "run.gif", "overlays/decision_000.png"):
+        assert (tmp_path / picture).stat().st_size > 1000, picture
+    assert all({"t", "event"} <= set(e) for e in written["events"])
+
+
+def test_same_seed_gives_the_same_report():
+    def run(seed):
+        with Cell(small_scene(), seed=seed) as cell:
+            report = cell.run()
+        return {k: v for k, v in report.items() if k not in ("wall_seconds",)}
+
+    first, second = run(5), run(5)
+    assert first == second
+
+
+def test_a_host_drives_the_cell_tick_by_tick():
+    seen = []
+    with Cell(small_scene()) as cell:
+        cell.on_event(seen.append)
+        ticks = 0
+        while not cell.done and ticks < 5000:
+            cell.tick()
+            ticks += 1
+        report = cell.report()
+    assert report["success"]
+    assert [e["event"] for e in seen].count("placed") == 2
+    assert seen[-1]["event"] == "workspace_empty"
+    settle = 1.0  # the scene settles before the first tick
+    assert report["sim_seconds"] == pytest.approx(settle + ticks * 0.02, abs=0.01)
+
+
+def test_every_object_is_accounted_for_when_the_budget_ends_the_run():
+    scene = small_scene(limits={"max_operations": 1})
+    with Cell(scene) as cell:
+        report = cell.run()
+    assert not report["success"]
+    assert "budget" in report["stop_reason"]
+    verdicts = {o["verdict"] for o in report["objects"].values()}
+    assert verdicts <= {"right bin", "wrong bin", "on the table", "out of the workspace", "dropped", "in the hand"}
+    assert len(report["objects"]) == 2
+
+
+def test_stopping_mid_motion_brakes_the_arm():
+    with Cell(small_scene()) as cell:
+        for _ in range(200):  # into the first pick
+            cell.tick()
+            if np.abs(cell.robot.arm.joint_velocities()).max() > 0.3:
+                break
+        assert np.abs(cell.robot.arm.joint_velocities()).max() > 0.3
+        cell.stop()
+        cell.robot.clock.advance(0.6)
+        assert np.abs(cell.robot.arm.joint_velocities()).max() < 0.02
