@@ -30,7 +30,6 @@ from cell.trees import build_tree
 from skills.grasp import GraspSkill
 from skills.kinematics import Kinematics
 from skills.motion import ArmMotions
-from skills.perception.phi import PhiConfig
 from skills.push import PushSkill
 from skills.trajectory import MotionLimits
 
@@ -38,12 +37,6 @@ from skills.trajectory import MotionLimits
 MAX_FAILED_PASSES = 5
 #: Objects lifted (or removed) that end a test, per protocol (None: until the workspace is empty).
 PROTOCOL_GOALS: dict[str, int | None] = {"pick-and-sort": None, "paper-sim": 5, "paper-real": None}
-
-
-def _phi_config(scenario: Scenario) -> PhiConfig:
-    p = scenario.perception
-    lf, ld, lv = p.phi_weights
-    return PhiConfig(lambda_f=lf, lambda_d=ld, lambda_v=lv, threshold=p.phi_threshold, sigma_mode=p.sigma_mode)
 
 
 class Cell:
@@ -66,9 +59,10 @@ class Cell:
         self.services = CellServices(
             robot=self.robot, layout=scenario.layout(), motions=motions, grasp=GraspSkill(self.robot, motions),
             push=PushSkill(self.robot, motions), affordance=make_affordance(self.affordance_name),
-            affordance_name=self.affordance_name, phi=_phi_config(scenario), policy=make_policy(self.policy_name),
-            sort_rule=dict(scenario.sort), max_operations=limits.max_operations,
-            max_failed_lifts=limits.max_failed_lifts_same_object, rng=np.random.default_rng(self.seed),
+            affordance_name=self.affordance_name, phi=scenario.perception.phi_config(),
+            policy=make_policy(self.policy_name), sort_rule=dict(scenario.sort), max_operations=limits.max_operations,
+            max_failed_lifts=limits.max_failed_lifts_same_object,
+            max_pushes_before_lift=limits.max_pushes_before_lift, rng=np.random.default_rng(self.seed),
             remove_object_at=self._remove_object_at if self.protocol == "paper-sim" else None,
         )
         self.max_sim_seconds = limits.max_sim_seconds

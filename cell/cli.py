@@ -1,0 +1,138 @@
+"""The ``pickcell`` command line (DESIGN.md, "The command line contract").
+
+Each subcommand parses its arguments here and hands the ``argparse.Namespace`` to the function of
+the module that owns the job, imported only when that subcommand runs (:data:`HANDLERS`).  A
+handler returns the exit status (None means 0).  A :class:`cell.errors.UserError` it raises (a bad
+scenario file, an unreachable target, missing weights) is printed to stderr without a traceback and
+the exit status is 2; anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Callable, Sequence
+
+from cell.errors import UserError
+from cell.scenario import AFFORDANCES, POLICIES, ScenarioError, load_scenario
+
+EXIT_USER_ERROR = 2
+EXIT_INTERRUPTED = 130
+EVAL_PROTOCOLS = ("paper-sim", "paper-real")  # the paper's two experiments
+
+#: subcommand -> "module:function" that runs it, called with the parsed arguments.
+HANDLERS: dict[str, str] = {
+    "run": "cell.runner:run_command",
+    "tree": "cell.trees:tree_command",
+    "check": "cell.cli:check_command",
+    "eval": "cell.evaluation:eval_command",
+    "train-affordance": "cell.training:train_affordance_command",
+    "train-push": "cell.training:train_push_command",
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``pickcell`` with ``argv`` (default: the process's arguments); returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return handler(args.command)(args) or 0
+    except UserError as error:
+        print(error, file=sys.stderr)
+        return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print(f"pickcell {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def check_command(args: argparse.Namespace) -> int:
+    """Validate every scenario file: ``ok  PATH`` on stdout, or each problem on stderr; 0 if all are valid."""
+    status = 0
+    for path in args.scenarios:
+        try:
+            load_scenario(path)
+        except ScenarioError as error:
+            print(error, file=sys.stderr)
+            status = EXIT_USER_ERROR
+        else:
+            print(f"ok  {path}")
+    return status
+
+
+def handler(command: str) -> Callable[[argparse.Namespace], int | None]:
+    """The function that runs ``command``; a UserError if its module is not written yet."""
+    module_name, _, function = HANDLERS[command].partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as error:
+        if error.name != module_name:  # the module exists but something it imports is missing
+            raise
+        raise UserError(f"pickcell {command} is not available yet ({module_name} is not written)") from None
+    found = getattr(module, function, None)
+    if found is None:
+        raise UserError(f"pickcell {command} is not available yet ({module_name} has no {function}())")
+    return found
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pickcell", description="Behaviour-tree pick-and-sort cell: run, "
+                                     "inspect, validate, evaluate and train.")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = commands.add_parser("run", help="run a scenario's tree until it finishes and write its report")
+    run.add_argument("scenario", metavar="SCENARIO.yaml")
+    run.add_argument("--seed", type=_natural, help="seed of the run (default: the scenario's)")
+    run.add_argument("--report", metavar="DIR", help="write DIR/report.json and the pictures of the run")
+    run.add_argument("--gui", action="store_true", help="show the simulator's window (needs a display)")
+    run.add_argument("--policy", choices=POLICIES, help="push policy instead of the scenario's")
+    run.add_argument("--affordance", choices=AFFORDANCES, help="affordance model instead of the scenario's")
+
+    tree = commands.add_parser("tree", help="print or render the behaviour tree a scenario builds")
+    tree.add_argument("scenario", metavar="SCENARIO.yaml")
+    tree.add_argument("--format", choices=("ascii", "dot", "png"), default="ascii")
+    tree.add_argument("--output", metavar="FILE", help="write to FILE instead of standard output (png needs a file)")
+
+    check = commands.add_parser("check", help="validate scenario files (exit 0 if all are valid, 2 otherwise)")
+    check.add_argument("scenarios", nargs="+", metavar="SCENARIO.yaml")
+
+    evaluate = commands.add_parser("eval", help="run the paper's experiments, policies side by side")
+    evaluate.add_argument("scenarios", nargs="+", metavar="SCENARIO.yaml")
+    evaluate.add_argument("--policy", action="append", required=True, choices=POLICIES,
+                          help="a push policy to evaluate (repeat to compare several)")
+    evaluate.add_argument("--episodes", type=_positive, required=True, help="episodes per policy")
+    evaluate.add_argument("--protocol", choices=EVAL_PROTOCOLS, required=True)
+    evaluate.add_argument("--seed", type=_natural, default=0, help="seed of the first episode (default 0)")
+    evaluate.add_argument("--out", metavar="DIR", help="write DIR/summary.json")
+
+    for name, what in (("train-affordance", "the affordance ConvNet"), ("train-push", "the push Q-network")):
+        train = commands.add_parser(name, help=f"train {what}")
+        train.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml", help="scenes to train on")
+        train.add_argument("--out", metavar="DIR", help="folder of the checkpoints and the trained weights")
+        train.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
+        train.add_argument("--steps", type=_positive, help="training steps")
+        train.add_argument("--seed", type=_natural, default=0)
+    return parser
+
+
+def _natural(text: str) -> int:
+    """A whole number >= 0 (argparse type)."""
+    return _whole(text, 0)
+
+
+def _positive(text: str) -> int:
+    """A whole number >= 1 (argparse type)."""
+    return _whole(text, 1)
+
+
+def _whole(text: str, least: int) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < least:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {value}")
+    return value
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,239 @@
+"""Scenario files: every malformed file gets a clear error naming the file and the key; shipped files load."""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+from typing import get_args
+
+import pytest
+import yaml
+
+from cell.errors import UserError
+from cell.scenario import (
+    CLASSES,
+    OBJECT_SIDE,
+    SHAPES,
+    SIGMA_MODES,
+    ScenarioError,
+    _footprint,
+    _overlap_depth,
+    load_scenario,
+    load_tree_factory,
+)
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+SHIPPED = sorted(SCENARIOS.rglob("*.yaml"))
+
+BASE = {
+    "name": "base",
+    "tree": "active_pick_and_sort",
+    "objects": [
+        {"name": "a", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05], "position": [0.45, 0.0]},
+        {"name": "b", "shape": "cylinder", "class": "blue", "size": [0.04, 0.04, 0.06], "position": [0.55, 0.1]},
+    ],
+    "sort": {"red": "left", "blue": "right"},
+}
+
+
+def write(tmp_path: Path, data: object, name: str = "bad.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(data if isinstance(data, str) else yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def variant(change) -> dict:
+    data = copy.deepcopy(BASE)
+    change(data)
+    return data
+
+
+def test_the_base_scenario_is_valid(tmp_path):
+    scenario = load_scenario(write(tmp_path, BASE, "base.yaml"))
+    assert scenario.object_count == 2
+    assert scenario.objects[0].position == (0.45, 0.0, None)
+    assert dict(scenario.sort) == {"red": "left", "blue": "right"}
+    assert scenario.layout().bins[0].name == "left"
+
+
+MALFORMED = [
+    ("wrong type of seed", lambda s: s.update(seed="seven"), "seed",
+     "expected a whole number in [0, 4294967295], got 'seven'"),
+    ("unknown key", lambda s: s.update(objetcs=[]), "objetcs", "unknown key (did you mean 'objects'?)"),
+    ("missing key", lambda s: s.pop("tree"), "tree", "missing (required)"),
+    ("object size", lambda s: s["objects"][1].update(size=[0.5, 0.05]), "objects[1].size",
+     "expected 3 numbers in [0.025, 0.1] m, got [0.5, 0.05]"),
+    ("unknown shape", lambda s: s["objects"][1].update(shape="cylindr"), "objects[1].shape",
+     "unknown shape 'cylindr' (did you mean 'cylinder'?)"),
+    ("unknown class", lambda s: s["objects"][0].update({"class": "purple"}), "objects[0].class",
+     "unknown class 'purple'"),
+    ("duplicate object", lambda s: s["objects"][1].update(name="a"), "objects[1].name", "'a' is also objects[0]"),
+    ("outside the workspace", lambda s: s["objects"][0].update(position=[0.80, 0.0]), "objects[0].position",
+     "reaches outside the workspace"),
+    ("objects inside each other", lambda s: s["objects"][1].update(position=[0.47, 0.01]), "objects[1]",
+     "starts inside objects[0] ('a')"),
+    ("sort to an unknown bin", lambda s: s["sort"].update(red="lft"), "sort.red",
+     "unknown bin 'lft' (did you mean 'left'?)"),
+    ("a class without a bin", lambda s: s["sort"].pop("blue"), "sort", "no bin for class 'blue' (used by 'b')"),
+    ("bin on the workspace", lambda s: s.update(cell={"bins": [{"name": "left", "center": [0.5, 0.2]},
+                                                               {"name": "right", "center": [0.25, -0.42]}]}),
+     "cell.bins[0]", "overlaps the workspace"),
+    ("unreachable workspace", lambda s: s.update(cell={"workspace": {"center": [0.62, 0.1]}}), "cell.workspace",
+     "far corner is 0.91 m from the robot base; the arm reaches 0.85 m"),
+    ("camera resolution", lambda s: s.update(cell={"camera": {"width": 32}}), "cell.camera.width",
+     "expected a whole number in [64, 1920], got 32"),
+    ("camera misses the workspace", lambda s: s.update(cell={"camera": {"mount_height": 0.3}}), "cell.camera",
+     "not the whole workspace"),
+    ("weights", lambda s: s.update(perception={"phi": {"weights": [0.75, 0.15, 0.2]}}), "perception.phi.weights",
+     "must sum to 1, got 0.75 + 0.15 + 0.2 = 1.1"),
+    ("threshold", lambda s: s.update(perception={"phi": {"threshold": 0}}), "perception.phi.threshold",
+     "expected a number in (0, 1], got 0"),
+    ("unknown policy", lambda s: s.update(policy="dq"), "policy", "unknown policy 'dq' (did you mean 'dqn'?)"),
+    ("unknown protocol", lambda s: s.update(protocol="paper"), "protocol", "unknown protocol 'paper'"),
+    ("unknown affordance", lambda s: s.update(perception={"affordance": "magic"}), "perception.affordance",
+     "unknown affordance model 'magic'"),
+    ("unknown tree", lambda s: s.update(tree="active_pick_sort"), "tree", "did you mean 'active_pick_and_sort'?"),
+    ("tree module missing", lambda s: s.update(tree="no_such_module:make"), "tree",
+     "cannot import module 'no_such_module'"),
+    ("tree not callable", lambda s: s.update(tree="cell.scenario:BUILTIN_TREES"), "tree", "is not callable"),
+    ("both rotations", lambda s: s["objects"][0].update(yaw_deg=10, rpy_deg=[0, 0, 10]), "objects[0]",
+     "give yaw_deg or rpy_deg, not both"),
+    ("cylinder not round", lambda s: s["objects"][1].update(size=[0.04, 0.05, 0.06]), "objects[1].size",
+     "a cylinder's size is [diameter, diameter, height]"),
+    ("random names clash", lambda s: s.update(random_objects={"count": 2, "prefix": "a", "classes": ["red"]}, objects=[
+        {"name": "a1", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05], "position": [0.45, 0.0]}]),
+     "random_objects.prefix", "clash with objects named a1"),
+    ("no objects", lambda s: s.update(objects=[]), "", "no objects"),
+]
+
+
+@pytest.mark.parametrize(("change", "key", "reason"), [case[1:] for case in MALFORMED],
+                         ids=[case[0] for case in MALFORMED])
+def test_each_problem_names_the_file_the_key_and_the_reason(tmp_path, change, key, reason):
+    path = write(tmp_path, variant(change))
+    with pytest.raises(ScenarioError) as caught:
+        load_scenario(path)
+    assert len(caught.value.problems) == 1, caught.value.problems
+    message = str(caught.value)
+    assert message.startswith(f"{path}: {key}: " if key else f"{path}: "), message
+    assert reason in message, message
+    assert "\n" not in message
+
+
+@pytest.mark.parametrize(("text", "reason"), [
+    ("name: x\ntree: [unclosed\nsort: {}\n", "line 3, column 5: invalid YAML"),
+    ("name: x\nsort: {}\nname: y\n", "line 3, column 1: invalid YAML: key 'name' given twice (first on line 1)"),
+    ("- name: x\n- tree: y\n", "the file must be a mapping (name: ..., tree: ...), got [{"),
+    ("", "the file must be a mapping (name: ..., tree: ...), got nothing"),
+], ids=["syntax", "duplicate key", "a list", "empty"])
+def test_unreadable_yaml_says_where(tmp_path, text, reason):
+    path = write(tmp_path, text)
+    with pytest.raises(ScenarioError) as caught:
+        load_scenario(path)
+    assert str(caught.value).startswith(f"{path}: "), str(caught.value)
+    assert reason in str(caught.value)
+
+
+def test_a_missing_file_is_a_user_error(tmp_path):
+    with pytest.raises(UserError, match=r"nowhere\.yaml: cannot read the file \(No such file or directory\)"):
+        load_scenario(tmp_path / "nowhere.yaml")
+
+
+def test_every_problem_is_reported_not_only_the_first(tmp_path):
+    data = variant(lambda s: (s.update(seed=-1, policy="dq"), s["objects"][0].update(shape="cube")))
+    with pytest.raises(ScenarioError) as caught:
+        load_scenario(write(tmp_path, data))
+    assert [p.split(":")[0] for p in caught.value.problems] == ["seed", "objects[0].shape", "policy"]
+
+
+def test_yaml_1_2_exponents_are_numbers(tmp_path):
+    text = yaml.safe_dump(BASE, sort_keys=False) + "cell: {camera: {depth_noise: 1e-3}}\n"
+    assert load_scenario(write(tmp_path, text)).cell.camera.depth_noise == pytest.approx(0.001)
+
+
+def test_a_tree_factory_is_checked_and_loaded(tmp_path):
+    scenario = load_scenario(write(tmp_path, variant(lambda s: s.update(tree="cell.scenario:load_scenario"))))
+    assert load_tree_factory(scenario.tree) is load_scenario
+    with pytest.raises(UserError, match="not of the form 'module:function'"):
+        load_tree_factory("cell.scenario")
+
+
+def test_defaults_and_conversions(tmp_path):
+    data = variant(lambda s: s.update(perception={"phi": {"sigma": "paper"}}, objects=[
+        {**s["objects"][0], "rpy_deg": [0, -40, 90], "position": [0.45, 0.0, 0.03], "mass": 0.2}]))
+    data["sort"] = {"default": "right"}
+    scenario = load_scenario(write(tmp_path, data))
+    assert scenario.policy == "dqn" and scenario.protocol == "pick-and-sort" and scenario.seed == 0
+    assert dict(scenario.sort) == dict.fromkeys(CLASSES, "right")
+    assert scenario.cell.camera.target == scenario.cell.workspace_center
+    assert scenario.objects[0].rpy == pytest.approx((0.0, math.radians(-40), math.radians(90)))
+    config = scenario.perception.phi_config()
+    assert (config.lambda_f, config.lambda_d, config.lambda_v, config.threshold) == (0.75, 0.15, 0.10, 0.85)
+    assert config.sigma_mode == "paper"
+    (spec,) = scenario.object_specs()
+    assert (spec.name, spec.cls, spec.mass, spec.position) == ("a", "red", 0.2, (0.45, 0.0, 0.03))
+
+
+def test_the_schema_matches_the_simulator_and_perception():
+    from robots.pybullet import objects
+    from skills.perception.phi import SigmaMode
+
+    assert SHAPES == objects.SHAPES
+    assert CLASSES == tuple(objects.CLASS_COLOURS)
+    assert OBJECT_SIDE == (objects.MIN_SIZE, objects.MAX_SIZE)
+    assert set(SIGMA_MODES) == set(get_args(SigmaMode))
+
+
+def random_scenario(tmp_path: Path, count: int = 12) -> object:
+    data = variant(lambda s: s.update(random_objects={"count": count, "area": {"size": [0.12, 0.12]}}))
+    data["sort"]["default"] = "left"
+    return load_scenario(write(tmp_path, data))
+
+
+def test_object_specs_are_explicit_then_random_and_deterministic(tmp_path):
+    scenario = random_scenario(tmp_path)
+    first, again, other = scenario.object_specs(5), scenario.object_specs(5), scenario.object_specs(6)
+    assert first == again
+    assert first != other
+    assert [s.name for s in first] == ["a", "b"] + [f"rand{i}" for i in range(12)]
+    assert scenario.object_specs() == scenario.object_specs(scenario.seed)
+
+
+def test_random_drops_never_start_inside_another_object(tmp_path):
+    specs = random_scenario(tmp_path, count=30).object_specs(1)
+    for i, a in enumerate(specs):
+        for b in specs[:i]:
+            za = a.position[2] if a.position[2] is not None else a.rest_height
+            zb = b.position[2] if b.position[2] is not None else b.rest_height
+            apart = _overlap_depth(_footprint(a), _footprint(b)) <= 0.0
+            assert apart or abs(za - zb) >= (a.size[2] + b.size[2]) / 2, (a.name, b.name)
+    assert max(s.position[2] for s in specs[2:]) > 0.2, "30 drops on a 12 cm square must pile up"
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[str(p.relative_to(SCENARIOS)) for p in SHIPPED])
+def test_every_shipped_scenario_loads(path):
+    scenario = load_scenario(path)
+    classes = {o.cls for o in scenario.objects} | set(scenario.random_drop.classes if scenario.random_drop else ())
+    assert classes <= scenario.sort.keys()
+    if path.parent.name == "challenging":
+        assert (scenario.protocol, scenario.policy, scenario.object_count) == ("paper-sim", "dqn", 11)
+        assert scenario.random_drop is None and {o.shape for o in scenario.objects} == {"box"}
+        assert all(0.03 <= side <= 0.06 for o in scenario.objects for side in o.size)
+    if path.parent.name == "clutter10":
+        assert (scenario.protocol, scenario.object_count) == ("paper-real", 10)
+        assert scenario.objects and scenario.random_drop is not None
+        assert {o.cls for o in scenario.objects} == set(CLASSES)
+
+
+def test_the_shipped_collections_are_complete():
+    assert len(list((SCENARIOS / "challenging").glob("*.yaml"))) >= 8
+    assert len(list((SCENARIOS / "clutter10").glob("*.yaml"))) >= 8
+    for name in ("demo", "failure_gathering", "failure_covering", "failure_tilting"):
+        assert (SCENARIOS / f"{name}.yaml").is_file()
+
+
+def test_the_demo_settles_inside_the_workspace(make_cell):
+    scenario = load_scenario(SCENARIOS / "demo.yaml")
+    cell = make_cell(scenario.layout(), scenario.object_specs(), seed=scenario.seed)
+    assert {state.location for state in cell.ground_truth()} == {"workspace"}
