@@ -58,9 +58,9 @@ import yaml
 
 from cell.errors import UserError
 from robots.layout import Bin, CameraMount, CellLayout
+from robots.objects import CLASS_COLOURS, MAX_SIZE, MIN_SIZE, SHAPES, ObjectSpec, random_objects
 
 if TYPE_CHECKING:
-    from robots.pybullet.objects import ObjectSpec
     from skills.perception.phi import PhiConfig
 
 #: Tree names ``cell.trees`` builds; any other tree is a "module:function" factory.
@@ -71,10 +71,8 @@ PROTOCOLS = ("pick-and-sort", "paper-sim", "paper-real")
 AFFORDANCES = ("analytic", "convnet")
 SIGMA_MODES = ("rms", "paper")
 GAUSSIANS = ("isotropic", "full")
-# The simulator's objects (robots.pybullet.objects; kept here so that loading a scenario needs no simulator).
-SHAPES = ("box", "cylinder", "prism")
-CLASSES = ("red", "green", "blue", "yellow")
-OBJECT_SIDE = (0.025, 0.10)  # m
+CLASSES = tuple(CLASS_COLOURS)
+OBJECT_SIDE = (MIN_SIZE, MAX_SIZE)  # m
 ARM_REACH = 0.85  # m from the base axis, the UR5's
 CAMERA_PIXELS = (64, 1920)
 RANDOM_AREA_MARGIN = 0.075  # m between the default random-drop area and the workspace edges
@@ -97,28 +95,8 @@ class ScenarioError(UserError, ValueError):
 
 
 @dataclass(frozen=True)
-class PlacedObject:
-    """An object placed explicitly; the fields of ``robots.pybullet.objects.ObjectSpec`` (SI units).
-
-    Attributes:
-        position: (x, y, z) of the centre, m; z None = resting on the table.
-        rpy: roll, pitch, yaw, radians.
-        mass: kg.  friction: lateral friction coefficient.
-    """
-
-    name: str
-    shape: str
-    size: tuple[float, float, float]
-    cls: str
-    position: tuple[float, float, float | None]
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    mass: float = 0.15
-    friction: float = 0.6
-
-
-@dataclass(frozen=True)
 class RandomDrop:
-    """Objects dropped at random (``robots.pybullet.objects.random_objects``): ``count`` of them, each
+    """Objects dropped at random (``robots.objects.random_objects``): ``count`` of them, each
     with a shape from ``shapes``, a class from ``classes``, sides in ``size_range`` (m), over the
     rectangle ``area_center`` ± ``area_size``/2 (m), the bottom ``drop_height`` (m) above the table."""
 
@@ -190,7 +168,7 @@ class Scenario:
     seed: int
     tree: str
     cell: CellLayout
-    objects: tuple[PlacedObject, ...]
+    objects: tuple[ObjectSpec, ...]
     random_drop: RandomDrop | None
     sort: Mapping[str, str]
     perception: Perception = field(default_factory=Perception)
@@ -210,9 +188,7 @@ class Scenario:
     def object_specs(self, seed: int | None = None) -> list[ObjectSpec]:
         """The explicit objects, then the random drop from ``numpy.random.default_rng(seed)``
         (default: the scenario's seed), each drop raised clear of the objects before it."""
-        from robots.pybullet.objects import ObjectSpec, random_objects
-
-        placed = [ObjectSpec(**asdict(obj)) for obj in self.objects]
+        placed = list(self.objects)
         drop = self.random_drop
         if drop is None:
             return placed
@@ -532,12 +508,12 @@ def _read_bins(cell: _Section, workspace: CellLayout | None) -> tuple[Bin, ...] 
     return tuple(bins) if len(bins) == len(entries) else None
 
 
-def _read_objects(top: _Section, workspace: CellLayout | None) -> list[PlacedObject] | None:
+def _read_objects(top: _Section, workspace: CellLayout | None) -> list[ObjectSpec] | None:
     entries = top.sections("objects", required=("name", "shape", "size", "class", "position"),
                            optional=("yaw_deg", "rpy_deg", "mass", "friction"))
     if entries is None:
         return []
-    read: list[tuple[int, PlacedObject]] = []
+    read: list[tuple[int, ObjectSpec]] = []
     first_index: dict[str, int] = {}
     for i, entry in enumerate(entries):
         name = entry.node.get("name")
@@ -563,7 +539,7 @@ def _read_objects(top: _Section, workspace: CellLayout | None) -> list[PlacedObj
     return [obj for _, obj in read] if len(read) == len(entries) else None
 
 
-def _read_object(entry: _Section) -> PlacedObject | None:
+def _read_object(entry: _Section) -> ObjectSpec | None:
     name = entry.text("name")
     shape = entry.choice("shape", SHAPES, "shape")
     cls = entry.choice("class", CLASSES, "class")
@@ -580,18 +556,18 @@ def _read_object(entry: _Section) -> PlacedObject | None:
     else:
         yaw_deg = entry.number("yaw_deg", -360, 360, 0.0, " deg")
         rpy_deg = None if yaw_deg is None else (0.0, 0.0, yaw_deg)
-    obj = PlacedObject(
+    read = dict(
         name=name, shape=shape, size=size, cls=cls,
         position=position if position is None or len(position) == 3 else (*position, None),
         rpy=None if rpy_deg is None else tuple(math.radians(a) for a in rpy_deg),
-        mass=entry.number("mass", 0.0, 5.0, PlacedObject.mass, " kg", lo_open=True),
-        friction=entry.number("friction", 0.0, 2.0, PlacedObject.friction),
+        mass=entry.number("mass", 0.0, 5.0, ObjectSpec.mass, " kg", lo_open=True),
+        friction=entry.number("friction", 0.0, 2.0, ObjectSpec.friction),
     )
-    return None if None in asdict(obj).values() else obj
+    return None if None in read.values() else ObjectSpec(**read)
 
 
 def _read_random_drop(top: _Section, workspace: CellLayout | None,
-                      objects: list[PlacedObject] | None) -> RandomDrop | None:
+                      objects: list[ObjectSpec] | None) -> RandomDrop | None:
     if not top.has("random_objects"):
         return None
     node = top.section("random_objects", required=("count",), optional=(
@@ -620,7 +596,7 @@ def _read_random_drop(top: _Section, workspace: CellLayout | None,
     return drop
 
 
-def _read_sort(top: _Section, bins: tuple[Bin, ...] | None, objects: list[PlacedObject] | None,
+def _read_sort(top: _Section, bins: tuple[Bin, ...] | None, objects: list[ObjectSpec] | None,
                drop: RandomDrop | None) -> Mapping[str, str]:
     node = top.section("sort", optional=(*CLASSES, "default"))
     if bins is None:  # the bins are unknown: nothing to check the rules against
@@ -692,11 +668,11 @@ def _rectangles_overlap(center_a: Sequence[float], size_a: Sequence[float], cent
     return all(abs(center_a[k] - center_b[k]) < (size_a[k] + size_b[k]) / 2 for k in (0, 1))
 
 
-def _resting_flat(obj: PlacedObject) -> bool:
+def _resting_flat(obj: ObjectSpec) -> bool:
     return obj.position[2] is None and obj.rpy[0] == 0.0 and obj.rpy[1] == 0.0
 
 
-def _footprint(obj: PlacedObject | ObjectSpec) -> np.ndarray:
+def _footprint(obj: ObjectSpec) -> np.ndarray:
     """Corners (k, 2) of the object's outline on the table when upright, m (a cylinder as a 16-gon)."""
     if obj.shape == "cylinder":
         angles = np.linspace(0.0, 2 * np.pi, 16, endpoint=False)
@@ -739,7 +715,7 @@ def _raise_clear(placed: list[ObjectSpec], dropped: list[ObjectSpec]) -> list[Ob
     return out
 
 
-def _extent(obj: PlacedObject | ObjectSpec) -> tuple[np.ndarray, float, float]:
+def _extent(obj: ObjectSpec) -> tuple[np.ndarray, float, float]:
     """(outline (k, 2) on the table, centre height, half height) of a box holding the object, m."""
     z = obj.position[2] if obj.position[2] is not None else obj.size[2] / 2
     if obj.rpy[0] == 0.0 and obj.rpy[1] == 0.0:

@@ -13,8 +13,6 @@ import yaml
 from cell.errors import UserError
 from cell.scenario import (
     CLASSES,
-    OBJECT_SIDE,
-    SHAPES,
     SIGMA_MODES,
     ScenarioError,
     _footprint,
@@ -175,14 +173,14 @@ def test_defaults_and_conversions(tmp_path):
     assert (spec.name, spec.cls, spec.mass, spec.position) == ("a", "red", 0.2, (0.45, 0.0, 0.03))
 
 
-def test_the_schema_matches_the_simulator_and_perception():
-    from robots.pybullet import objects
-    from skills.perception.phi import SigmaMode
+def test_the_schema_matches_the_trees_and_perception():
+    from cell.scenario import BUILTIN_TREES, GAUSSIANS
+    from cell.trees import BUILTIN_TREES as TREE_FACTORIES
+    from skills.perception.phi import GaussianShape, SigmaMode
 
-    assert SHAPES == objects.SHAPES
-    assert CLASSES == tuple(objects.CLASS_COLOURS)
-    assert OBJECT_SIDE == (objects.MIN_SIZE, objects.MAX_SIZE)
+    assert set(TREE_FACTORIES) == BUILTIN_TREES
     assert set(SIGMA_MODES) == set(get_args(SigmaMode))
+    assert set(GAUSSIANS) == set(get_args(GaussianShape))
 
 
 def random_scenario(tmp_path: Path, count: int = 12) -> object:
