@@ -75,13 +75,14 @@ def lift_point_from_pixel(frame: RGBDFrame, pixel: tuple[int, int], window_m: fl
     h, w = frame.shape
     if not (0 <= row < h and 0 <= col < w):
         raise GraspError(f"lift pixel {pixel} is outside the {h}x{w} image")
+    # the depth at the pixel, or the median of a 7x7 neighbourhood where it is missing
+    near = frame.depth[max(0, row - 3):row + 4, max(0, col - 3):col + 4]
+    near = near[np.isfinite(near) & (near > 0)]
+    if near.size == 0:
+        raise GraspError(f"no depth reading at lift pixel {pixel}")
     z = float(frame.depth[row, col])
-    if not np.isfinite(z) or z <= 0:
-        valid = np.isfinite(frame.depth) & (frame.depth > 0)
-        if not valid[max(0, row - 3):row + 4, max(0, col - 3):col + 4].any():
-            raise GraspError(f"no depth reading at lift pixel {pixel}")
-        z = float(np.median(frame.depth[max(0, row - 3):row + 4, max(0, col - 3):col + 4][
-            valid[max(0, row - 3):row + 4, max(0, col - 3):col + 4]]))
+    if not (np.isfinite(z) and z > 0):
+        z = float(np.median(near))
     radius = max(2, int(round(window_m * frame.intrinsics.fx / z)))
     r0, r1 = max(0, row - radius), min(h, row + radius + 1)
     c0, c1 = max(0, col - radius), min(w, col + radius + 1)
