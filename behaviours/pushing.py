@@ -33,7 +33,11 @@ class PushesExhausted(CellBehaviour):
 
 
 class ChoosePush(CellBehaviour):
-    """Ask the push policy (DQN or random) for a push around p_M; FAILURE when there is none (static)."""
+    """Ask the push policy (DQN, random, external) for a push around p_M; FAILURE when there is none (static).
+
+    RUNNING ("waiting for the host's push") while the policy has no decision yet: an
+    ``ExternalPushPolicy`` whose host has not called ``set_action``; the next tick asks again.
+    """
 
     reads = (FRAME, AFFORDANCE, PHI)
     writes = (PUSH_ACTION,)
@@ -49,6 +53,9 @@ class ChoosePush(CellBehaviour):
             self.feedback_message = "nothing to push"
             return Status.FAILURE
         action = services.policy.choose(frame, self.read(AFFORDANCE), centre, services.rng)
+        if action is None:
+            self.feedback_message = "waiting for the host's push"
+            return Status.RUNNING
         self.write(PUSH_ACTION, action)
         self.feedback_message = f"push {action.direction} at {action.image_rc}"
         return Status.SUCCESS

@@ -6,10 +6,12 @@ line printed is one JSON object:
 * ``phi_ms``, ``analytic_ms``, ``convnet_ms``: median milliseconds per 640x480 frame (or map) on
   ray-cast synthetic scenes of boxes; the ConvNet (untrained weights: speed does not depend on them)
   runs on one CPU thread, pre-processing and upsampling included.
-* ``top1_analytic``, ``top1_convnet``: top-1 suction precision (Zeng et al.): the fraction of scenes
-  whose affordance maximum lies on a pixel where suction lifts exactly one object.  That ground truth
-  comes from the simulated cell's suction model (per-pixel outcomes), which synthetic boxes do not
-  give, so these are null unless :func:`top1_precision` is given a scene source by the simulator.
+* ``top1_analytic``, ``top1_convnet``: top-1 suction success (Zeng et al.'s top-1 precision) on
+  ``--top1-scenes`` held-out simulated clutter scenes (default 30, seeds no training run uses): the
+  fraction of scenes where the map's maximum over the workspace is a pixel at which the simulated
+  cell's seal model would seal (:func:`cell.training.affordance.top1_success`); the ConvNet is the
+  committed one (``make_affordance("convnet")``).  :func:`top1_precision` does the same for any scene
+  source that gives a per-pixel success mask.
 * ``sigma_separation``: for each reading of σ ("paper", "rms") and each family of synthetic maps,
   the area under the ROC curve of Φ and of Φ_f for good vs bad maps, and the balanced accuracy of
   the decision Φ > threshold.  Families: ``analytic`` (analytic affordance of scenes with isolated
@@ -29,6 +31,8 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
+from cell.models import make_affordance
+from cell.training.affordance import heldout_seeds, top1_success
 from robots.interface import RGBDFrame
 from robots.layout import CameraMount
 from skills.perception.analytic import analytic_affordance
@@ -228,10 +232,25 @@ def timings(frames: list[RGBDFrame], maps: list[np.ndarray], repeats: int = 5) -
     }
 
 
+def top1_in_simulation(scenes: int) -> dict[str, float]:
+    """``top1_analytic`` and ``top1_convnet`` on ``scenes`` held-out simulated scenes (the ConvNet on
+    one CPU thread)."""
+    models = {"analytic": analytic_affordance, "convnet": make_affordance("convnet")}
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        scores = top1_success(models, heldout_seeds(scenes))
+    finally:
+        torch.set_num_threads(threads)
+    return {f"top1_{name}": round(score, 3) for name, score in scores.items()}
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=30, help="good and bad maps per family (default 30)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--top1-scenes", type=int, default=30, help="held-out simulated scenes of the top-1 "
+                        "success (default 30)")
     args = parser.parse_args(argv)
     rng = np.random.default_rng(args.seed)
 
@@ -239,7 +258,7 @@ def main(argv: list[str] | None = None) -> dict:
     analytic_good, analytic_bad = analytic_maps(rng, args.scenes)
     blobs_good, blobs_bad = blob_maps(rng, args.scenes)
     result = timings(frames, [analytic_affordance(f) for f in frames] + blobs_bad[:4])
-    result |= {"top1_analytic": None, "top1_convnet": None}
+    result |= top1_in_simulation(args.top1_scenes)
     result["sigma_separation"] = {
         "analytic": sigma_separation(analytic_good, analytic_bad),
         "blobs": sigma_separation(blobs_good, blobs_bad),

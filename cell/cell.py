@@ -15,6 +15,7 @@ control period after ticking the tree; behaviours never block.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -24,6 +25,7 @@ import py_trees
 from py_trees.common import Status
 
 from behaviours.services import SERVICES_KEY, CellServices, EventHook
+from cell.errors import UserError
 from cell.models import make_affordance, make_policy
 from cell.scenario import Scenario, load_scenario
 from cell.trees import build_tree
@@ -45,6 +47,9 @@ class Cell:
     def __init__(self, scenario: Scenario, seed: int | None = None, gui: bool = False,
                  policy: str | None = None, affordance: str | None = None, protocol: str | None = None) -> None:
         from robots.pybullet import build_sim_cell  # the simulated backend (the only one so far)
+
+        if gui and not os.environ.get("DISPLAY"):
+            raise UserError("--gui needs a display (DISPLAY is not set); run without --gui for a headless run")
 
         self.scenario = scenario
         self.seed = scenario.seed if seed is None else int(seed)

@@ -1,23 +1,25 @@
 """Push policies: given a frame, its affordance map and p_M, choose the push to make.
 
-Both policies look at the same local patch around p_M (:func:`~.patch.extract_patch`), choose in
-the same 8 x 32 x 32 action space and never start a push from a cell whose centre lies outside
-the image.  All randomness comes from the ``rng`` passed to :meth:`PushPolicy.choose`.
+Every policy looks at the same local patch around p_M (:func:`~.patch.extract_patch`) and chooses
+in the same 8 x 32 x 32 action space.  The random and DQN policies never start a push from a cell
+whose centre lies outside the image; the external policy makes whatever push its host asks for.
+All randomness comes from the ``rng`` passed to :meth:`PushPolicy.choose`.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from robots.interface import RGBDFrame
 
-from .actions import PushAction, action_mask, decode_action, epsilon_greedy, sample_action
-from .patch import extract_patch
+from .actions import NUM_ACTIONS, PushAction, action_mask, decode_action, epsilon_greedy, sample_action
+from .patch import Patch, extract_patch
 from .qnet import PushQNetwork
 
-__all__ = ["DQNPushPolicy", "PushPolicy", "RandomPushPolicy"]
+__all__ = ["DQNPushPolicy", "ExternalPushPolicy", "PushPolicy", "PushRequest", "RandomPushPolicy"]
 
 
 @runtime_checkable
@@ -33,8 +35,9 @@ class PushPolicy(Protocol):
         affordance: np.ndarray,
         p_max_rc: tuple[int, int],
         rng: np.random.Generator,
-    ) -> PushAction:
-        """The push for ``frame`` (affordance HxW in [0, 1], p_M as image pixel (row, col))."""
+    ) -> PushAction | None:
+        """The push for ``frame`` (affordance HxW in [0, 1], p_M as image pixel (row, col)); None
+        while the decision is not made yet (the tree waits and asks again at its next tick)."""
         ...
 
 
@@ -79,3 +82,82 @@ class DQNPushPolicy:
         patch = extract_patch(frame, affordance, p_max_rc)
         q_values = self.model.q_values(patch.observation)
         return decode_action(epsilon_greedy(q_values, self.epsilon, rng, action_mask(patch)), patch)
+
+
+@dataclass(frozen=True, eq=False)
+class PushRequest:
+    """One push decision the cell asked an :class:`ExternalPushPolicy` for.
+
+    Attributes:
+        frame: the capture the decision is about.
+        affordance: its affordance map, float HxW in [0, 1].
+        p_max_rc: image pixel (row, col) the patch is centred on: p_M, or the centre of what occupies
+            the workspace when the map is zero everywhere.
+        patch: the local patch; ``patch.observation`` (5 x 32 x 32 float32) is the Q-network's input.
+    """
+
+    frame: RGBDFrame
+    affordance: np.ndarray
+    p_max_rc: tuple[int, int]
+    patch: Patch
+
+    @property
+    def observation(self) -> np.ndarray:
+        """float32 (5, 32, 32): the patch the action index refers to."""
+        return self.patch.observation
+
+    @property
+    def action_mask(self) -> np.ndarray:
+        """bool (8192,): the actions starting inside the image (the others are refused or clipped)."""
+        return action_mask(self.patch)
+
+
+class ExternalPushPolicy:
+    """Pushes decided outside the tree, by a host: a training environment, an operator, a remote planner.
+
+    The tree calls :meth:`choose` when it needs a push; the policy records the :class:`PushRequest`
+    (frame, map, patch) and returns the action the host gave with :meth:`set_action`, decoded
+    against that request's patch, or None while the host has given none (``ChoosePush`` then stays
+    RUNNING and asks again on the next tick, so the cell waits without blocking).  An action is
+    used once.  A host loop::
+
+        while not cell.done:
+            cell.tick()
+            if policy.waiting:
+                policy.set_action(choose_index(policy.request.observation))
+    """
+
+    name = "external"
+
+    def __init__(self) -> None:
+        self.request: PushRequest | None = None
+        self._action: int | None = None
+        self._waiting = False
+
+    @property
+    def waiting(self) -> bool:
+        """True while the latest request is unanswered (the tree is waiting for :meth:`set_action`)."""
+        return self._waiting
+
+    def set_action(self, index: int) -> None:
+        """Make the flat action ``index`` (0 <= index < 8192) the answer to the next :meth:`choose`."""
+        if not 0 <= int(index) < NUM_ACTIONS:
+            raise ValueError(f"action index {index} is not in 0..{NUM_ACTIONS - 1}")
+        self._action = int(index)
+
+    def choose(
+        self,
+        frame: RGBDFrame,
+        affordance: np.ndarray,
+        p_max_rc: tuple[int, int],
+        rng: np.random.Generator,
+    ) -> PushAction | None:
+        request = self.request
+        if request is None or request.frame is not frame or request.p_max_rc != tuple(p_max_rc):
+            request = PushRequest(frame, affordance, tuple(p_max_rc), extract_patch(frame, affordance, p_max_rc))
+            self.request = request
+        if self._action is None:
+            self._waiting = True
+            return None
+        index, self._action, self._waiting = self._action, None, False
+        return decode_action(index, request.patch)
