@@ -104,13 +104,20 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--seed", type=_natural, default=0, help="seed of the first episode (default 0)")
     evaluate.add_argument("--out", metavar="DIR", help="write DIR/summary.json")
 
+    trainers = {}
     for name, what in (("train-affordance", "the affordance ConvNet"), ("train-push", "the push Q-network")):
-        train = commands.add_parser(name, help=f"train {what}")
+        train = trainers[name] = commands.add_parser(name, help=f"train {what}")
         train.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml", help="scenes to train on")
         train.add_argument("--out", metavar="DIR", help="folder of the checkpoints and the trained weights")
         train.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
         train.add_argument("--steps", type=_positive, help="training steps")
         train.add_argument("--seed", type=_natural, default=0)
+    affordance = trainers["train-affordance"]
+    affordance.add_argument("--scenes", type=_positive, help="training scenes to simulate and label (default 400)")
+    affordance.add_argument("--heldout-scenes", type=_positive,
+                            help="held-out scenes for validation and top-1 (default 30)")
+    affordance.add_argument("--install", action="store_true",
+                            help="copy the trained weights to skills/perception/weights/")
     return parser
 
 

@@ -1,0 +1,5 @@
+"""Training jobs of the cell's learned models (``pickcell train-affordance``, ``pickcell train-push``)."""
+
+from cell.training.affordance import train_affordance_command
+
+__all__ = ["train_affordance_command"]
