@@ -1,9 +1,10 @@
 """Which reading of the paper's σ (and which Gaussian) lets Φ tell good scenes from bad ones?
 
-Run from the repository root: ``python benchmarks/phi_calibration.py [--scenes N]``.  Builds labelled
+Run from the repository root: ``python benchmarks/phi_calibration.py [--scenes N] [--affordance
+analytic|convnet]``.  Builds labelled
 simulated scenes — good: one isolated box or cylinder; bad: a gathered pair or row of equal-height
 boxes, a box covering another, a box tilted on a wedge (the paper's failure cases) — takes the
-analytic affordance map of each (zero outside the workspace, as the cell does), and reports for
+affordance map of each (default: the analytic one; zero outside the workspace, as the cell does), and reports for
 each Φ variant the separation (the probability that a good scene scores above a bad one, ROC AUC)
 and how often each kind of scene would be lifted at the 0.85 threshold.  The last line is one JSON
 object keyed by variant.
@@ -20,8 +21,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from cell.models import AFFORDANCE_MODELS, make_affordance  # noqa: E402
 from robots.pybullet import ObjectSpec, build_sim_cell  # noqa: E402
-from skills.perception.analytic import analytic_affordance  # noqa: E402
 from skills.perception.phi import PhiConfig, evaluate_phi  # noqa: E402
 from skills.workspace import workspace_mask  # noqa: E402
 
@@ -65,14 +66,14 @@ def scene(kind: str, rng: np.random.Generator) -> list[ObjectSpec]:
     raise ValueError(kind)
 
 
-def maps(kind: str, count: int, seed: int) -> list[np.ndarray]:
+def maps(kind: str, count: int, seed: int, affordance) -> list[np.ndarray]:
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(count):
         cell = build_sim_cell(objects=scene(kind, rng))
         try:
             frame = cell.robot.camera.capture()
-            out.append(analytic_affordance(frame) * workspace_mask(frame, cell.world.layout))
+            out.append(affordance(frame) * workspace_mask(frame, cell.world.layout))
         finally:
             cell.close()
     return out
@@ -85,9 +86,11 @@ def auc(good: np.ndarray, bad: np.ndarray) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=12, help="scenes per kind")
-    count = parser.parse_args().scenes
+    parser.add_argument("--affordance", choices=AFFORDANCE_MODELS, default="analytic")
+    args = parser.parse_args()
+    affordance = make_affordance(args.affordance)
     kinds = ("isolated", "gathered", "row", "covering", "tilted")
-    scene_maps = {kind: maps(kind, count, seed) for seed, kind in enumerate(kinds)}
+    scene_maps = {kind: maps(kind, args.scenes, seed, affordance) for seed, kind in enumerate(kinds)}
     result = {}
     for name, config in VARIANTS.items():
         phi = {kind: np.array([evaluate_phi(m, config).phi for m in ms]) for kind, ms in scene_maps.items()}
