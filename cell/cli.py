@@ -97,17 +97,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     evaluate = commands.add_parser("eval", help="run the paper's experiments, policies side by side")
     evaluate.add_argument("scenarios", nargs="+", metavar="SCENARIO.yaml")
-    evaluate.add_argument("--policy", action="append", required=True, choices=POLICIES,
-                          help="a push policy to evaluate (repeat to compare several)")
+    evaluate.add_argument("--policy", action="append", required=True, choices=(*POLICIES, "static"),
+                          help="a push policy to evaluate (repeat to compare several; static = none)")
     evaluate.add_argument("--episodes", type=_positive, required=True, help="episodes per policy")
     evaluate.add_argument("--protocol", choices=EVAL_PROTOCOLS, required=True)
     evaluate.add_argument("--seed", type=_natural, default=0, help="seed of the first episode (default 0)")
     evaluate.add_argument("--out", metavar="DIR", help="write DIR/summary.json")
+    evaluate.add_argument("--workers", type=_positive, default=1,
+                          help="processes to spread the episodes over (the results do not depend on it)")
+    evaluate.add_argument("--jitter", action="store_true",
+                          help="move each scene by a small seeded rigid jitter (the same for every policy)")
 
     trainers = {}
     for name, what in (("train-affordance", "the affordance ConvNet"), ("train-push", "the push Q-network")):
         train = trainers[name] = commands.add_parser(name, help=f"train {what}")
-        train.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml", help="scenes to train on")
+        train.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml",
+                           help="scenes to train on (train-push also takes procedural, shipped or mixed)")
         train.add_argument("--out", metavar="DIR", help="folder of the checkpoints and the trained weights")
         train.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
         train.add_argument("--steps", type=_positive, help="training steps")

@@ -1,0 +1,148 @@
+"""The paper's simulation experiment as a Gymnasium environment: one step is one push.
+
+The environment drives a whole :class:`~cell.cell.Cell` under the paper-sim protocol, so it runs
+the very behaviour tree the evaluation runs (``cell.trees.paper_sim``): observe, affordance, Φ,
+remove the object at p_M while Φ > 0.85, otherwise ask the push policy.  The policy is an
+:class:`~skills.policy.policies.ExternalPushPolicy`; :meth:`PushToPickEnv.step` hands it the agent's
+action and ticks the cell until the tree asks for the next push or the test is over.
+
+- Observation: the 5 x 32 x 32 local patch around p_M (:mod:`skills.policy.patch`): colour and
+  affordance in [0, 1], height above the table in units of 0.1 m (bounded by ±2 m: the camera is
+  at most 2 m above the table).
+- Action: ``Discrete(8192)``, the flat push index (:mod:`skills.policy.actions`).  Pushes starting
+  outside the image are legal; the cell clips or refuses them (still one operation).
+  ``info["action_mask"]`` marks the pushes that start inside the image.
+- Reward (paper, "Reward design"): +1 if the Φ after the push exceeds the Φ before it by more than
+  δ = 0.01, else -1.  When the push spends the last operation the test ends before the cell looks
+  again: there is no Φ after it, ``info["phi_after"]`` is None and the reward is -1.
+- Episode (paper, "EXPERIMENT"): terminated when 5 objects are removed (a success); truncated when
+  the 30 operations (pushes and removals) are spent or the cell stops for another reason.
+- ``info``: ``phi`` (Φ of the map the observation comes from), ``removed``, ``operations``,
+  ``pushes``, ``success``, ``action_mask``, ``scene``; after a step also ``phi_before`` and
+  ``phi_after``; after a reset ``skipped_scenes``.
+
+At the end of an episode the observation is the patch of its last decision.
+``reset()`` draws the scene and the cell's seed from ``self.np_random``; a scene the tree clears
+without a single push offers no decision and is skipped (``info["skipped_scenes"]`` counts them).
+Only one cell lives in a process at a time (the behaviour tree's blackboard is global).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from cell.cell import Cell
+from cell.envs.scenes import DEFAULT_JITTER, PAPER_SIM_OPERATIONS, SceneJitter, SceneSource, make_scene_source
+from cell.scenario import Scenario
+from skills.perception.phi import push_reward
+from skills.policy.actions import NUM_ACTIONS
+from skills.policy.patch import HEIGHT_UNIT_M, NUM_CHANNELS, PATCH_CELLS
+from skills.policy.policies import ExternalPushPolicy
+
+#: Largest height (m) above or below the table a patch can show (the camera mounts at most 2 m up).
+MAX_HEIGHT_M = 2.0
+#: Scenes in a row that need no push before reset() gives up.
+MAX_SKIPPED_SCENES = 50
+
+
+def patch_space() -> spaces.Box:
+    """The observation space of the local patch (channels red, green, blue, height, affordance)."""
+    low = np.zeros((NUM_CHANNELS, PATCH_CELLS, PATCH_CELLS), np.float32)
+    high = np.ones_like(low)
+    low[3], high[3] = -MAX_HEIGHT_M / HEIGHT_UNIT_M, MAX_HEIGHT_M / HEIGHT_UNIT_M
+    return spaces.Box(low, high, dtype=np.float32)
+
+
+class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
+    """Push until the affordance map is good, remove, repeat: 5 removals within 30 operations.
+
+    Args:
+        scenes: where the scenes come from: a :class:`~cell.envs.scenes.SceneSource`, or a name or
+            paths for :func:`~cell.envs.scenes.make_scene_source` ("mixed", "procedural", "shipped",
+            scenario files and folders).
+        jitter: the rigid move of each draw of a shipped scene (None: exactly as written); ignored
+            when ``scenes`` is a SceneSource.
+        max_operations: the operations budget of every test (the paper's 30).
+
+    Give ``scenes`` by name or paths when the environment is made with ``gymnasium.make``: its
+    spec keeps the arguments and copies them to make more environments.
+    """
+
+    def __init__(self, scenes: SceneSource | str | list[str] = "mixed", jitter: SceneJitter | None = DEFAULT_JITTER,
+                 max_operations: int = PAPER_SIM_OPERATIONS) -> None:
+        self.scenes = make_scene_source(scenes, jitter) if isinstance(scenes, (str, list)) else scenes
+        self.max_operations = max_operations
+        self.observation_space = patch_space()
+        self.action_space = spaces.Discrete(NUM_ACTIONS)
+        self.cell: Cell | None = None
+        self.policy = ExternalPushPolicy()
+        self._phi_index = 0  # index in the record's phi_history of the Φ the pending push answers
+
+    # -- Gymnasium API ------------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        for skipped in range(MAX_SKIPPED_SCENES):
+            scenario = self.scenes.sample(self.np_random)
+            self._start_cell(scenario, int(self.np_random.integers(2**31 - 1)))
+            if self._run_to_decision():
+                return self._observation(), self._info(skipped_scenes=skipped)
+        raise RuntimeError(f"{MAX_SKIPPED_SCENES} scenes in a row needed no push; the scene source is too easy")
+
+    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict]:
+        if self.cell is None or not self.policy.waiting:
+            raise RuntimeError("call reset() before step(), and again once an episode has ended")
+        history = self.cell.record.phi_history
+        asked = self._phi_index
+        self.policy.set_action(int(action))
+        waiting = self._run_to_decision()
+        phi_after = history[asked + 1] if len(history) > asked + 1 else None
+        reward = -1.0 if phi_after is None else push_reward(history[asked], phi_after)
+        terminated = self.cell.record.finished
+        truncated = not waiting and not terminated
+        info = self._info(phi_before=history[asked], phi_after=phi_after)
+        return self._observation(), float(reward), terminated, truncated, info
+
+    def close(self) -> None:
+        if self.cell is not None:
+            self.cell.close()
+            self.cell = None
+
+    # -- driving the cell ------------------------------------------------------------------------------
+    def _start_cell(self, scenario: Scenario, seed: int) -> None:
+        self.close()
+        scenario = replace(scenario, limits=replace(scenario.limits, max_operations=self.max_operations))
+        self.policy = ExternalPushPolicy()
+        self.cell = Cell(scenario, seed=seed, policy="none", protocol="paper-sim")
+        self.cell.services.policy = self.policy  # the agent decides the pushes
+        self.cell.policy_name = self.policy.name
+
+    def _run_to_decision(self) -> bool:
+        """Tick until the tree waits for a push (True) or the test is over (False)."""
+        cell = self.cell
+        while not cell.done:
+            cell.tick()
+            if self.policy.waiting:
+                self._phi_index = len(cell.record.phi_history) - 1
+                return True
+        return False
+
+    def _observation(self) -> np.ndarray:
+        return self.policy.request.observation.copy()
+
+    def _info(self, **extra: Any) -> dict[str, Any]:
+        record = self.cell.record
+        return {
+            "phi": record.phi_history[-1] if record.phi_history else 0.0,
+            "removed": record.lifts_succeeded,
+            "operations": record.operations,
+            "pushes": record.pushes,
+            "success": record.finished,
+            "action_mask": self.policy.request.action_mask,
+            "scene": self.cell.scenario.name,
+            **extra,
+        }

@@ -1,0 +1,71 @@
+"""``pickcell eval``: the paper's metrics, the summary files, and results independent of the workers."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import pytest
+
+from cell.evaluation import eval_command, evaluate, phi_increments, plan_episodes, summarise
+
+SUMMARY_KEYS = {"policy", "episodes", "success_rate", "operations_per_test", "phi_increment_per_push",
+                "objects_per_test", "suction_success_rate"}
+
+TWO_BOXES = """
+name: two_boxes
+tree: active_pick_and_sort
+objects:
+  - {name: a, shape: box, class: red, size: [0.05, 0.05, 0.04], position: [0.42, -0.08]}
+  - {name: b, shape: box, class: blue, size: [0.05, 0.05, 0.04], position: [0.58, 0.08], yaw_deg: 20}
+sort: {red: left, blue: right}
+"""
+
+
+@pytest.fixture
+def two_boxes(tmp_path: Path) -> Path:
+    path = tmp_path / "two_boxes.yaml"
+    path.write_text(TWO_BOXES)
+    return path
+
+
+def test_phi_increment_pairs_each_push_with_the_next_map():
+    events = [{"event": "phi", "phi": 0.5}, {"event": "push"}, {"event": "phi", "phi": 0.6},
+              {"event": "removed"}, {"event": "phi", "phi": 0.9}, {"event": "push"}]  # the last push: no map after
+    assert phi_increments(events) == [0.1]
+
+
+def test_summary_pools_lifts_and_pushes_over_the_tests():
+    rows = [{"policy": "dqn", "success": True, "operations": 10, "phi_increments": [0.1, -0.02], "lift_attempts": 4,
+             "lifts_succeeded": 3, "pushes": 6, "wall_seconds": 1.0},
+            {"policy": "dqn", "success": False, "operations": 20, "phi_increments": [0.04], "lift_attempts": 6,
+             "lifts_succeeded": 6, "pushes": 14, "wall_seconds": 1.0}]
+    row = summarise(rows)
+    assert SUMMARY_KEYS <= set(row)
+    assert row["success_rate"] == 0.5 and row["operations_per_test"] == 15.0 and row["objects_per_test"] == 4.5
+    assert row["phi_increment_per_push"] == 0.04 and row["suction_success_rate"] == 0.9
+
+
+def test_eval_writes_the_summary_and_does_not_depend_on_the_workers(tmp_path: Path, two_boxes: Path, capsys):
+    args = argparse.Namespace(scenarios=[str(two_boxes)], policy=["random", "static"], episodes=2,
+                              protocol="paper-sim", seed=5, out=str(tmp_path / "out"), workers=2)
+    assert eval_command(args) == 0
+    table = capsys.readouterr().out
+    assert "Random operation (2)" in table and "Static affordance (2)" in table and "Test success rate" in table
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["protocol"] == "paper-sim" and [r["policy"] for r in summary["rows"]] == ["random", "static"]
+    for row in summary["rows"]:
+        assert SUMMARY_KEYS <= set(row) and row["episodes"] == 2
+    assert summary["rows"][0]["success_rate"] == 1.0 and summary["rows"][0]["objects_per_test"] == 2.0
+    assert (tmp_path / "out" / "phi.png").stat().st_size > 0
+
+    episodes = json.loads((tmp_path / "out" / "episodes.json").read_text())
+    in_process = evaluate(plan_episodes([two_boxes], ["random", "none"], 2, 5, "paper-sim", False), workers=1,
+                          show_progress=False)
+    assert [(r["policy"], r["seed"]) for r in episodes] == [("random", 5), ("random", 6), ("static", 5), ("static", 6)]
+    assert [_without_wall(r) for r in episodes] == [_without_wall(r) for r in in_process]
+
+
+def _without_wall(row: dict) -> dict:
+    return {key: value for key, value in row.items() if key != "wall_seconds"}

@@ -1,0 +1,96 @@
+"""The push DQN training loop: symmetries, checkpoints and an exact resume."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from cell.envs.push_env import PushToPickEnv
+from cell.training.push import PushTrainer, PushTrainingConfig, _turn, symmetry_tables
+from robots.layout import CameraMount
+from skills.policy.actions import push_vector_image
+from skills.policy.qnet import load_weights
+
+STAIRCASE = "scenarios/challenging/staircase.yaml"
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def test_symmetries_turn_the_push_with_the_patch():
+    """Action ``tables[s, a]`` starts where ``a``'s start cell goes and pushes where ``a``'s push goes
+    when the patch is turned by symmetry ``s`` (checked on marker images)."""
+    tables, camera = symmetry_tables(), CameraMount().world_T_camera()
+    for symmetry in range(8):
+        assert np.array_equal(np.sort(tables[symmetry]), np.arange(8192))  # a permutation of the actions
+        for action in (0, 1234, 3100, 5000, 7000, 8191):
+            direction, (row, col) = action // 1024, divmod(action % 1024, 32)
+            turned = int(tables[symmetry, action])
+            start = np.zeros((32, 32))
+            start[row, col] = 1.0
+            assert np.argwhere(_turn(start, symmetry))[0].tolist() == list(divmod(turned % 1024, 32))
+            assert np.argwhere(_turn(_arrow(direction, camera), symmetry)).tolist() == np.argwhere(
+                _arrow(turned // 1024, camera)).tolist()
+
+
+def _arrow(direction: int, world_T_camera: np.ndarray) -> np.ndarray:
+    """A 5 x 5 image marking the centre and the pixel two steps along the push's image direction."""
+    image = np.zeros((5, 5))
+    d_row, d_col = push_vector_image(direction, world_T_camera)
+    image[2, 2] = 1.0
+    image[2 + round(2 * d_row), 2 + round(2 * d_col)] = 2.0
+    return image
+
+
+def tiny_config() -> PushTrainingConfig:
+    return PushTrainingConfig(steps=6, checkpoint_every=3, base_channels=4, batch_size=4, learning_starts=4,
+                              target_sync_every=2)
+
+
+def quick_env() -> PushToPickEnv:
+    """Tests of 3 operations on the staircase scene (its first decision is a push), jittered."""
+    return PushToPickEnv(STAIRCASE, max_operations=3)
+
+
+def test_an_interrupted_run_resumes_exactly(tmp_path: Path):
+    straight = PushTrainer(tiny_config(), tmp_path / "straight", quick_env())
+    (tmp_path / "straight").mkdir()
+    result = straight.train(show_progress=False)
+    straight.close()
+
+    (tmp_path / "stopped").mkdir()
+    stopped = PushTrainer(tiny_config(), tmp_path / "stopped", quick_env())
+    first = stopped.train(show_progress=False, episodes=1)  # as if stopped by Ctrl-C after an episode
+    stopped.close()
+    assert first["episodes"] == 1 and (tmp_path / "stopped" / "checkpoint.pt").is_file()
+    assert stopped.agent.env_steps < 6
+
+    resumed = PushTrainer.resume(tmp_path / "stopped", env=quick_env())
+    assert resumed.agent.env_steps == stopped.agent.env_steps and resumed.progress.episodes == 1
+    assert resumed.agent.epsilon == stopped.agent.epsilon and len(resumed.agent.replay) == len(stopped.agent.replay)
+    second = resumed.train(show_progress=False)
+    assert second == result
+    for name, tensor in straight.agent.online.state_dict().items():
+        assert torch.equal(tensor, resumed.agent.online.state_dict()[name]), name
+    logs = [(tmp_path / run / "log.csv").read_text() for run in ("straight", "stopped")]
+    assert logs[0] == logs[1]
+    rows = list(csv.DictReader(logs[0].splitlines()))
+    assert set(rows[0]) == {"step", "episode", "reward", "loss", "epsilon", "phi", "success"}
+    assert any(row["loss"] for row in rows) and {row["reward"] for row in rows} <= {"1.0", "-1.0"}
+
+    weights = resumed.write_results("pickcell train-push (test)")
+    resumed.close()
+    assert (tmp_path / "stopped" / "learning_curve.png").stat().st_size > 0
+    model = load_weights(weights)
+    assert model.base_channels == 4
+    sidecar = (tmp_path / "stopped" / "push_dqn.json").read_text()
+    assert '"command": "pickcell train-push (test)"' in sidecar and '"wall_seconds"' in sidecar
