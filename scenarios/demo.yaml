@@ -17,6 +17,6 @@ objects:
   - {name: green_a, shape: cylinder, class: green, size: [0.045, 0.045, 0.06], position: [0.4, -0.1]}
   - {name: green_b, shape: box, class: green, size: [0.045, 0.045, 0.045], position: [0.53, -0.01], yaw_deg: -20}
 sort: {red: left, green: left, blue: right}
-policy: random
+policy: dqn
 protocol: pick-and-sort
 limits: {max_operations: 30, max_failed_lifts_same_object: 3, max_sim_seconds: 120}

@@ -15,8 +15,8 @@ import numpy as np
 
 from robots.interface import RGBDFrame
 
-from .actions import NUM_ACTIONS, PushAction, action_mask, decode_action, epsilon_greedy, sample_action
-from .patch import Patch, extract_patch
+from .actions import NUM_ACTIONS, NUM_DIRECTIONS, PushAction, action_mask, decode_action, epsilon_greedy, sample_action
+from .patch import PATCH_CELLS, Patch, extract_patch
 from .qnet import PushQNetwork
 
 __all__ = ["DQNPushPolicy", "ExternalPushPolicy", "PushPolicy", "PushRequest", "RandomPushPolicy"]
@@ -60,17 +60,28 @@ class RandomPushPolicy:
 class DQNPushPolicy:
     """The push of highest Q-value, or with probability ``epsilon`` a random one.
 
+    A greedy Q-network sees the same patch after a push that changed nothing and would make the same
+    push again until the budget runs out.  So, while the patch stays the same (mean absolute change
+    below ``UNCHANGED``), pushes near the ones already tried there — same direction, within
+    ``TRIED_RADIUS`` cells — are ruled out and the next best is taken.
+
     Inference runs under ``torch.inference_mode`` in the caller's thread settings; call
     ``torch.set_num_threads(1)`` in the process for a single-core cell (~4 ms per choice).
     """
 
     name = "dqn"
+    #: Mean absolute change of the patch (its channels are in about [0, 1]) below which it is "the same".
+    UNCHANGED = 0.005
+    #: Cells around a tried start cell (same direction) ruled out while the patch is unchanged.
+    TRIED_RADIUS = 3
 
     def __init__(self, model: PushQNetwork, epsilon: float = 0.0) -> None:
         if not 0.0 <= epsilon <= 1.0:
             raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
         self.model = model.eval()
         self.epsilon = epsilon
+        self._last_observation: np.ndarray | None = None
+        self._ruled_out = np.zeros(NUM_ACTIONS, bool)
 
     def choose(
         self,
@@ -80,8 +91,25 @@ class DQNPushPolicy:
         rng: np.random.Generator,
     ) -> PushAction:
         patch = extract_patch(frame, affordance, p_max_rc)
-        q_values = self.model.q_values(patch.observation)
-        return decode_action(epsilon_greedy(q_values, self.epsilon, rng, action_mask(patch)), patch)
+        observation = patch.observation
+        last = self._last_observation
+        if last is None or float(np.abs(observation - last).mean()) >= self.UNCHANGED:
+            self._ruled_out[:] = False
+        allowed = action_mask(patch)
+        if (allowed & ~self._ruled_out).any():
+            allowed &= ~self._ruled_out
+        index = epsilon_greedy(self.model.q_values(observation), self.epsilon, rng, allowed)
+        self._rule_out_near(index)
+        self._last_observation = observation
+        return decode_action(index, patch)
+
+    def _rule_out_near(self, index: int) -> None:
+        cells = PATCH_CELLS
+        direction, rest = divmod(index, cells * cells)
+        row, col = divmod(rest, cells)
+        r = self.TRIED_RADIUS
+        block = self._ruled_out.reshape(NUM_DIRECTIONS, cells, cells)
+        block[direction, max(0, row - r):row + r + 1, max(0, col - r):col + r + 1] = True
 
 
 @dataclass(frozen=True, eq=False)

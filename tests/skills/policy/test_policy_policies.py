@@ -61,3 +61,15 @@ def test_dqn_policy_explores_with_epsilon(scene, dqn_policy):
     assert len({explorer.choose(*scene, rng).index for _ in range(10)}) > 1
     with pytest.raises(ValueError, match="epsilon"):
         DQNPushPolicy(dqn_policy.model, epsilon=1.5)
+
+
+def test_dqn_policy_does_not_repeat_a_push_that_changed_nothing(scene, dqn_policy, make_frame, affordance_at):
+    rng = np.random.default_rng(0)
+    first = dqn_policy.choose(*scene, rng)
+    second = dqn_policy.choose(*scene, rng)  # the same patch again: the push changed nothing
+    assert second.index != first.index
+    assert second.direction != first.direction or max(
+        abs(a - b) for a, b in zip(second.patch_rc, first.patch_rc, strict=True)) > DQNPushPolicy.TRIED_RADIUS
+    moved = make_frame(), affordance_at((200, 300)), (200, 300)  # a changed scene: greedy again
+    fresh = DQNPushPolicy(dqn_policy.model)
+    assert dqn_policy.choose(*moved, rng) == fresh.choose(*moved, rng)
