@@ -178,6 +178,16 @@ class Cell:
                                 "verdict": verdict, "position": state.pose[:3, 3].round(4).tolist()}
         return rows
 
+    def _succeeded(self, record, verdicts: list[str]) -> bool:
+        """The protocol's success rule: paper-sim, 5 removed (all, in a smaller scene); paper-real,
+        every object lifted; pick-and-sort, the workspace cleared with every object in a bin (none
+        pushed out or dropped)."""
+        if self.protocol == "paper-sim":
+            return record.lifts_succeeded >= min(PROTOCOL_GOALS["paper-sim"], len(verdicts))
+        if self.protocol == "paper-real":
+            return record.lifts_succeeded >= len(verdicts)
+        return all(v in ("right bin", "wrong bin") for v in verdicts)
+
     def report(self) -> dict:
         """The run's report (the keys of DESIGN.md's ``report.json``)."""
         record = self.record
@@ -185,9 +195,7 @@ class Cell:
         verdicts = [o["verdict"] for o in objects.values()]
         picked = sum(v in ("right bin", "wrong bin") for v in verdicts)
         removed = verdicts.count("removed")
-        goal = PROTOCOL_GOALS.get(self.protocol)
-        success = record.finished and (goal is None or record.lifts_succeeded >= goal or
-                                       all(v in ("right bin", "wrong bin", "removed") for v in verdicts))
+        success = record.finished and self._succeeded(record, verdicts)
         return {
             "scenario": self.scenario.source,
             "scenario_name": self.scenario.name,

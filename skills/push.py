@@ -24,8 +24,11 @@ PUSH_HEIGHT = 0.012
 TRAVEL_HEIGHT = 0.14
 #: The fingers land this far behind the start point (half a closed finger pair plus margin), m.
 LANDING_OFFSET = 0.02
-#: Margin kept from the workspace edge for the fingers' centre, m.
+#: Margin kept from the workspace edge for the fingers' centre at the start of a push, m.
 EDGE_MARGIN = 0.015
+#: Margin kept at the end of a push, m: room for the object pushed ahead of the fingers (up to
+#: about 6 cm deep), so that pushes rearrange the clutter without shoving objects out of the workspace.
+END_MARGIN = 0.07
 #: Shortest push worth making after clipping, m.
 MIN_PUSH = 0.01
 #: Clearance kept between the push segment and any bin wall, m.
@@ -74,11 +77,13 @@ def plan_push(layout: CellLayout, start_xy: np.ndarray, angle: float, distance: 
     """
     direction = np.array([np.cos(angle), np.sin(angle)])
     lo, hi = layout.workspace_bounds(EDGE_MARGIN)
+    end_lo, end_hi = layout.workspace_bounds(END_MARGIN)
     start = np.asarray(start_xy, float)[:2]
     end = start + distance * direction
-    start_c, end_c = np.clip(start, lo, hi), np.clip(end, lo, hi)
+    start_c = np.clip(start, lo, hi)
+    end_c = np.clip(start_c + distance * direction, end_lo, end_hi)
     clipped = bool(np.any(start_c != start) or np.any(end_c != end))
-    # keep the push direction: the clipped end is the farthest point along it inside the workspace
+    # keep the push direction: the clipped end is the farthest point along it inside the end margin
     length = float((end_c - start_c) @ direction)
     if length < MIN_PUSH:
         raise PushRefused(

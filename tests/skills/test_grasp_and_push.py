@@ -99,8 +99,8 @@ def test_push_moves_a_box_along_the_commanded_direction(make_cell, kin, directio
 def test_push_is_clipped_to_the_workspace_or_refused(make_cell):
     layout = make_cell().world.layout
     lo, hi = layout.workspace_bounds()
-    clipped = plan_push(layout, np.array([hi[0] - 0.05, 0.0]), 0.0, 0.1)
-    assert clipped.clipped and clipped.end[0] <= hi[0]
+    clipped = plan_push(layout, np.array([hi[0] - 0.15, 0.0]), 0.0, 0.1)
+    assert clipped.clipped and clipped.end[0] <= hi[0] - 0.06, "room is left for the pushed object"
     with pytest.raises(PushRefused, match="leave the workspace"):
         plan_push(layout, np.array([hi[0] - 0.001, 0.0]), 0.0, 0.1)
 
