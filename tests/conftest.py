@@ -1,4 +1,4 @@
-"""Shared fixtures: a fresh simulated cell per test, closed afterwards."""
+"""Shared fixtures: one torch thread per test, and simulated cells closed after each test."""
 
 from __future__ import annotations
 
@@ -7,6 +7,17 @@ import os
 import pytest
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread():
+    """Every test on one torch thread: the machines are shared, and results do not depend on it."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
 
 
 @pytest.fixture

@@ -8,7 +8,6 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
-import torch
 from gymnasium.utils.env_checker import check_env
 from py_trees.common import Status
 
@@ -21,14 +20,6 @@ from skills.perception.phi import push_reward
 from skills.policy.policies import ExternalPushPolicy
 
 STAIRCASE = "scenarios/challenging/staircase.yaml"  # Φ starts at ~0.65: the first decision is a push
-
-
-@pytest.fixture(autouse=True)
-def one_torch_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
 
 
 def test_check_env_passes_on_the_registered_environment():

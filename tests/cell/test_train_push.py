@@ -6,7 +6,6 @@ import csv
 from pathlib import Path
 
 import numpy as np
-import pytest
 import torch
 
 from cell.envs.push_env import PushToPickEnv
@@ -16,14 +15,6 @@ from skills.policy.actions import push_vector_image
 from skills.policy.qnet import load_weights
 
 STAIRCASE = "scenarios/challenging/staircase.yaml"
-
-
-@pytest.fixture(autouse=True)
-def one_torch_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
 
 
 def test_symmetries_turn_the_push_with_the_patch():

@@ -1,4 +1,4 @@
-"""Fixtures of the push-policy tests: one torch thread, synthetic frames of the cell's camera."""
+"""Fixtures of the push-policy tests: synthetic frames of the cell's camera."""
 
 from __future__ import annotations
 
@@ -6,22 +6,12 @@ from collections.abc import Callable
 
 import numpy as np
 import pytest
-import torch
 
 from robots.interface import CameraIntrinsics, RGBDFrame
 from robots.layout import CameraMount
 
 #: A box on the table: image centre (row, col), half side px, height above the table m.
 Box = tuple[int, int, int, float]
-
-
-@pytest.fixture(autouse=True)
-def one_torch_thread():
-    """Run every test on one core (the machine is shared; results are also thread-independent)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
 
 
 @pytest.fixture
