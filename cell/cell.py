@@ -96,6 +96,11 @@ class Cell:
         """True once the run finished, a guard stopped it, or its time is up."""
         return self.record.finished or bool(self.record.stop_reason)
 
+    @property
+    def wall_seconds(self) -> float:
+        """Wall time spent in :meth:`tick` so far, s."""
+        return self._wall
+
     def on_event(self, hook: EventHook) -> None:
         """Call ``hook(event_dict)`` for every event from now on (e.g. to forward to a host)."""
         self.record.hooks.append(hook)
@@ -218,6 +223,6 @@ class Cell:
             "objects": objects,
             "phi_history": list(record.phi_history),
             "sim_seconds": round(self.robot.clock.now(), 3),
-            "wall_seconds": round(self._wall, 3),
+            "wall_seconds": round(self.wall_seconds, 3),
             "events": list(record.events),
         }

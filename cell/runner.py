@@ -18,7 +18,8 @@ def progress_line(cell: Cell) -> str:
     phi = f"{record.phi_history[-1]:.3f}" if record.phi_history else "  -  "
     total = cell.scenario.object_count
     return (f"picked {record.lifts_succeeded}/{total}  ops {record.operations:3d} (pushes {record.pushes}, "
-            f"lifts {record.lift_attempts})  Φ {phi}  sim {cell.robot.clock.now():6.1f} s  wall {cell._wall:5.1f} s")
+            f"lifts {record.lift_attempts})  Φ {phi}  sim {cell.robot.clock.now():6.1f} s  "
+            f"wall {cell.wall_seconds:5.1f} s")
 
 
 def run_scenario(path: str | Path, seed: int | None = None, report_dir: Path | None = None, gui: bool = False,

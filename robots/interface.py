@@ -292,6 +292,7 @@ class RGBDFrame:
     world_T_camera: np.ndarray
     t: float = 0.0
     meta: dict = field(default_factory=dict)
+    _cloud: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -306,7 +307,17 @@ class RGBDFrame:
         return (self.world_T_camera @ p_cam)[:3]
 
     def point_cloud(self) -> np.ndarray:
-        """World points HxWx3 of every pixel (NaN where depth is missing)."""
+        """World points HxWx3 of every pixel (NaN where depth is missing), read-only.
+
+        Computed once per frame: several consumers (workspace masks, push heights) share it.
+        """
+        if self._cloud is None:
+            cloud = self._compute_point_cloud()
+            cloud.flags.writeable = False
+            object.__setattr__(self, "_cloud", cloud)
+        return self._cloud
+
+    def _compute_point_cloud(self) -> np.ndarray:
         h, w = self.shape
         k = self.intrinsics
         z = self.depth.astype(np.float64)

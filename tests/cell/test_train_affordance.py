@@ -8,7 +8,6 @@ import shutil
 
 import numpy as np
 import pytest
-import torch
 
 from cell.errors import UserError
 from cell.models import CONVNET_WEIGHTS, make_affordance
@@ -36,14 +35,6 @@ from skills.perception.convnet import ConvNetConfig, load_weights
 
 SEALED = SuctionOutcome.SEALED.value
 TINY = DataSettings(scenes=2, heldout_scenes=1)
-
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
 
 
 @pytest.fixture(scope="module")
