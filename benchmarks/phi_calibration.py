@@ -30,7 +30,10 @@ VARIANTS = {
     "paper/full": PhiConfig(sigma_mode="paper", gaussian="full", region_level=0.5),
     "rms/full": PhiConfig(sigma_mode="rms", gaussian="full", region_level=0.5),
     "rms/isotropic@0.5": PhiConfig(sigma_mode="rms", gaussian="isotropic", region_level=0.5),
-    "rms/isotropic@0.35 (default)": PhiConfig(),
+    "rms/isotropic@0.35": PhiConfig(region_level=0.35),
+    "rms/isotropic@0.25": PhiConfig(region_level=0.25),
+    "rms/isotropic@0.2": PhiConfig(region_level=0.2),
+    "default": PhiConfig(),
 }
 
 
@@ -49,6 +52,8 @@ def scene(kind: str, rng: np.random.Generator) -> list[ObjectSpec]:
         if rng.random() < 0.5:
             return [_box("a", (s, s, h), c, yaw)]
         return [ObjectSpec("a", "cylinder", (s, s, h), "red", (c[0], c[1], None))]
+    if kind == "oblong":
+        return [_box("a", (s, 1.5 * s, h), c, yaw)]
     if kind == "gathered":
         return [_box("a", (s, s, h), c - along * s / 2, yaw), _box("b", (s, s, h), c + along * s / 2, yaw)]
     if kind == "row":
@@ -89,14 +94,16 @@ def main() -> None:
     parser.add_argument("--affordance", choices=AFFORDANCE_MODELS, default="analytic")
     args = parser.parse_args()
     affordance = make_affordance(args.affordance)
-    kinds = ("isolated", "gathered", "row", "covering", "tilted")
+    kinds = ("isolated", "gathered", "row", "covering", "tilted", "oblong")
+    good_kinds, bad_kinds = ("isolated", "oblong"), ("gathered", "row", "covering", "tilted")
     scene_maps = {kind: maps(kind, args.scenes, seed, affordance) for seed, kind in enumerate(kinds)}
     result = {}
     for name, config in VARIANTS.items():
         phi = {kind: np.array([evaluate_phi(m, config).phi for m in ms]) for kind, ms in scene_maps.items()}
-        bad = np.concatenate([phi[k] for k in kinds[1:]])
+        good = np.concatenate([phi[k] for k in good_kinds])
+        bad = np.concatenate([phi[k] for k in bad_kinds])
         result[name] = {
-            "auc_good_vs_bad": round(auc(phi["isolated"], bad), 3),
+            "auc_good_vs_bad": round(auc(good, bad), 3),
             "lifted_at_threshold": {k: round(float(np.mean(v > config.threshold)), 2) for k, v in phi.items()},
             "mean_phi": {k: round(float(v.mean()), 3) for k, v in phi.items()},
         }

@@ -4,11 +4,16 @@ This is the hand-made baseline of Zeng et al. (the paper's reference [affordance
 Affordance ConvNet replaces.  Per pixel:
 
 1. surface normals from the deprojected point cloud (cross product of Sobel tangents, camera frame);
-2. flatness: the mean of the unit normals over a window the size of the cup has length ~1 on a
+2. flatness: the mean of the unit normals over a window inside the cup's rim has length ~1 on a
    flat patch and less where the window straddles an edge or a curved surface;
 3. uprightness: the angle between the mean normal and the world's vertical;
 4. foreground: only points higher than ``min_height`` above the table can be lifted;
-5. a Gaussian blur so the score falls off smoothly toward the edges and peaks in the middle of a face.
+5. the score weighted by the distance to the edge of its flat face, then a Gaussian blur, so the
+   map peaks in the middle of a face, where the rim has the most margin and the object's centre
+   is nearest (a broad face gives a broad hump, not a plateau);
+6. each blob of the blurred map is scaled back up to the best score inside it, so that the blur
+   shapes a small face (a 40 mm cube top: the cup fits with 4 mm to spare) without flattening it
+   (without this step its peak falls to ~0.1 while the seal model seals it).
 
 It sees geometry only, so two touching boxes of equal height form one flat surface and their
 junction scores as high as the middle of a box: the paper's "gathering" failure, on purpose.
@@ -31,6 +36,10 @@ class AnalyticConfig:
 
     Attributes:
         cup_radius: suction cup rim radius, metres; sets the flatness window.
+        window: radius of the round flatness window in cup radii.  Round, so a face scores the
+            same at any yaw; a little inside the rim, since the depth blur and the normals' stencil
+            bend the normals within ~3 mm of an edge: a 40 mm face (the cup fits with 4 mm to
+            spare) scores ~1 and a 30 mm one 0.
         table_height: world z of the table top, metres.
         min_height: height above the table a point needs to count as an object, metres.
         flatness_tolerance: the value of 1 - |mean normal| at which flatness reaches 0 (a window half
@@ -40,15 +49,22 @@ class AnalyticConfig:
         smoothing: Gaussian blur sigma of the score as a fraction of the cup radius in pixels.
         depth_blur: Gaussian blur sigma of the depth before the normals, metres on the objects
             (suppresses sensor noise; also fills holes narrower than the blur).
+        keep_peaks: scale each blob of the blurred map back up to the best unblurred score in it
+            (step 6 of the module docstring).
+        centre_faces: before the blur, weight each pixel by its distance to the edge of its flat
+            face, so the map peaks where the rim has the most margin (step 5).
     """
 
     cup_radius: float = 0.016
+    window: float = 0.85
     table_height: float = 0.0
     min_height: float = 0.005
     flatness_tolerance: float = 0.05
     max_tilt: float = np.radians(30.0)
     smoothing: float = 0.35
     depth_blur: float = 0.002
+    keep_peaks: bool = True
+    centre_faces: bool = True
 
 
 def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfig()) -> np.ndarray:
@@ -62,14 +78,10 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
         return np.zeros(depth.shape, np.float32)
     px_per_metre = _px_per_metre(frame, depth[foreground])
     cup_radius_px = px_per_metre * config.cup_radius
-    # A square of the cup's area (side sqrt(pi) r): the box filter stands in for the cup's disk.
-    window = 2 * max(1, round(cup_radius_px * np.sqrt(np.pi) / 2)) + 1
 
     smooth = _smooth_depth(depth, valid, max(0.5, px_per_metre * config.depth_blur))
     normals, has_normal = _surface_normals(frame, smooth)
-    box = (window, window)
-    sx, sy, sz = (cv2.boxFilter(c, -1, box, normalize=False) for c in normals)
-    count = cv2.boxFilter(has_normal.astype(np.float32), -1, box, normalize=False)
+    sx, sy, sz, count = _disk_means([*normals, has_normal.astype(np.float32)], cup_radius_px * config.window)
     length = np.sqrt(sx * sx + sy * sy + sz * sz)
     up = world_up_in_camera(frame)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -80,8 +92,57 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     score = np.clip(np.nan_to_num(flatness, nan=0.0), 0, 1) * np.clip(np.nan_to_num(upright, nan=0.0), 0, 1)
     score *= foreground
     if config.smoothing > 0:
-        score = cv2.GaussianBlur(score, (0, 0), config.smoothing * cup_radius_px)
+        shaped = score * _distance_inside(score > 0.5) if config.centre_faces else score
+        blurred = cv2.GaussianBlur(shaped, (0, 0), config.smoothing * cup_radius_px)
+        score = _restore_peaks(blurred, score) if config.keep_peaks else blurred
     return np.clip(score * foreground, 0, 1).astype(np.float32, copy=False)
+
+
+def _distance_inside(mask: np.ndarray) -> np.ndarray:
+    """float32 HxW: the distance, pixels, from each pixel of ``mask`` to the nearest pixel outside it
+    (0 outside).  Holes of a few pixels (missing depth readings) are closed first, so that they do
+    not pull the peak off the middle of a face."""
+    disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
+    closed = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, disk)
+    return cv2.distanceTransform(closed, cv2.DIST_L2, 3)
+
+
+#: Blurred scores below this belong to no blob (:func:`_restore_peaks`).
+BLOB_FLOOR = 0.01
+
+
+def _restore_peaks(blurred: np.ndarray, sharp: np.ndarray) -> np.ndarray:
+    """``blurred`` with each of its blobs (8-connected, above ``BLOB_FLOOR``) scaled so that its
+    maximum equals the maximum of ``sharp`` inside the blob."""
+    count, labels = cv2.connectedComponents((blurred > BLOB_FLOOR).astype(np.uint8), connectivity=8)
+    if count <= 1:
+        return blurred
+    flat = labels.ravel()
+    blurred_max = np.zeros(count, np.float32)
+    sharp_max = np.zeros(count, np.float32)
+    np.maximum.at(blurred_max, flat, blurred.ravel())
+    np.maximum.at(sharp_max, flat, sharp.ravel())
+    gain = np.divide(sharp_max, blurred_max, out=np.zeros(count, np.float32), where=blurred_max > 0)
+    gain[0] = 1.0  # below the floor: left as it is
+    return blurred * gain[labels]
+
+
+def _disk_means(channels: list[np.ndarray], radius_px: float) -> list[np.ndarray]:
+    """The mean of each of ``channels`` (float32 HxW) over the disk of ``radius_px`` around every
+    pixel (zero outside the image).
+
+    Computed at half resolution and interpolated back (4x fewer pixels and a 4x smaller kernel:
+    ~6 ms instead of ~25 ms at 640x480); the window is smooth, so little is lost.
+    """
+    h, w = channels[0].shape
+    half = cv2.merge([cv2.resize(c, (max(1, w // 2), max(1, h // 2)), interpolation=cv2.INTER_AREA) for c in channels])
+    radius = max(radius_px / 2, 1.0)
+    reach = int(np.ceil(radius))
+    r = np.arange(-reach, reach + 1, dtype=np.float32)
+    disk = (r[:, None] ** 2 + r[None, :] ** 2 <= radius**2).astype(np.float32)
+    means = cv2.filter2D(half, -1, disk / disk.sum(), borderType=cv2.BORDER_CONSTANT)
+    full = cv2.resize(means, (w, h), interpolation=cv2.INTER_LINEAR)
+    return list(cv2.split(full))
 
 
 def _px_per_metre(frame: RGBDFrame, object_depths: np.ndarray) -> float:

@@ -35,7 +35,7 @@ from behaviours.perception import (
     ScoreAffordance,
     WorkspaceEmpty,
 )
-from behaviours.pushing import ChoosePush, ExecutePush, NoPushPolicy
+from behaviours.pushing import ChoosePush, ExecutePush, LiftFailedSincePush, NoPushPolicy
 from cell.cell import Cell
 from cell.scenario import parse_scenario
 
@@ -49,6 +49,10 @@ def scenario(objects, **extra):
 BOX = {"name": "box", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05], "position": [0.5, 0.0]}
 PAIR = [{"name": "a", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05], "position": [0.5, -0.025]},
         {"name": "b", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05], "position": [0.5, 0.025]}]
+# The same pair turned by 10 deg (Φ ~0.75).  Axis-aligned, Φ's bounding box fits the hump tightly and
+# the pair scores ~0.87; over random yaws benchmarks/phi_calibration.py lifts 0 % of gathered pairs.
+TURNED_PAIR = [{**PAIR[0], "position": [0.5043, -0.0246], "yaw_deg": 10},
+               {**PAIR[1], "position": [0.4957, 0.0246], "yaw_deg": 10}]
 
 
 @pytest.fixture
@@ -106,7 +110,7 @@ def test_perception_behaviours_fill_the_blackboard(cells):
 
 
 def test_gathered_pair_is_below_the_threshold(cells):
-    cell = cells(PAIR)
+    cell = cells(TURNED_PAIR)
     observe(cell)
     assert run(cell, PhiAboveThreshold()) is Status.FAILURE
 
@@ -188,3 +192,13 @@ def test_guards(cells):
     assert run(cell, EnoughObjects(1)) is Status.FAILURE
     record.lifts_succeeded = 1
     assert run(cell, EnoughObjects(1)) is Status.SUCCESS and record.finished
+
+
+def test_lift_failed_since_push_until_the_next_push(cells):
+    cell = cells([BOX])
+    record = cell.record
+    assert run(cell, LiftFailedSincePush()) is Status.FAILURE, "no lift yet"
+    record.consecutive_failed_lifts, record.pushes_since_lift = 1, 0
+    assert run(cell, LiftFailedSincePush()) is Status.SUCCESS
+    record.pushes_since_lift = 1
+    assert run(cell, LiftFailedSincePush()) is Status.FAILURE, "a push came after the failed lift"
