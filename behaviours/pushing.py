@@ -21,6 +21,20 @@ class NoPushPolicy(CellBehaviour):
         return Status.SUCCESS if self.services.policy is None else Status.FAILURE
 
 
+class LiftFailedSincePush(CellBehaviour):
+    """SUCCESS when the last lift failed and no push came after it.
+
+    A failed lift says the map is wrong there (a junction of touching objects looks like one face);
+    lifting at the same map again would fail the same way, so the active tree pushes first.
+    """
+
+    def update(self) -> Status:
+        record = self.services.record
+        failed = record.consecutive_failed_lifts > 0 and record.pushes_since_lift == 0
+        self.feedback_message = "last lift failed, no push since" if failed else "no failed lift since the last push"
+        return Status.SUCCESS if failed else Status.FAILURE
+
+
 class PushesExhausted(CellBehaviour):
     """SUCCESS when ``max_pushes_before_lift`` pushes were made in a row: stop exploring, lift."""
 
