@@ -29,7 +29,7 @@ from skills.perception.phi import evaluate_phi  # noqa: E402
 from skills.policy.patch import extract_patch  # noqa: E402
 from skills.workspace import workspace_mask  # noqa: E402
 
-SCENE = Path(__file__).resolve().parents[1] / "scenarios" / "challenging" / "staircase.yaml"
+SCENE = Path(__file__).resolve().parents[1] / "scenarios" / "situations" / "staircase.yaml"
 
 
 def _median_ms(function, repeats: int) -> float:

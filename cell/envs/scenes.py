@@ -3,10 +3,11 @@
 Paper, "Experiment of DQN Performance in Simulation Environment": 11 blocks in hand-designed
 challenging scenes.  Two sources, both of :class:`SceneSource` (``sample(rng) -> Scenario``):
 
-- :class:`ProceduralClutter`: 11 boxes with sides of 3-6 cm grouped into the situations the
+- :class:`ProceduralClutter`: 11 boxes 4-6 cm across and 3-6 cm high grouped into the situations the
   affordance map fails on: touching pairs and rows of equal height (gathering), 2 x 2 blocks,
   bridges (a flat block across two legs) and half-covered blocks (covering);
-- :class:`ShippedScenes`: the files of ``scenarios/challenging/``, each draw moved by a small
+- :class:`ShippedScenes`: the files of ``scenarios/challenging/`` (packed masses) and
+  ``scenarios/situations/`` (one failure situation each), each draw moved by a small
   seeded rigid :class:`SceneJitter` (the whole scene shifted and turned, so every contact stays).
 
 :func:`make_scene_source` builds one from the names the training and evaluation commands take.
@@ -28,14 +29,16 @@ from cell.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 
 #: The paper's simulation test: 5 removals within this many operations.
 PAPER_SIM_OPERATIONS = 30
-#: Where the shipped challenging scenes are.
+#: Where the shipped challenging scenes (the experiment's) and the failure situations are.
 CHALLENGING_DIR = Path(__file__).resolve().parents[2] / "scenarios" / "challenging"
+SITUATIONS_DIR = CHALLENGING_DIR.parent / "situations"
 #: Names :func:`make_scene_source` knows besides file and folder paths.
 SCENE_SOURCES = ("procedural", "shipped", "mixed")
 
 _CLASSES = ("red", "green", "blue", "yellow")
 _SORT = {"red": "left", "yellow": "left", "blue": "right", "green": "right"}
-_SIDE = (0.03, 0.06)  # m, box sides
+_SIDE = (0.04, 0.06)  # m, box footprint sides: a face of 4 cm or more is liftable alone (Φ > 0.85)
+_HEIGHT = (0.03, 0.06)  # m, box heights
 _LIFT = 0.001  # m, gap under an object resting on others (it settles onto them)
 
 
@@ -133,22 +136,22 @@ Block = tuple[float, float, float | None, tuple[float, float, float]]  # local x
 
 def _touching_row(rng: np.random.Generator, count: int) -> list[Block]:
     """``count`` equal boxes side by side, touching (the map sees one long object)."""
-    sx, sy, sz = rng.uniform(*_SIDE), rng.uniform(*_SIDE), rng.uniform(*_SIDE)
+    sx, sy, sz = rng.uniform(*_SIDE), rng.uniform(*_SIDE), rng.uniform(*_HEIGHT)
     offsets = (np.arange(count) - (count - 1) / 2) * sx
     return [(float(x), 0.0, None, (sx, sy, sz)) for x in offsets]
 
 
 def _square(rng: np.random.Generator) -> list[Block]:
     """A 2 x 2 block of touching equal boxes."""
-    side, sz = rng.uniform(0.035, _SIDE[1]), rng.uniform(*_SIDE)
+    side, sz = rng.uniform(*_SIDE), rng.uniform(*_HEIGHT)
     h = side / 2
     return [(x, y, None, (side, side, sz)) for x in (-h, h) for y in (-h, h)]
 
 
 def _bridge(rng: np.random.Generator) -> list[Block]:
     """Two legs 1-1.5 cm apart and a flat block across them (from above, one object)."""
-    leg, leg_h, gap = rng.uniform(0.035, 0.045), rng.uniform(0.03, 0.045), rng.uniform(0.01, 0.015)
-    span = (gap + leg + rng.uniform(0.0, 0.01), rng.uniform(0.03, 0.04), 0.03)
+    leg, leg_h, gap = rng.uniform(0.04, 0.045), rng.uniform(0.03, 0.045), rng.uniform(0.01, 0.015)
+    span = (gap + leg + rng.uniform(0.01, 0.02), rng.uniform(0.04, 0.045), 0.03)
     x = (gap + leg) / 2
     return [(-x, 0.0, None, (leg, leg, leg_h)), (x, 0.0, None, (leg, leg, leg_h)),
             (0.0, 0.0, leg_h + span[2] / 2 + _LIFT, span)]
@@ -157,7 +160,7 @@ def _bridge(rng: np.random.Generator) -> list[Block]:
 def _covered(rng: np.random.Generator) -> list[Block]:
     """A flat block with a smaller one lying on it, up to 1 cm over its edge (covering)."""
     base = (rng.uniform(0.05, _SIDE[1]), rng.uniform(0.05, _SIDE[1]), rng.uniform(0.03, 0.04))
-    cover = (rng.uniform(0.035, 0.05), rng.uniform(0.035, 0.05), 0.03)
+    cover = (rng.uniform(0.04, 0.05), rng.uniform(0.04, 0.05), 0.03)
     dx, dy = rng.uniform(0.0, base[0] / 2 - cover[0] / 2 + 0.01), rng.uniform(-0.01, 0.01)
     return [(0.0, 0.0, None, base), (dx, dy, base[2] + cover[2] / 2 + _LIFT, cover)]
 
@@ -247,7 +250,8 @@ def make_scene_source(spec: str | Sequence[str | Path] = "mixed", jitter: SceneJ
     """The scenes named by ``spec``.
 
     Args:
-        spec: "procedural" (:class:`ProceduralClutter`), "shipped" (``scenarios/challenging/``),
+        spec: "procedural" (:class:`ProceduralClutter`), "shipped" (``scenarios/challenging/`` and
+            ``scenarios/situations/``),
             "mixed" (half of each), or scenario files and folders (a list of one name is the name).
         jitter: the move of each draw of a shipped scene (None: exactly as written).
     """
@@ -256,6 +260,6 @@ def make_scene_source(spec: str | Sequence[str | Path] = "mixed", jitter: SceneJ
     if isinstance(spec, str) and spec in SCENE_SOURCES:
         if spec == "procedural":
             return ProceduralClutter()
-        shipped = ShippedScenes.from_paths([CHALLENGING_DIR], jitter)
+        shipped = ShippedScenes.from_paths([CHALLENGING_DIR, SITUATIONS_DIR], jitter)
         return shipped if spec == "shipped" else MixedScenes((ProceduralClutter(), shipped))
     return ShippedScenes.from_paths([spec] if isinstance(spec, (str, Path)) else list(spec), jitter)

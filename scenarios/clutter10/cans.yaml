@@ -18,7 +18,7 @@ objects:
   - {name: c3, shape: cylinder, class: yellow, size: [0.045, 0.045, 0.05], position: [0.4725, -0.011]}
   - {name: c4, shape: cylinder, class: blue, size: [0.055, 0.055, 0.065], position: [0.6, 0.12]}
   - {name: crate, shape: box, class: green, size: [0.06, 0.06, 0.05], position: [0.6, 0.0625]}
-random_objects: {count: 5, shapes: [box, prism], size: [0.03, 0.06], drop_height: [0.01, 0.04], area: {center: [0.46, 0.06], size: [0.16, 0.12]}}
+random_objects: {count: 5, shapes: [box], size: [0.045, 0.07], drop_height: [0.01, 0.04], area: {center: [0.46, 0.06], size: [0.16, 0.12]}}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -4,7 +4,7 @@
 # The explicit half is on the robot's side (x < 0.5), the drop on the far half.
 
 name: clutter10_cans_and_carton
-description: two touching cans, a carton with a lid half on it, a wedge, and four random drops
+description: two touching cans, a carton with a lid half on it, a flat tin, and four random drops
 seed: 0
 tree: active_pick_and_sort
 cell:
@@ -16,10 +16,10 @@ objects:
   - {name: can1, shape: cylinder, class: red, size: [0.06, 0.06, 0.07], position: [0.42, 0.1]}
   - {name: can2, shape: cylinder, class: red, size: [0.05, 0.05, 0.07], position: [0.42, 0.155]}
   - {name: carton, shape: box, class: green, size: [0.08, 0.05, 0.04], position: [0.4, -0.02], yaw_deg: 15}
-  - {name: roof, shape: prism, class: yellow, size: [0.06, 0.08, 0.04], position: [0.4, -0.13], yaw_deg: 90}
+  - {name: tin, shape: cylinder, class: yellow, size: [0.07, 0.07, 0.035], position: [0.4, -0.13]}
   - {name: brick, shape: box, class: blue, size: [0.05, 0.04, 0.03], position: [0.475, -0.055], yaw_deg: 15}
   - {name: lid, shape: box, class: blue, size: [0.06, 0.04, 0.025], position: [0.41, -0.005, 0.0535], yaw_deg: 15}
-random_objects: {count: 4, shapes: [box, prism], size: [0.03, 0.06], drop_height: [0.01, 0.04], area: {center: [0.56, 0.0], size: [0.12, 0.24]}}
+random_objects: {count: 4, shapes: [box], size: [0.045, 0.07], drop_height: [0.01, 0.04], area: {center: [0.56, 0.0], size: [0.12, 0.24]}}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -4,7 +4,7 @@
 # Thin objects side by side; `tilted` lies 41 deg on `wedge`.
 
 name: clutter10_flat_pairs
-description: touching discs, touching bars, a block on a wedge slope, a chip half on a stone
+description: touching discs, touching bars, a tile half on a step, a chip half on a stone
 seed: 2
 tree: active_pick_and_sort
 cell:
@@ -15,13 +15,13 @@ cell:
 objects:
   - {name: disc1, shape: cylinder, class: green, size: [0.08, 0.08, 0.025], position: [0.36, 0.12]}
   - {name: disc2, shape: cylinder, class: green, size: [0.08, 0.08, 0.025], position: [0.44, 0.12]}
-  - {name: bar1, shape: box, class: red, size: [0.08, 0.03, 0.03], position: [0.6, 0.14], yaw_deg: 90}
-  - {name: bar2, shape: box, class: red, size: [0.08, 0.03, 0.03], position: [0.63, 0.14], yaw_deg: 90}
-  - {name: wedge, shape: prism, class: yellow, size: [0.08, 0.06, 0.035], position: [0.58, -0.13], friction: 1.2}
-  - {name: tilted, shape: box, class: blue, size: [0.05, 0.04, 0.025], position: [0.5506, -0.13, 0.0269], rpy_deg: [0, -41.1859, 0], friction: 1.2}
+  - {name: bar1, shape: box, class: red, size: [0.08, 0.04, 0.03], position: [0.6, 0.14], yaw_deg: 90}
+  - {name: bar2, shape: box, class: red, size: [0.08, 0.04, 0.03], position: [0.64, 0.14], yaw_deg: 90}
+  - {name: step, shape: box, class: yellow, size: [0.06, 0.06, 0.035], position: [0.58, -0.13], friction: 1.2}
+  - {name: tile, shape: box, class: blue, size: [0.05, 0.04, 0.025], position: [0.56, -0.13, 0.0485], friction: 1.2}
   - {name: stone, shape: box, class: blue, size: [0.05, 0.05, 0.035], position: [0.4, -0.12], yaw_deg: 40}
   - {name: chip, shape: box, class: yellow, size: [0.04, 0.04, 0.025], position: [0.41, -0.11, 0.0485], yaw_deg: 10}
-random_objects: {count: 2, shapes: [box, prism], size: [0.03, 0.06], drop_height: [0.01, 0.04], area: {center: [0.5, 0.0], size: [0.12, 0.12]}}
+random_objects: {count: 2, shapes: [box], size: [0.045, 0.07], drop_height: [0.01, 0.04], area: {center: [0.5, 0.0], size: [0.12, 0.12]}}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -18,9 +18,9 @@ objects:
   - {name: b3, shape: box, class: yellow, size: [0.05, 0.05, 0.05], position: [0.547, -0.0129], yaw_deg: 20}
   - {name: c1, shape: cylinder, class: blue, size: [0.05, 0.05, 0.05], position: [0.4359, -0.0001], yaw_deg: 20}
   - {name: c2, shape: cylinder, class: blue, size: [0.05, 0.05, 0.05], position: [0.4829, 0.017], yaw_deg: 20}
-  - {name: w1, shape: prism, class: green, size: [0.05, 0.05, 0.05], position: [0.5299, 0.0341], yaw_deg: 20}
+  - {name: b4, shape: box, class: green, size: [0.05, 0.05, 0.05], position: [0.5299, 0.0341], yaw_deg: 20}
   - {name: loner, shape: box, class: green, size: [0.04, 0.06, 0.03], position: [0.38, 0.15]}
-random_objects: {count: 3, shapes: [box, prism], size: [0.03, 0.06], drop_height: [0.01, 0.04], area: {center: [0.5, 0.0], size: [0.1, 0.1]}}
+random_objects: {count: 3, shapes: [box], size: [0.045, 0.07], drop_height: [0.01, 0.04], area: {center: [0.5, 0.0], size: [0.1, 0.1]}}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

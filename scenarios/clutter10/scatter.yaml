@@ -14,10 +14,10 @@ cell:
     - {name: right, center: [0.25, -0.42], size: [0.18, 0.18]}
 objects:
   - {name: slab, shape: box, class: yellow, size: [0.08, 0.08, 0.03], position: [0.5, 0]}
-  - {name: ridge, shape: prism, class: red, size: [0.05, 0.08, 0.05], position: [0.5, 0.1]}
+  - {name: crate, shape: box, class: red, size: [0.05, 0.08, 0.05], position: [0.5, 0.1]}
   - {name: puck, shape: cylinder, class: green, size: [0.07, 0.07, 0.03], position: [0.38, -0.12]}
   - {name: block, shape: box, class: blue, size: [0.04, 0.04, 0.06], position: [0.62, -0.12]}
-random_objects: {count: 6, shapes: [box, prism], size: [0.03, 0.06], drop_height: [0.01, 0.04], area: {center: [0.5, 0.0], size: [0.24, 0.24]}}
+random_objects: {count: 6, shapes: [box], size: [0.045, 0.07], drop_height: [0.01, 0.04], area: {center: [0.5, 0.0], size: [0.24, 0.24]}}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

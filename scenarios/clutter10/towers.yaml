@@ -4,7 +4,7 @@
 # Tall, equal-height neighbours: the map sees one long top.
 
 name: clutter10_towers
-description: a row of tall blocks and a tall can, a tent and a flat block, five random drops
+description: a row of tall blocks and a tall can, a brick and a flat block, five random drops
 seed: 11
 tree: active_pick_and_sort
 cell:
@@ -16,9 +16,9 @@ objects:
   - {name: tall1, shape: box, class: blue, size: [0.04, 0.04, 0.08], position: [0.42, -0.07], yaw_deg: -25}
   - {name: tall2, shape: box, class: blue, size: [0.04, 0.04, 0.08], position: [0.4563, -0.0869], yaw_deg: -25}
   - {name: tube, shape: cylinder, class: yellow, size: [0.04, 0.04, 0.08], position: [0.4925, -0.1038], yaw_deg: -25}
-  - {name: tent, shape: prism, class: red, size: [0.06, 0.04, 0.045], position: [0.4864, -0.0458], yaw_deg: -25}
+  - {name: brick, shape: box, class: red, size: [0.06, 0.045, 0.045], position: [0.4864, -0.0458], yaw_deg: -25}
   - {name: flat, shape: box, class: green, size: [0.07, 0.06, 0.025], position: [0.4293, -0.0026], yaw_deg: -25}
-random_objects: {count: 5, shapes: [box, prism], size: [0.03, 0.06], drop_height: [0.01, 0.04], area: {center: [0.56, 0.04], size: [0.12, 0.16]}}
+random_objects: {count: 5, shapes: [box], size: [0.045, 0.07], drop_height: [0.01, 0.04], area: {center: [0.56, 0.04], size: [0.12, 0.16]}}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -1,4 +1,4 @@
-# A challenging clutter of 11 blocks for the paper's simulation experiment: an object is removed
+# One failure situation of the affordance map, 11 blocks, under the paper's simulation protocol: an object is removed
 # when its map reaches the threshold; a test succeeds if 5 are removed within 30 operations.
 # Nine equal cubes in a tight square (turned 20 deg): one flat top to the camera.
 
@@ -21,8 +21,8 @@ objects:
   - {name: g7, shape: box, class: red, size: [0.04, 0.04, 0.04], position: [0.5513, -0.0739], yaw_deg: 20}
   - {name: g8, shape: box, class: red, size: [0.04, 0.04, 0.04], position: [0.5376, -0.0363], yaw_deg: 20}
   - {name: g9, shape: box, class: blue, size: [0.04, 0.04, 0.04], position: [0.5239, 0.0013], yaw_deg: 20}
-  - {name: p1, shape: box, class: yellow, size: [0.05, 0.03, 0.05], position: [0.5961, 0.1155], yaw_deg: -15}
-  - {name: p2, shape: box, class: yellow, size: [0.05, 0.03, 0.05], position: [0.6039, 0.1445], yaw_deg: -15}
+  - {name: p1, shape: box, class: yellow, size: [0.05, 0.04, 0.05], position: [0.5961, 0.1155], yaw_deg: -15}
+  - {name: p2, shape: box, class: yellow, size: [0.05, 0.04, 0.05], position: [0.6065, 0.1541], yaw_deg: -15}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-sim

@@ -1,4 +1,4 @@
-# A challenging clutter of 11 blocks for the paper's simulation experiment: an object is removed
+# One failure situation of the affordance map, 11 blocks, under the paper's simulation protocol: an object is removed
 # when its map reaches the threshold; a test succeeds if 5 are removed within 30 operations.
 # Each `lean*` has its lower edge on the table and rests on an upper edge of `hub`.
 
@@ -13,9 +13,9 @@ cell:
     - {name: right, center: [0.25, -0.42], size: [0.18, 0.18]}
 objects:
   - {name: hub, shape: box, class: blue, size: [0.05, 0.05, 0.035], position: [0.54, 0.02], friction: 1.2}
-  - {name: lean1, shape: box, class: red, size: [0.06, 0.03, 0.03], position: [0.4902, 0.02, 0.0327], rpy_deg: [0, -44.427, 0], friction: 1.2}
-  - {name: lean2, shape: box, class: yellow, size: [0.06, 0.03, 0.03], position: [0.54, 0.0698, 0.0327], rpy_deg: [0, -44.427, -90], friction: 1.2}
-  - {name: lean3, shape: box, class: green, size: [0.06, 0.03, 0.03], position: [0.54, -0.0298, 0.0327], rpy_deg: [0, -44.427, 90], friction: 1.2}
+  - {name: lean1, shape: box, class: red, size: [0.06, 0.045, 0.03], position: [0.4902, 0.02, 0.0327], rpy_deg: [0, -44.427, 0], friction: 1.2}
+  - {name: lean2, shape: box, class: yellow, size: [0.06, 0.045, 0.03], position: [0.54, 0.0698, 0.0327], rpy_deg: [0, -44.427, -90], friction: 1.2}
+  - {name: lean3, shape: box, class: green, size: [0.06, 0.045, 0.03], position: [0.54, -0.0298, 0.0327], rpy_deg: [0, -44.427, 90], friction: 1.2}
   - {name: t1, shape: box, class: red, size: [0.04, 0.04, 0.045], position: [0.36, 0.15]}
   - {name: t2, shape: box, class: red, size: [0.04, 0.04, 0.045], position: [0.4, 0.15]}
   - {name: t3, shape: box, class: yellow, size: [0.04, 0.04, 0.045], position: [0.44, 0.15]}

@@ -1,4 +1,4 @@
-# A challenging clutter of 11 blocks for the paper's simulation experiment: an object is removed
+# One failure situation of the affordance map, 11 blocks, under the paper's simulation protocol: an object is removed
 # when its map reaches the threshold; a test succeeds if 5 are removed within 30 operations.
 # Each pair is two equal blocks face to face; `cover` rests on `base` (same colour).
 
@@ -22,7 +22,7 @@ objects:
   - {name: pair4_2, shape: box, class: yellow, size: [0.06, 0.035, 0.03], position: [0.64, 0.1375]}
   - {name: base, shape: box, class: red, size: [0.06, 0.06, 0.03], position: [0.5, -0.01], yaw_deg: 25}
   - {name: cover, shape: box, class: red, size: [0.05, 0.04, 0.03], position: [0.5094, 0.0054, 0.046], yaw_deg: 25}
-  - {name: single, shape: box, class: blue, size: [0.035, 0.035, 0.05], position: [0.51, 0.14]}
+  - {name: single, shape: box, class: blue, size: [0.04, 0.04, 0.05], position: [0.51, 0.14]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-sim

@@ -1,4 +1,4 @@
-# A challenging clutter of 11 blocks for the paper's simulation experiment: an object is removed
+# One failure situation of the affordance map, 11 blocks, under the paper's simulation protocol: an object is removed
 # when its map reaches the threshold; a test succeeds if 5 are removed within 30 operations.
 # All eleven in one 13 cm square: hub and ring share a height, so the lids bridge them.
 
@@ -21,8 +21,8 @@ objects:
   - {name: r6, shape: box, class: blue, size: [0.04, 0.04, 0.04], position: [0.4385, 0.0165], yaw_deg: 30}
   - {name: r7, shape: box, class: yellow, size: [0.04, 0.04, 0.04], position: [0.4835, -0.0615], yaw_deg: 30}
   - {name: r8, shape: box, class: blue, size: [0.04, 0.04, 0.04], position: [0.5615, -0.0165], yaw_deg: 30}
-  - {name: lid1, shape: box, class: green, size: [0.05, 0.03, 0.03], position: [0.5303, 0.0175, 0.056], yaw_deg: 30}
-  - {name: lid2, shape: box, class: green, size: [0.05, 0.03, 0.03], position: [0.4697, -0.0175, 0.056], yaw_deg: 30}
+  - {name: lid1, shape: box, class: green, size: [0.05, 0.04, 0.03], position: [0.5303, 0.0175, 0.056], yaw_deg: 30}
+  - {name: lid2, shape: box, class: green, size: [0.05, 0.04, 0.03], position: [0.4697, -0.0175, 0.056], yaw_deg: 30}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-sim

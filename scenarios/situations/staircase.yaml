@@ -1,4 +1,4 @@
-# A challenging clutter of 11 blocks for the paper's simulation experiment: an object is removed
+# One failure situation of the affordance map, 11 blocks, under the paper's simulation protocol: an object is removed
 # when its map reaches the threshold; a test succeeds if 5 are removed within 30 operations.
 # Neighbouring steps differ by 5 mm only: to a depth camera the row is one ramp.
 

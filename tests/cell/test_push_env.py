@@ -19,7 +19,7 @@ from cell.scenario import load_scenario
 from skills.perception.phi import push_reward
 from skills.policy.policies import ExternalPushPolicy
 
-STAIRCASE = "scenarios/challenging/staircase.yaml"  # Φ starts at ~0.65: the first decision is a push
+STAIRCASE = "scenarios/situations/staircase.yaml"  # Φ starts at ~0.65: the first decision is a push
 
 
 def test_check_env_passes_on_the_registered_environment():
@@ -86,7 +86,7 @@ def test_procedural_clutter_is_seeded_and_challenging():
 
 
 def test_jitter_moves_a_scene_rigidly_inside_the_workspace():
-    scenario = load_scenario("scenarios/challenging/pairs.yaml")
+    scenario = load_scenario("scenarios/situations/pairs.yaml")
     moved = SceneJitter(shift_m=0.01, turn_deg=10).apply(scenario, np.random.default_rng(0))
     before = np.array([obj.position[:2] for obj in scenario.objects])
     after = np.array([obj.position[:2] for obj in moved.objects])

@@ -214,7 +214,7 @@ def test_every_shipped_scenario_loads(path):
     scenario = load_scenario(path)
     classes = {o.cls for o in scenario.objects} | set(scenario.random_drop.classes if scenario.random_drop else ())
     assert classes <= scenario.sort.keys()
-    if path.parent.name == "challenging":
+    if path.parent.name in ("challenging", "situations"):
         assert (scenario.protocol, scenario.policy, scenario.object_count) == ("paper-sim", "dqn", 11)
         assert scenario.random_drop is None and {o.shape for o in scenario.objects} == {"box"}
         assert all(0.03 <= side <= 0.06 for o in scenario.objects for side in o.size)
@@ -226,6 +226,7 @@ def test_every_shipped_scenario_loads(path):
 
 def test_the_shipped_collections_are_complete():
     assert len(list((SCENARIOS / "challenging").glob("*.yaml"))) >= 8
+    assert len(list((SCENARIOS / "situations").glob("*.yaml"))) >= 8
     assert len(list((SCENARIOS / "clutter10").glob("*.yaml"))) >= 8
     for name in ("demo", "failure_gathering", "failure_covering", "failure_tilting"):
         assert (SCENARIOS / f"{name}.yaml").is_file()

@@ -14,7 +14,7 @@ from robots.layout import CameraMount
 from skills.policy.actions import push_vector_image
 from skills.policy.qnet import load_weights
 
-STAIRCASE = "scenarios/challenging/staircase.yaml"
+STAIRCASE = "scenarios/situations/staircase.yaml"
 
 
 def test_symmetries_turn_the_push_with_the_patch():

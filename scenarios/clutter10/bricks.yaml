@@ -3,8 +3,8 @@
 # the run's seed (raised clear of what is below it, then settled).
 # Ridges give the map many narrow peaks close together.
 
-name: clutter10_ridges
-description: three touching prisms in a row, a can against a cube, five random drops
+name: clutter10_bricks
+description: three touching bricks in a row, the middle one taller, a can against a cube, five random drops
 seed: 8
 tree: active_pick_and_sort
 cell:
@@ -13,12 +13,12 @@ cell:
     - {name: left, center: [0.25, 0.42], size: [0.18, 0.18]}
     - {name: right, center: [0.25, -0.42], size: [0.18, 0.18]}
 objects:
-  - {name: p1, shape: prism, class: red, size: [0.05, 0.07, 0.04], position: [0.4, 0.06]}
-  - {name: p2, shape: prism, class: yellow, size: [0.05, 0.07, 0.04], position: [0.45, 0.06]}
-  - {name: p3, shape: prism, class: red, size: [0.05, 0.07, 0.04], position: [0.5, 0.06]}
+  - {name: b1, shape: box, class: red, size: [0.05, 0.07, 0.04], position: [0.4, 0.06]}
+  - {name: b2, shape: box, class: yellow, size: [0.05, 0.07, 0.045], position: [0.45, 0.06]}
+  - {name: b3, shape: box, class: red, size: [0.05, 0.07, 0.04], position: [0.5, 0.06]}
   - {name: can, shape: cylinder, class: blue, size: [0.06, 0.06, 0.06], position: [0.62, -0.14]}
   - {name: cube, shape: box, class: green, size: [0.05, 0.05, 0.05], position: [0.62, -0.085]}
-random_objects: {count: 5, shapes: [box, prism], size: [0.03, 0.06], drop_height: [0.01, 0.04], area: {center: [0.55, 0.0], size: [0.14, 0.24]}}
+random_objects: {count: 5, shapes: [box], size: [0.045, 0.07], drop_height: [0.01, 0.04], area: {center: [0.55, 0.0], size: [0.14, 0.24]}}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real
