@@ -104,14 +104,17 @@ class LiftSucceeded(CellBehaviour):
 
 
 class MoveToBin(StepBehaviour):
-    """Carry the held object to the bin its class sorts to."""
+    """Carry the held object to the next free place of the bin its class sorts to and lower it
+    toward the bin (its height: the lift point's height above the table, an upper bound)."""
 
-    reads = (OBJECT_CLASS,)
+    reads = (OBJECT_CLASS, LIFT_POINT)
 
     def make_step(self) -> Step:
         services = self.services
         target = services.layout.bin(services.bin_for(self.read(OBJECT_CLASS)))
-        return SequenceStep(f"carry to {target.name}", [services.grasp.move_to_bin(target),
+        slot = len(services.record.placed.get(target.name, []))
+        held_height = max(0.0, float(self.read(LIFT_POINT).position[2]))  # world z = 0 is the table top
+        return SequenceStep(f"carry to {target.name}", [services.grasp.move_to_bin(target, slot, held_height),
                                                         services.grasp.check_held()])
 
 

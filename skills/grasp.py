@@ -15,7 +15,7 @@ from robots.description import CUP_TIP_FRAME
 from robots.interface import MotionStatus, RGBDFrame, Robot
 from robots.layout import Bin
 from skills.motion import ArmMotions, pose
-from skills.steps import ConditionStep, HandMotionStep, Step
+from skills.steps import ConditionStep, HandMotionStep, SequenceStep, Step
 
 #: Clearance of the pre-grasp pose above the reach of the extended rod, m.
 APPROACH_CLEARANCE = 0.05
@@ -28,6 +28,17 @@ LIFT_DISTANCE = 0.12
 #: Finger force when closing on the object, N.
 GRIP_FORCE = 30.0
 SEAL_TIMEOUT = 0.3  # s
+#: Height of the held object's bottom above the bin's wall tops when it is let go, m.
+RELEASE_CLEARANCE = 0.03
+#: Where in a bin successive objects go, as fractions of its size from the centre: its quarters in turn.
+BIN_SLOTS = ((0.25, 0.25), (-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25))
+
+
+def bin_slot(target: Bin, index: int) -> np.ndarray:
+    """(x, y), m, of the ``index``-th place in ``target``: the centres of its quarters in turn, so
+    objects land side by side rather than on a pile they could bounce off and over the wall."""
+    fraction = np.asarray(BIN_SLOTS[index % len(BIN_SLOTS)])
+    return np.asarray(target.center, float) + fraction * np.asarray(target.size, float)
 
 
 class GraspError(ValueError):
@@ -180,9 +191,18 @@ class GraspSkill:
         return ConditionStep("check the object is held", self.robot, lambda: hand.holding() or hand.vacuum_sealed(),
                              0.0, lambda: "the object slipped out of the hand")
 
-    def move_to_bin(self, target: Bin) -> Step:
-        above = pose(np.array([target.center[0], target.center[1], CARRY_HEIGHT]))
-        return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
+    def move_to_bin(self, target: Bin, slot: int = 0, held_height: float = 0.0) -> Step:
+        """Carry at CARRY_HEIGHT over place ``slot`` of ``target`` (:func:`bin_slot`), then lower the
+        object until its bottom is RELEASE_CLEARANCE above the walls.  ``held_height``: how far the
+        object hangs below the cup, m (its height; 0 releases from carry height)."""
+        x, y = bin_slot(target, slot)
+        above = pose(np.array([x, y, CARRY_HEIGHT]))
+        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
+        lower_by = CARRY_HEIGHT - (target.wall_height + held_height + RELEASE_CLEARANCE)
+        if lower_by <= 0.0:
+            return carry
+        lower = self.motions.line_by("lower into the bin", np.array([0.0, 0.0, -lower_by]), CUP_TIP_FRAME)
+        return SequenceStep(f"place in bin {target.name}", [carry, lower])
 
     def release(self) -> Step:
         hand = self.robot.hand
@@ -198,9 +218,9 @@ class GraspSkill:
         return [self.prepare(), self.move_above(lift), self.descend(lift), self.extend_rod(), self.vacuum_on(),
                 self.check_seal(), self.retract_rod(), self.close_fingers(), self.lift(), self.check_held()]
 
-    def place_steps(self, target: Bin) -> list[Step]:
-        """Carry the held object to ``target`` and let it go."""
-        return [self.move_to_bin(target), self.check_held(), self.release()]
+    def place_steps(self, target: Bin, slot: int = 0, held_height: float = 0.0) -> list[Step]:
+        """Carry the held object to ``target`` and let it go (arguments as :meth:`move_to_bin`)."""
+        return [self.move_to_bin(target, slot, held_height), self.check_held(), self.release()]
 
     def abort_steps(self) -> list[Step]:
         """After a failed lift: vacuum off, rod in, fingers open."""

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from robots.pybullet import ObjectSpec
-from skills.grasp import GraspError, GraspSkill, lift_point_from_pixel
+from skills.grasp import RELEASE_CLEARANCE, GraspError, GraspSkill, bin_slot, lift_point_from_pixel
 from skills.kinematics import Kinematics
 from skills.motion import ArmMotions, pose
 from skills.push import PushRefused, PushSkill, plan_push
@@ -40,6 +40,29 @@ def test_grasp_skill_picks_an_isolated_box_into_the_bin(make_cell, kin):
     cell.world.advance(1.0)
     (state,) = cell.ground_truth()
     assert state.location == "bin:right"
+
+
+def test_bin_slots_are_four_places_inside_the_bin(make_cell):
+    target = make_cell().world.layout.bin("left")
+    slots = [bin_slot(target, i) for i in range(5)]
+    assert len({tuple(s.round(4)) for s in slots[:4]}) == 4 and np.allclose(slots[4], slots[0])
+    for xy in slots:
+        assert target.contains(np.array([*xy, 0.0]))
+
+
+def test_the_object_is_lowered_into_its_place_before_release(make_cell, kin):
+    cell = make_cell(objects=[BOX])
+    grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
+    target = cell.world.layout.bin("left")
+    pick = grasp.pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05]))
+    assert run_steps(cell.robot, pick + [grasp.move_to_bin(target, slot=2, held_height=0.05)]).success
+    state = cell.ground_truth()[0]
+    bottom = state.pose[2, 3] - 0.025
+    assert bottom == pytest.approx(target.wall_height + RELEASE_CLEARANCE, abs=0.01), "lowered, not dropped"
+    assert state.pose[:2, 3] == pytest.approx(bin_slot(target, 2), abs=0.01)
+    assert run_steps(cell.robot, [grasp.release()]).success
+    cell.world.advance(1.0)
+    assert cell.ground_truth()[0].location == "bin:left"
 
 
 def test_grasp_reports_the_failed_step_and_why(make_cell, kin):
