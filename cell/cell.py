@@ -31,6 +31,7 @@ from cell.scenario import Scenario, load_scenario
 from cell.trees import build_tree
 from skills.grasp import GraspSkill
 from skills.kinematics import Kinematics
+from skills.policy.policies import PushPolicy
 from skills.motion import ArmMotions
 from skills.push import PushSkill
 from skills.trajectory import MotionLimits
@@ -45,7 +46,20 @@ class Cell:
     """One pick cell running one scenario (simulated backend)."""
 
     def __init__(self, scenario: Scenario, seed: int | None = None, gui: bool = False,
-                 policy: str | None = None, affordance: str | None = None, protocol: str | None = None) -> None:
+                 policy: str | PushPolicy | None = None, affordance: str | None = None,
+                 protocol: str | None = None) -> None:
+        """Build the simulated cell of ``scenario`` and its tree.
+
+        Args:
+            scenario: the scene, tree, limits and defaults.
+            seed: the run's seed (default the scenario's): object drops, camera noise, policies.
+            gui: open a PyBullet window.
+            policy: the push policy: a name ("dqn", "random", "none"), a
+                :class:`~skills.policy.policies.PushPolicy` instance (a host's own, or an
+                ``ExternalPushPolicy``), or None for the scenario's.
+            affordance: the affordance model's name (default the scenario's).
+            protocol: the success rule (default the scenario's).
+        """
         from robots.pybullet import build_sim_cell  # the simulated backend (the only one so far)
 
         if gui and not os.environ.get("DISPLAY"):
@@ -54,7 +68,11 @@ class Cell:
         self.scenario = scenario
         self.seed = scenario.seed if seed is None else int(seed)
         self.protocol = protocol or scenario.protocol
-        self.policy_name = policy or scenario.policy
+        if isinstance(policy, PushPolicy):
+            push_policy, self.policy_name = policy, policy.name
+        else:
+            self.policy_name = policy or scenario.policy
+            push_policy = make_policy(self.policy_name)
         self.affordance_name = affordance or scenario.perception.affordance
         self.sim = build_sim_cell(scenario.layout(), scenario.object_specs(self.seed), seed=self.seed, gui=gui)
         self.robot = self.sim.robot
@@ -65,7 +83,7 @@ class Cell:
             robot=self.robot, layout=scenario.layout(), motions=motions, grasp=GraspSkill(self.robot, motions),
             push=PushSkill(self.robot, motions), affordance=make_affordance(self.affordance_name),
             affordance_name=self.affordance_name, phi=scenario.perception.phi_config(),
-            policy=make_policy(self.policy_name), sort_rule=dict(scenario.sort), max_operations=limits.max_operations,
+            policy=push_policy, sort_rule=dict(scenario.sort), max_operations=limits.max_operations,
             max_failed_lifts=limits.max_failed_lifts_same_object,
             max_pushes_before_lift=limits.max_pushes_before_lift, rng=np.random.default_rng(self.seed),
             remove_object_at=self._remove_object_at if self.protocol == "paper-sim" else None,
@@ -184,13 +202,11 @@ class Cell:
         return rows
 
     def _succeeded(self, record, verdicts: list[str]) -> bool:
-        """The protocol's success rule: paper-sim, 5 removed (all, in a smaller scene); paper-real,
-        every object lifted; pick-and-sort, the workspace cleared with every object in a bin (none
-        pushed out or dropped)."""
+        """The protocol's success rule: paper-sim, 5 removed (all, in a smaller scene); paper-real
+        and pick-and-sort, every object lifted and carried into a bin (none pushed out, dropped, or
+        left behind; an object dropped back on the table and lifted again counts once)."""
         if self.protocol == "paper-sim":
             return record.lifts_succeeded >= min(PROTOCOL_GOALS["paper-sim"], len(verdicts))
-        if self.protocol == "paper-real":
-            return record.lifts_succeeded >= len(verdicts)
         return all(v in ("right bin", "wrong bin") for v in verdicts)
 
     def report(self) -> dict:

@@ -117,9 +117,7 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
         self.close()
         scenario = replace(scenario, limits=replace(scenario.limits, max_operations=self.max_operations))
         self.policy = ExternalPushPolicy()
-        self.cell = Cell(scenario, seed=seed, policy="none", protocol="paper-sim")
-        self.cell.services.policy = self.policy  # the agent decides the pushes
-        self.cell.policy_name = self.policy.name
+        self.cell = Cell(scenario, seed=seed, policy=self.policy, protocol="paper-sim")  # the agent decides
 
     def _run_to_decision(self) -> bool:
         """Tick until the tree waits for a push (True) or the test is over (False)."""

@@ -10,6 +10,7 @@ import pytest
 from cell.cell import Cell
 from cell.runner import run_scenario
 from cell.scenario import parse_scenario
+from skills.policy.policies import RandomPushPolicy
 
 DEMO = "scenarios/demo.yaml"
 REPORT_KEYS = {"scenario", "seed", "policy", "affordance", "success", "operations", "pushes", "lift_attempts",
@@ -64,6 +65,30 @@ def test_a_host_drives_the_cell_tick_by_tick():
     assert seen[-1]["event"] == "workspace_empty"
     settle = 1.0  # the scene settles before the first tick
     assert report["sim_seconds"] == pytest.approx(settle + ticks * 0.02, abs=0.01)
+
+
+class CountingPolicy(RandomPushPolicy):
+    """A host's own push policy: random pushes, counted."""
+
+    name = "counting"
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def choose(self, frame, affordance, p_max_rc, rng):
+        self.calls += 1
+        return super().choose(frame, affordance, p_max_rc, rng)
+
+
+def test_a_host_passes_its_own_push_policy():
+    gathered = [{"name": n, "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05], "position": [0.5, y]}
+                for n, y in (("a", -0.025), ("b", 0.025))]
+    policy = CountingPolicy()
+    with Cell(small_scene(objects=gathered, limits={"max_operations": 2}), policy=policy) as cell:
+        cell.run()
+        report = cell.report()
+    assert cell.services.policy is policy and report["policy"] == "counting"
+    assert policy.calls == report["pushes"] >= 1, "a failed lift at the junction or a low Φ makes the cell push"
 
 
 def test_every_object_is_accounted_for_when_the_budget_ends_the_run():
