@@ -10,9 +10,9 @@ episode is one run of the real behaviour tree through :class:`~cell.cell.Cell`.
   Metrics: operations per test, Φ increment per push (mean over pushes of the Φ after minus the Φ
   before; a push that spends the last operation has no Φ after and is left out), test success rate.
 - ``paper-real`` (paper, "Robotic Experiments"): every lift is real (the simulated seal); a test
-  fails after 3 failed lifts in a row at the same object and succeeds when all objects are lifted.
-  Metrics: objects grasped per test, suction success rate (lifts succeeded / lift attempts, over
-  all tests), test success rate.  Policy ``none`` (reported as ``static``) is the static
+  fails after 3 failed lifts in a row at the same object and succeeds when all objects are lifted
+  (into their bins).  Metrics: objects grasped per test (distinct objects that ended in a bin),
+  suction success rate (lifts succeeded / lift attempts, over all tests), test success rate.  Policy ``none`` (reported as ``static``) is the static
   affordance map; ``dqn`` and ``random`` are active exploration.
 
 ``--out DIR`` receives ``summary.json`` (DESIGN.md: ``protocol`` and one row per policy),
@@ -113,7 +113,7 @@ def summarise(rows: Sequence[dict]) -> dict:
         "success_rate": _mean(row["success"] for row in rows),
         "operations_per_test": _mean(row["operations"] for row in rows),
         "phi_increment_per_push": _mean(increments) if increments else None,
-        "objects_per_test": _mean(row["lifts_succeeded"] for row in rows),
+        "objects_per_test": _mean(row["objects_picked"] + row["objects_removed"] for row in rows),
         "suction_success_rate": (round(sum(row["lifts_succeeded"] for row in rows) / attempts, 4)
                                  if attempts else None),
         "pushes_per_test": _mean(row["pushes"] for row in rows),

@@ -38,12 +38,13 @@ def test_phi_increment_pairs_each_push_with_the_next_map():
 
 def test_summary_pools_lifts_and_pushes_over_the_tests():
     rows = [{"policy": "dqn", "success": True, "operations": 10, "phi_increments": [0.1, -0.02], "lift_attempts": 4,
-             "lifts_succeeded": 3, "pushes": 6, "wall_seconds": 1.0},
+             "lifts_succeeded": 3, "objects_picked": 3, "objects_removed": 0, "pushes": 6, "wall_seconds": 1.0},
             {"policy": "dqn", "success": False, "operations": 20, "phi_increments": [0.04], "lift_attempts": 6,
-             "lifts_succeeded": 6, "pushes": 14, "wall_seconds": 1.0}]
+             "lifts_succeeded": 6, "objects_picked": 5, "objects_removed": 0, "pushes": 14, "wall_seconds": 1.0}]
     row = summarise(rows)
     assert SUMMARY_KEYS <= set(row)
-    assert row["success_rate"] == 0.5 and row["operations_per_test"] == 15.0 and row["objects_per_test"] == 4.5
+    assert row["success_rate"] == 0.5 and row["operations_per_test"] == 15.0
+    assert row["objects_per_test"] == 4.0, "distinct objects carried away, not lifts (one was lifted twice)"
     assert row["phi_increment_per_push"] == 0.04 and row["suction_success_rate"] == 0.9
 
 
