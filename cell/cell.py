@@ -31,8 +31,8 @@ from cell.scenario import Scenario, load_scenario
 from cell.trees import build_tree
 from skills.grasp import GraspSkill
 from skills.kinematics import Kinematics
-from skills.policy.policies import PushPolicy
 from skills.motion import ArmMotions
+from skills.policy.policies import PushPolicy
 from skills.push import PushSkill
 from skills.trajectory import MotionLimits
 

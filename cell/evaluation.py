@@ -12,8 +12,9 @@ episode is one run of the real behaviour tree through :class:`~cell.cell.Cell`.
 - ``paper-real`` (paper, "Robotic Experiments"): every lift is real (the simulated seal); a test
   fails after 3 failed lifts in a row at the same object and succeeds when all objects are lifted
   (into their bins).  Metrics: objects grasped per test (distinct objects that ended in a bin),
-  suction success rate (lifts succeeded / lift attempts, over all tests), test success rate.  Policy ``none`` (reported as ``static``) is the static
-  affordance map; ``dqn`` and ``random`` are active exploration.
+  suction success rate (lifts succeeded / lift attempts, over all tests), test success rate.
+  Policy ``none`` (reported as ``static``) is the static affordance map; ``dqn`` and ``random``
+  are active exploration.
 
 ``--out DIR`` receives ``summary.json`` (DESIGN.md: ``protocol`` and one row per policy),
 ``episodes.json`` (one row per episode) and ``phi.png`` (mean Φ at each evaluated map, the paper's
