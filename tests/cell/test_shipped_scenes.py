@@ -1,4 +1,8 @@
-"""Every object of the experiments' shipped scenes can be lifted when it stands alone.
+"""The shipped scenes hold still, and every object of the experiments' scenes can be lifted alone.
+
+Every shipped scene, built in the simulator (its 1 s settle), keeps all objects in the workspace
+and still: none moves more than 3 mm in 2 s more (a scene that is still settling or collapsing
+when the camera looks would make every run differ).
 
 The experiments count removals (paper-sim) and lifts (paper-real); an object the hand could never
 lift, even alone on the table, would make a scene fail whatever the push policy does.  So each
@@ -14,6 +18,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cell.scenario import load_scenario
@@ -28,6 +33,21 @@ FILES = [path for folder in ("challenging", "situations", "clutter10")
          for path in sorted((SCENARIOS / folder).glob("*.yaml"))]
 #: Smallest side of a box footprint the cup seals on reliably (4 mm of rim margin at 40 mm).
 MIN_LIFTABLE_SIDE_M = 0.04
+
+
+ALL_FILES = sorted(SCENARIOS.rglob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", ALL_FILES, ids=lambda p: str(p.relative_to(SCENARIOS)))
+def test_each_shipped_scene_settles_in_the_workspace(make_cell, path):
+    scenario = load_scenario(path)
+    sim = make_cell(scenario.layout(), scenario.object_specs(), seed=scenario.seed)
+    before = {state.name: state.pose[:3, 3].copy() for state in sim.ground_truth()}
+    sim.world.advance(2.0)
+    after = sim.ground_truth()
+    assert {state.location for state in after} == {"workspace"}, [(s.name, s.location) for s in after]
+    moved = {s.name: round(float(np.linalg.norm(s.pose[:3, 3] - before[s.name])), 4) for s in after}
+    assert max(moved.values()) < 0.003, f"{path.name}: still moving after the settle: {moved}"
 
 
 def _distinct_objects():
