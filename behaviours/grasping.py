@@ -6,6 +6,7 @@ import numpy as np
 from py_trees.common import Status
 
 from behaviours.base import LIFT_POINT, OBJECT_CLASS, CellBehaviour, StepBehaviour
+from skills.grasp import bin_slots
 from skills.steps import SequenceStep, Step
 
 
@@ -104,18 +105,26 @@ class LiftSucceeded(CellBehaviour):
 
 
 class MoveToBin(StepBehaviour):
-    """Carry the held object to the next free place of the bin its class sorts to and lower it
-    toward the bin (its height: the lift point's height above the table, an upper bound)."""
+    """Carry the held object to the least filled place of the bin its class sorts to and lower it
+    onto what is there.
+
+    The cell keeps the height stacked at each place of each bin (``RunRecord.bin_stacks``): the
+    object's height is the lift point's height above the table (an upper bound), and a place is
+    taken when the carry starts (a failed carry leaves it a little higher than it is).
+    """
 
     reads = (OBJECT_CLASS, LIFT_POINT)
 
     def make_step(self) -> Step:
         services = self.services
         target = services.layout.bin(services.bin_for(self.read(OBJECT_CLASS)))
-        slot = len(services.record.placed.get(target.name, []))
+        places = bin_slots(target)
+        stacks = services.record.bin_stacks.setdefault(target.name, [0.0] * len(places))
+        slot = int(np.argmin(stacks))
         held_height = max(0.0, float(self.read(LIFT_POINT).position[2]))  # world z = 0 is the table top
-        return SequenceStep(f"carry to {target.name}", [services.grasp.move_to_bin(target, slot, held_height),
-                                                        services.grasp.check_held()])
+        carry = services.grasp.move_to_bin(target, places[slot], held_height, stacks[slot])
+        stacks[slot] += held_height
+        return SequenceStep(f"carry to {target.name}", [carry, services.grasp.check_held()])
 
 
 class Release(StepBehaviour):

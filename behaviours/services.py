@@ -37,6 +37,8 @@ class RunRecord:
         pushes, lift_attempts, lifts_succeeded: counts.
         placed: object classes placed, per bin name (the hand's view: what it released where).
         pushes_since_lift: pushes made since the last lift attempt.
+        bin_stacks: per bin, the height (m) stacked so far at each of its places
+            (:func:`skills.grasp.bin_slots`).
         consecutive_failed_lifts: failed lifts in a row at the same place.
         last_failed_lift: world point (3,) of the last failed lift, or None.
         phi_history: Φ of every evaluated map, in order.
@@ -51,6 +53,7 @@ class RunRecord:
     lifts_succeeded: int = 0
     placed: dict[str, list[str]] = field(default_factory=dict)
     pushes_since_lift: int = 0
+    bin_stacks: dict[str, list[float]] = field(default_factory=dict)
     consecutive_failed_lifts: int = 0
     last_failed_lift: np.ndarray | None = None
     phi_history: list[float] = field(default_factory=list)

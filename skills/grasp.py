@@ -30,15 +30,17 @@ GRIP_FORCE = 30.0
 SEAL_TIMEOUT = 0.3  # s
 #: Height of the held object's bottom above the bin's wall tops when it is let go, m.
 RELEASE_CLEARANCE = 0.03
-#: Where in a bin successive objects go, as fractions of its size from the centre: its quarters in turn.
-BIN_SLOTS = ((0.25, 0.25), (-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25))
+#: Spacing of the places in a bin, m (a bin of 18 cm has 2 x 2 places, one of 25 cm 3 x 3).
+SLOT_PITCH = 0.08
 
 
-def bin_slot(target: Bin, index: int) -> np.ndarray:
-    """(x, y), m, of the ``index``-th place in ``target``: the centres of its quarters in turn, so
-    objects land side by side rather than on a pile they could bounce off and over the wall."""
-    fraction = np.asarray(BIN_SLOTS[index % len(BIN_SLOTS)])
-    return np.asarray(target.center, float) + fraction * np.asarray(target.size, float)
+def bin_slots(target: Bin) -> list[np.ndarray]:
+    """(x, y), m, of the places in ``target``: the centres of a grid of cells about SLOT_PITCH
+    wide, so objects land side by side rather than on a pile they could bounce off and over a wall."""
+    counts = [max(1, int(side // SLOT_PITCH)) for side in target.size]
+    axes = [c + side * ((np.arange(n) + 0.5) / n - 0.5)
+            for c, side, n in zip(target.center, target.size, counts, strict=True)]
+    return [np.array([x, y]) for x in axes[0] for y in axes[1]]
 
 
 class GraspError(ValueError):
@@ -191,14 +193,18 @@ class GraspSkill:
         return ConditionStep("check the object is held", self.robot, lambda: hand.holding() or hand.vacuum_sealed(),
                              0.0, lambda: "the object slipped out of the hand")
 
-    def move_to_bin(self, target: Bin, slot: int = 0, held_height: float = 0.0) -> Step:
-        """Carry at CARRY_HEIGHT over place ``slot`` of ``target`` (:func:`bin_slot`), then lower the
-        object until its bottom is RELEASE_CLEARANCE above the walls.  ``held_height``: how far the
-        object hangs below the cup, m (its height; 0 releases from carry height)."""
-        x, y = bin_slot(target, slot)
+    def move_to_bin(self, target: Bin, place_xy: np.ndarray | None = None, held_height: float = 0.0,
+                    stack_height: float = 0.0) -> Step:
+        """Carry at CARRY_HEIGHT over ``place_xy`` (m, default the bin's centre), then lower the
+        object until its bottom, or the finger tips where they reach lower, is RELEASE_CLEARANCE
+        above the walls or above what is already stacked there (``stack_height``, m above the
+        table).  ``held_height``: how far the object hangs below the cup, m (its height)."""
+        x, y = target.center if place_xy is None else place_xy
         above = pose(np.array([x, y, CARRY_HEIGHT]))
         carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
-        lower_by = CARRY_HEIGHT - (target.wall_height + held_height + RELEASE_CLEARANCE)
+        finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
+        floor = max(target.wall_height, stack_height)
+        lower_by = CARRY_HEIGHT - (floor + max(held_height, finger_reach) + RELEASE_CLEARANCE)
         if lower_by <= 0.0:
             return carry
         lower = self.motions.line_by("lower into the bin", np.array([0.0, 0.0, -lower_by]), CUP_TIP_FRAME)
@@ -218,9 +224,10 @@ class GraspSkill:
         return [self.prepare(), self.move_above(lift), self.descend(lift), self.extend_rod(), self.vacuum_on(),
                 self.check_seal(), self.retract_rod(), self.close_fingers(), self.lift(), self.check_held()]
 
-    def place_steps(self, target: Bin, slot: int = 0, held_height: float = 0.0) -> list[Step]:
+    def place_steps(self, target: Bin, place_xy: np.ndarray | None = None, held_height: float = 0.0,
+                    stack_height: float = 0.0) -> list[Step]:
         """Carry the held object to ``target`` and let it go (arguments as :meth:`move_to_bin`)."""
-        return [self.move_to_bin(target, slot, held_height), self.check_held(), self.release()]
+        return [self.move_to_bin(target, place_xy, held_height, stack_height), self.check_held(), self.release()]
 
     def abort_steps(self) -> list[Step]:
         """After a failed lift: vacuum off, rod in, fingers open."""

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from robots.layout import Bin
 from robots.pybullet import ObjectSpec
-from skills.grasp import RELEASE_CLEARANCE, GraspError, GraspSkill, bin_slot, lift_point_from_pixel
+from skills.grasp import RELEASE_CLEARANCE, GraspError, GraspSkill, bin_slots, lift_point_from_pixel
 from skills.kinematics import Kinematics
 from skills.motion import ArmMotions, pose
 from skills.push import PushRefused, PushSkill, plan_push
@@ -42,12 +43,14 @@ def test_grasp_skill_picks_an_isolated_box_into_the_bin(make_cell, kin):
     assert state.location == "bin:right"
 
 
-def test_bin_slots_are_four_places_inside_the_bin(make_cell):
-    target = make_cell().world.layout.bin("left")
-    slots = [bin_slot(target, i) for i in range(5)]
-    assert len({tuple(s.round(4)) for s in slots[:4]}) == 4 and np.allclose(slots[4], slots[0])
-    for xy in slots:
-        assert target.contains(np.array([*xy, 0.0]))
+def test_bin_places_are_a_grid_inside_the_bin():
+    small, large = Bin("s", (0.25, 0.42), (0.18, 0.18)), Bin("l", (0.25, 0.42), (0.25, 0.17))
+    assert len(bin_slots(small)) == 4 and len(bin_slots(large)) == 6
+    for target in (small, large):
+        places = bin_slots(target)
+        assert len({tuple(p.round(4)) for p in places}) == len(places)
+        assert np.mean(places, axis=0) == pytest.approx(target.center)
+        assert all(target.contains(np.array([*p, 0.0])) for p in places)
 
 
 def test_the_object_is_lowered_into_its_place_before_release(make_cell, kin):
@@ -55,11 +58,12 @@ def test_the_object_is_lowered_into_its_place_before_release(make_cell, kin):
     grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
     target = cell.world.layout.bin("left")
     pick = grasp.pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05]))
-    assert run_steps(cell.robot, pick + [grasp.move_to_bin(target, slot=2, held_height=0.05)]).success
+    place = bin_slots(target)[2]
+    assert run_steps(cell.robot, pick + [grasp.move_to_bin(target, place, held_height=0.05)]).success
     state = cell.ground_truth()[0]
     bottom = state.pose[2, 3] - 0.025
     assert bottom == pytest.approx(target.wall_height + RELEASE_CLEARANCE, abs=0.01), "lowered, not dropped"
-    assert state.pose[:2, 3] == pytest.approx(bin_slot(target, 2), abs=0.01)
+    assert state.pose[:2, 3] == pytest.approx(place, abs=0.01)
     assert run_steps(cell.robot, [grasp.release()]).success
     cell.world.advance(1.0)
     assert cell.ground_truth()[0].location == "bin:left"
