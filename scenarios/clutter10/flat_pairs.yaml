@@ -10,8 +10,8 @@ tree: active_pick_and_sort
 cell:
   workspace: {center: [0.5, 0.0], size: [0.45, 0.45]}
   bins:
-    - {name: left, center: [0.25, 0.42], size: [0.18, 0.18]}
-    - {name: right, center: [0.25, -0.42], size: [0.18, 0.18]}
+    - {name: left, center: [0.25, 0.43], size: [0.26, 0.26]}
+    - {name: right, center: [0.25, -0.43], size: [0.26, 0.26]}
 objects:
   - {name: disc1, shape: cylinder, class: green, size: [0.08, 0.08, 0.025], position: [0.36, 0.12]}
   - {name: disc2, shape: cylinder, class: green, size: [0.08, 0.08, 0.025], position: [0.44, 0.12]}

@@ -10,8 +10,8 @@ tree: active_pick_and_sort
 cell:
   workspace: {center: [0.5, 0.0], size: [0.45, 0.45]}
   bins:
-    - {name: left, center: [0.25, 0.42], size: [0.18, 0.18]}
-    - {name: right, center: [0.25, -0.42], size: [0.18, 0.18]}
+    - {name: left, center: [0.25, 0.43], size: [0.26, 0.26]}
+    - {name: right, center: [0.25, -0.43], size: [0.26, 0.26]}
 objects:
   - {name: base, shape: box, class: blue, size: [0.08, 0.06, 0.03], position: [0.52, 0], yaw_deg: 50}
   - {name: plate, shape: box, class: yellow, size: [0.06, 0.06, 0.025], position: [0.5329, 0.0153, 0.0435], yaw_deg: 50}

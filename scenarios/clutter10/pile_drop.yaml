@@ -10,8 +10,8 @@ tree: active_pick_and_sort
 cell:
   workspace: {center: [0.5, 0.0], size: [0.45, 0.45]}
   bins:
-    - {name: left, center: [0.25, 0.42], size: [0.18, 0.18]}
-    - {name: right, center: [0.25, -0.42], size: [0.18, 0.18]}
+    - {name: left, center: [0.25, 0.43], size: [0.26, 0.26]}
+    - {name: right, center: [0.25, -0.43], size: [0.26, 0.26]}
 objects:
   - {name: b1, shape: box, class: red, size: [0.05, 0.05, 0.05], position: [0.453, -0.0471], yaw_deg: 20}
   - {name: b2, shape: box, class: red, size: [0.05, 0.05, 0.05], position: [0.5, -0.03], yaw_deg: 20}

@@ -10,8 +10,8 @@ tree: active_pick_and_sort
 cell:
   workspace: {center: [0.5, 0.0], size: [0.45, 0.45]}
   bins:
-    - {name: left, center: [0.25, 0.42], size: [0.18, 0.18]}
-    - {name: right, center: [0.25, -0.42], size: [0.18, 0.18]}
+    - {name: left, center: [0.25, 0.43], size: [0.26, 0.26]}
+    - {name: right, center: [0.25, -0.43], size: [0.26, 0.26]}
 objects:
   - {name: slab, shape: box, class: yellow, size: [0.08, 0.08, 0.03], position: [0.5, 0]}
   - {name: crate, shape: box, class: red, size: [0.05, 0.08, 0.05], position: [0.5, 0.1]}

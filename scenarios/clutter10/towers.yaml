@@ -10,8 +10,8 @@ tree: active_pick_and_sort
 cell:
   workspace: {center: [0.5, 0.0], size: [0.45, 0.45]}
   bins:
-    - {name: left, center: [0.25, 0.42], size: [0.18, 0.18]}
-    - {name: right, center: [0.25, -0.42], size: [0.18, 0.18]}
+    - {name: left, center: [0.25, 0.43], size: [0.26, 0.26]}
+    - {name: right, center: [0.25, -0.43], size: [0.26, 0.26]}
 objects:
   - {name: tall1, shape: box, class: blue, size: [0.04, 0.04, 0.08], position: [0.42, -0.07], yaw_deg: -25}
   - {name: tall2, shape: box, class: blue, size: [0.04, 0.04, 0.08], position: [0.4563, -0.0869], yaw_deg: -25}
