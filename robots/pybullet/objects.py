@@ -9,6 +9,10 @@ from robots.objects import CLASS_COLOURS, SHAPES, ObjectSpec, random_objects
 __all__ = ["CLASS_COLOURS", "SHAPES", "ObjectSpec", "random_objects", "spawn"]
 
 
+#: Rolling resistance of every object, m (Bullet: the rolling torque over the normal force).
+ROLLING_FRICTION_M = 0.002
+
+
 def _prism_vertices(size: tuple[float, float, float]) -> list[list[float]]:
     w, length, h = size
     tri = [(-w / 2, -h / 2), (w / 2, -h / 2), (0.0, h / 2)]
@@ -37,7 +41,10 @@ def spawn(spec: ObjectSpec, client: int) -> int:
     quat = pb.getQuaternionFromEuler(spec.rpy)
     body = pb.createMultiBody(spec.mass, col, vis, basePosition=[spec.position[0], spec.position[1], z],
                               baseOrientation=quat, physicsClientId=client)
-    # objects at rest sleep (Bullet wakes them on contact): most of the physics cost otherwise
-    pb.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=1e-4, spinningFriction=1e-3,
+    # objects at rest sleep (Bullet wakes them on contact): most of the physics cost otherwise.
+    # Rolling resistance ~2 mm (cardboard or plastic on a table): with Bullet's default of almost
+    # none, a can knocked over by a push rolled 15 cm and more, out of the workspace.
+    pb.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=ROLLING_FRICTION_M,
+                      spinningFriction=1e-3,
                       activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
     return body
