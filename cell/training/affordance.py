@@ -55,6 +55,7 @@ from tqdm import tqdm
 from cell.errors import UserError
 from cell.models import CONVNET_WEIGHTS
 from cell.scenario import CLASSES, Scenario, load_scenario, parse_scenario
+from cell.training.revision import source_revision
 from robots.description import COMPOSITE_HAND
 from robots.interface import RGBDFrame, SuctionOutcome
 from robots.layout import CellLayout
@@ -643,6 +644,7 @@ def training_sidecar(state: TrainingState, labels: LabelSet, heldout: LabelSet, 
     losses = state.losses
     return {
         "trainer": "cell.training.affordance", "command": " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]),
+        "source_revision": source_revision(),
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "labels": "suction seal model (SimCell.suction_label) at lift_point_from_pixel's cup pose",
         "data": asdict(state.data), "train": asdict(state.train),

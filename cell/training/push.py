@@ -43,6 +43,7 @@ import torch
 
 from cell.envs.push_env import PushToPickEnv
 from cell.errors import UserError
+from cell.training.revision import source_revision
 from skills.policy.actions import NUM_ACTIONS, NUM_DIRECTIONS
 from skills.policy.dqn import DQNAgent, DQNConfig, Transition, TransitionBatch
 from skills.policy.files import PolicyFileError, atomic_write, load_torch_file
@@ -339,6 +340,7 @@ class PushTrainer:
             "wall_seconds": round(self.progress.wall_seconds, 1),
             "final_metrics": self.progress.summary(),
             "torch": torch.__version__,
+            "source_revision": source_revision(),
         })
         return weights
 

@@ -10,6 +10,7 @@ import torch
 
 from cell.envs.push_env import PushToPickEnv
 from cell.training.push import PushTrainer, PushTrainingConfig, _turn, symmetry_tables
+from cell.training.revision import source_revision
 from robots.layout import CameraMount
 from skills.policy.actions import push_vector_image
 from skills.policy.qnet import load_weights
@@ -85,3 +86,9 @@ def test_an_interrupted_run_resumes_exactly(tmp_path: Path):
     assert model.base_channels == 4
     sidecar = (tmp_path / "stopped" / "push_dqn.json").read_text()
     assert '"command": "pickcell train-push (test)"' in sidecar and '"wall_seconds"' in sidecar
+
+
+def test_source_revision_names_the_commit_and_unknown_outside_git(tmp_path):
+    revision = source_revision()
+    assert revision is None or revision.split("+")[0].isalnum()
+    assert source_revision(tmp_path) is None
