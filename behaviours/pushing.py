@@ -46,6 +46,27 @@ class PushesExhausted(CellBehaviour):
         return Status.SUCCESS if limit is not None and done >= limit else Status.FAILURE
 
 
+class PushesWithoutLiftPoint(CellBehaviour):
+    """FAILURE (and the run stops) once twice ``max_pushes_before_lift`` pushes came in a row.
+
+    The active tree lifts after ``max_pushes_before_lift`` pushes whatever Φ says, so more pushes in
+    a row mean the map had no lift point all along (a can lying on its side, an object just past
+    the workspace edge): pushing on would spend the budget for nothing.  SUCCESS otherwise, and
+    always when there is no push cap.
+    """
+
+    def update(self) -> Status:
+        services = self.services
+        record = services.record
+        limit = services.max_pushes_before_lift
+        self.feedback_message = f"{record.pushes_since_lift} pushes since the last lift"
+        if limit is not None and record.pushes_since_lift >= 2 * limit:
+            record.stop_reason = record.stop_reason or (
+                f"{record.pushes_since_lift} pushes in a row and no lift point: nothing left the cup can seal on")
+            return Status.FAILURE
+        return Status.SUCCESS
+
+
 class ChoosePush(CellBehaviour):
     """Ask the push policy (DQN, random, external) for a push around p_M; FAILURE when there is none (static).
 

@@ -53,7 +53,14 @@ from behaviours.perception import (
     ScoreAffordance,
     WorkspaceEmpty,
 )
-from behaviours.pushing import ChoosePush, ExecutePush, LiftFailedSincePush, NoPushPolicy, PushesExhausted
+from behaviours.pushing import (
+    ChoosePush,
+    ExecutePush,
+    LiftFailedSincePush,
+    NoPushPolicy,
+    PushesExhausted,
+    PushesWithoutLiftPoint,
+)
 
 TreeFactory = Callable[..., Behaviour]
 
@@ -119,13 +126,14 @@ def static_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
 def lift_or_push() -> Behaviour:
     """The paper's decision: lift when Φ passes the threshold (or when there is no push policy, or
     the pushes since the last lift are exhausted), push otherwise.  A lift that just failed is
-    followed by a push even when Φ passes: the same map would send the cup to the same place."""
+    followed by a push even when Φ passes: the same map would send the cup to the same place.  The
+    run stops after twice the push cap in a row (no lift point appeared)."""
     map_good = Sequence("map good, no failed lift since the last push", memory=False, children=[
         Inverter("not just failed", LiftFailedSincePush()), PhiAboveThreshold()])
     lift_now = Selector("lift now?", memory=False, children=[map_good, NoPushPolicy(), PushesExhausted()])
     return Selector("lift or push", memory=True, children=[
         Sequence("lift when the map is good", memory=True, children=[lift_now, pick_and_place()]),
-        push(),
+        Sequence("push while it can help", memory=True, children=[PushesWithoutLiftPoint(), push()]),
     ])
 
 

@@ -35,7 +35,7 @@ from behaviours.perception import (
     ScoreAffordance,
     WorkspaceEmpty,
 )
-from behaviours.pushing import ChoosePush, ExecutePush, LiftFailedSincePush, NoPushPolicy
+from behaviours.pushing import ChoosePush, ExecutePush, LiftFailedSincePush, NoPushPolicy, PushesWithoutLiftPoint
 from cell.cell import Cell
 from cell.scenario import parse_scenario
 
@@ -202,3 +202,13 @@ def test_lift_failed_since_push_until_the_next_push(cells):
     assert run(cell, LiftFailedSincePush()) is Status.SUCCESS
     record.pushes_since_lift = 1
     assert run(cell, LiftFailedSincePush()) is Status.FAILURE, "a push came after the failed lift"
+
+
+def test_twice_the_push_cap_without_a_lift_stops_the_run(cells):
+    cell = cells([BOX])
+    record, limit = cell.record, cell.services.max_pushes_before_lift
+    record.pushes_since_lift = 2 * limit - 1
+    assert run(cell, PushesWithoutLiftPoint()) is Status.SUCCESS and not cell.done
+    record.pushes_since_lift = 2 * limit
+    assert run(cell, PushesWithoutLiftPoint()) is Status.FAILURE
+    assert cell.done and "no lift point" in record.stop_reason
