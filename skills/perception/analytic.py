@@ -15,8 +15,8 @@ Affordance ConvNet replaces.  Per pixel:
    shapes a small face (a 40 mm cube top: the cup fits with 4 mm to spare) without flattening it
    (without this step its peak falls to ~0.1 while the seal model seals it).
 
-It sees geometry only, so two touching boxes of equal height form one flat surface and their
-junction scores as high as the middle of a box: the paper's "gathering" failure, on purpose.
+It sees geometry only, so two touching boxes of equal height form one flat surface and the map
+peaks on their junction, the middle of that surface: the paper's "gathering" failure, on purpose.
 """
 
 from __future__ import annotations
