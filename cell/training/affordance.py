@@ -614,6 +614,7 @@ def train_affordance_command(args: argparse.Namespace) -> int:
     """``pickcell train-affordance [SCENARIO.yaml ...] [--out DIR] [--resume] [--steps N] [--seed S]``
     (extra options read when the parser has them: ``--scenes N``, ``--install``)."""
     started = time.perf_counter()
+    revision = source_revision()  # the code this session runs (HEAD may move on while it trains)
     out = Path(args.out or DEFAULT_OUT)
     checkpoint = out / CHECKPOINT_NAME
     state = initial_state(args, checkpoint)
@@ -631,7 +632,8 @@ def train_affordance_command(args: argparse.Namespace) -> int:
     top1 = top1_success({"analytic": analytic_affordance, "convnet": model.predict},
                         heldout_seeds(state.data.heldout_scenes), progress=True)
     metrics |= {f"top1_{name}": value for name, value in top1.items()}
-    weights = save_weights(out / WEIGHTS_NAME, model, training_sidecar(state, labels, heldout, metrics, started))
+    weights = save_weights(out / WEIGHTS_NAME, model, training_sidecar(state, labels, heldout, metrics, started,
+                                                                        revision))
     print(json.dumps({"weights": str(weights), **metrics}))
     if getattr(args, "install", False):
         install(weights)
@@ -639,12 +641,12 @@ def train_affordance_command(args: argparse.Namespace) -> int:
 
 
 def training_sidecar(state: TrainingState, labels: LabelSet, heldout: LabelSet, metrics: dict,
-                     started: float) -> dict:
+                     started: float, revision: str | None = None) -> dict:
     """How the weights were trained, for the sidecar (JSON-ready)."""
     losses = state.losses
     return {
         "trainer": "cell.training.affordance", "command": " ".join([Path(sys.argv[0]).name, *sys.argv[1:]]),
-        "source_revision": source_revision(),
+        "source_revision": revision,
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "labels": "suction seal model (SimCell.suction_label) at lift_point_from_pixel's cup pose",
         "data": asdict(state.data), "train": asdict(state.train),

@@ -203,6 +203,7 @@ class PushTrainer:
         self.symmetries = Symmetries(np.random.SeedSequence((config.seed, SYMMETRY_STREAM)))
         self.progress = Progress()
         self._seed_next_reset = True  # the run's first episode seeds the environment
+        self.source_revision = source_revision()  # the code this session runs (HEAD may move on)
 
     # -- checkpoints ----------------------------------------------------------------------------------
     @property
@@ -340,7 +341,7 @@ class PushTrainer:
             "wall_seconds": round(self.progress.wall_seconds, 1),
             "final_metrics": self.progress.summary(),
             "torch": torch.__version__,
-            "source_revision": source_revision(),
+            "source_revision": self.source_revision,
         })
         return weights
 
