@@ -30,10 +30,9 @@ VARIANTS = {
     "paper/full": PhiConfig(sigma_mode="paper", gaussian="full", region_level=0.5),
     "rms/full": PhiConfig(sigma_mode="rms", gaussian="full", region_level=0.5),
     "rms/isotropic@0.5": PhiConfig(sigma_mode="rms", gaussian="isotropic", region_level=0.5),
-    "rms/isotropic@0.35": PhiConfig(region_level=0.35),
+    "rms/isotropic@0.35 (default)": PhiConfig(),
     "rms/isotropic@0.25": PhiConfig(region_level=0.25),
     "rms/isotropic@0.2": PhiConfig(region_level=0.2),
-    "default": PhiConfig(),
 }
 
 
