@@ -16,7 +16,7 @@ def main() -> int:
     spec = json.loads(sys.argv[1])
     logging.basicConfig(level=spec.get("log_level", logging.WARNING), stream=sys.stderr,
                         format=f"emulator[{spec.get('host')}] %(levelname)s %(message)s")
-    return serve_rpc(spec, sys.stdin, sys.stdout)
+    return serve_rpc(spec, sys.stdin.buffer, sys.stdout.buffer)
 
 
 if __name__ == "__main__":

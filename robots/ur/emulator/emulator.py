@@ -244,11 +244,19 @@ def serve_rpc(spec: dict[str, Any], stdin: Any, stdout: Any) -> int:
 
     ``spec``: host, ports (dict), config (dict), q0 (list or null), world ("module:callable" or null,
     called in this process with the keyword arguments ``world_args``, a dict or null).  Each request
-    is ``[method, args]``; each answer ``["ok", result]`` or ``["err", message]``.  The first answer reports the start.
+    is ``[method, args]`` (one JSON line); each answer a JSON line ``["ok", result, sizes]`` or
+    ``["err", message, []]`` followed by ``sizes`` raw byte blobs: a ``bytes`` value in a result
+    (a camera frame) travels raw, as ``{"$blob": i}`` in the JSON, never as base64 text -- decoding
+    megabytes of text would hold the caller's interpreter lock for milliseconds, longer than a
+    control period.  ``stdin`` and ``stdout`` are binary streams.  The first answer reports the start.
     """
 
     def send(status: str, value: Any) -> None:
-        stdout.write(json.dumps([status, value]) + "\n")
+        blobs: list[bytes] = []
+        header = json.dumps([status, _blobs_out(value, blobs), [len(b) for b in blobs]]) + "\n"
+        stdout.write(header.encode())
+        for blob in blobs:
+            stdout.write(blob)
         stdout.flush()
 
     try:
@@ -287,7 +295,8 @@ def serve_rpc(spec: dict[str, Any], stdin: Any, stdout: Any) -> int:
 class EmulatorProcess:
     """:class:`URControllerEmulator` in a child Python process, with its fault-injection API forwarded.
 
-    Calls travel as JSON lines over the child's stdin/stdout; each waits at most ``timeout`` seconds
+    Calls travel as JSON lines (answers with raw byte blobs, see :func:`serve_rpc`) over the child's
+    stdin/stdout; each waits at most ``timeout`` seconds
     (TimeoutError otherwise).  The child's log goes to this process's stderr.
 
     Args:
@@ -309,7 +318,7 @@ class EmulatorProcess:
         root = str(Path(__file__).resolve().parents[3])  # the checkout that holds this robots package
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         self._lock = threading.Lock()
-        self._buffer = b""
+        self._buffer = bytearray()
         self._proc: subprocess.Popen | None = subprocess.Popen(
             [sys.executable, "-m", "robots.ur.emulator.child", json.dumps(spec)],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, cwd=root)
@@ -319,25 +328,36 @@ class EmulatorProcess:
             self._kill()
             raise
 
-    def _reply(self, what: str) -> Any:
+    def _read(self, what: str, deadline: float) -> None:
+        """Append one read of the child's stdout to the buffer (waiting at most until ``deadline``)."""
         assert self._proc is not None and self._proc.stdout is not None
-        fd = self._proc.stdout.fileno()
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise TimeoutError(f"emulator on {self.host}: no answer to {what} within {self.timeout:g} s")
+        ready, _, _ = select.select([self._proc.stdout.fileno()], [], [], left)
+        if ready:
+            chunk = os.read(self._proc.stdout.fileno(), 1 << 20)
+            if not chunk:
+                raise RuntimeError(f"emulator on {self.host} exited (code {self._proc.poll()}) during {what}")
+            self._buffer += chunk
+
+    def _reply(self, what: str) -> Any:
         deadline = time.monotonic() + self.timeout
-        while b"\n" not in self._buffer:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                raise TimeoutError(f"emulator on {self.host}: no answer to {what} within {self.timeout:g} s")
-            ready, _, _ = select.select([fd], [], [], left)
-            if ready:
-                chunk = os.read(fd, 65536)
-                if not chunk:
-                    raise RuntimeError(f"emulator on {self.host} exited (code {self._proc.poll()}) during {what}")
-                self._buffer += chunk
-        line, self._buffer = self._buffer.split(b"\n", 1)
-        status, value = json.loads(line)
+        scanned = 0
+        while (end := self._buffer.find(b"\n", scanned)) < 0:
+            scanned = len(self._buffer)
+            self._read(what, deadline)
+        status, value, sizes = json.loads(self._buffer[:end])
+        del self._buffer[:end + 1]
+        while len(self._buffer) < sum(sizes):
+            self._read(what, deadline)
+        blobs = []
+        for size in sizes:
+            blobs.append(bytes(self._buffer[:size]))
+            del self._buffer[:size]
         if status != "ok":
             raise RuntimeError(f"emulator on {self.host}: {what}: {value}")
-        return value
+        return _blobs_in(value, blobs)
 
     def call(self, method: str, *args: Any) -> Any:
         """Call ``URControllerEmulator.method(*args)`` in the child and return its (JSON) result."""
@@ -391,6 +411,29 @@ class EmulatorProcess:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _blobs_out(value: Any, blobs: list[bytes]) -> Any:
+    """``value`` with every ``bytes`` inside replaced by ``{"$blob": i}`` (the bytes appended to ``blobs``)."""
+    if isinstance(value, bytes | bytearray | memoryview):
+        blobs.append(bytes(value))
+        return {"$blob": len(blobs) - 1}
+    if isinstance(value, dict):
+        return {k: _blobs_out(v, blobs) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_blobs_out(v, blobs) for v in value]
+    return value
+
+
+def _blobs_in(value: Any, blobs: list[bytes]) -> Any:
+    """The inverse of :func:`_blobs_out`."""
+    if isinstance(value, dict):
+        if set(value) == {"$blob"}:
+            return blobs[value["$blob"]]
+        return {k: _blobs_in(v, blobs) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_blobs_in(v, blobs) for v in value]
+    return value
 
 
 _FORWARDED = frozenset({

@@ -11,7 +11,6 @@ neither an oracle nor this camera; its camera is a device of its own.
 
 from __future__ import annotations
 
-import base64
 import dataclasses
 import itertools
 import os
@@ -80,8 +79,8 @@ class EmulatorCamera:
     def capture(self) -> RGBDFrame:
         data = self._emulator.world_call("capture", [])
         h, w = int(data["height"]), int(data["width"])
-        rgb = np.frombuffer(base64.b64decode(data["rgb"]), np.uint8).reshape(h, w, 3).copy()
-        depth = np.frombuffer(base64.b64decode(data["depth"]), np.float32).reshape(h, w).copy()
+        rgb = np.frombuffer(data["rgb"], np.uint8).reshape(h, w, 3).copy()
+        depth = np.frombuffer(data["depth"], np.float32).reshape(h, w).copy()
         return RGBDFrame(rgb, depth, self._intrinsics, np.asarray(data["world_T_camera"], float), t=float(data["t"]))
 
 

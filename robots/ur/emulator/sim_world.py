@@ -21,7 +21,6 @@ Build it in the emulator's child process with
 
 from __future__ import annotations
 
-import base64
 import dataclasses
 from typing import Any
 
@@ -200,10 +199,10 @@ class PyBulletWorld:
         return {"K": k.K.tolist(), "width": k.width, "height": k.height, "world_T_camera": frame_pose.tolist()}
 
     def capture(self) -> dict:
-        """One RGB-D frame of the simulated camera: raw bytes (base64) of uint8 rgb and float32 depth."""
+        """One RGB-D frame of the simulated camera: raw bytes of uint8 rgb and float32 depth."""
         frame = self.sim.robot.camera.capture()
-        return {"rgb": base64.b64encode(np.ascontiguousarray(frame.rgb).tobytes()).decode(),
-                "depth": base64.b64encode(np.ascontiguousarray(frame.depth, np.float32).tobytes()).decode(),
+        return {"rgb": np.ascontiguousarray(frame.rgb, np.uint8).tobytes(),
+                "depth": np.ascontiguousarray(frame.depth, np.float32).tobytes(),
                 "height": frame.depth.shape[0], "width": frame.depth.shape[1],
                 "world_T_camera": frame.world_T_camera.tolist(), "t": frame.t}
 
