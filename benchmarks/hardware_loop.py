@@ -17,6 +17,8 @@ The last line is one JSON object:
 - ``control_period_ms``: the controller's RTDE period, ms (CB3: 8 ms at 125 Hz);
 - ``tick_overrun_frac``: share of control periods the clock started more than one period late;
 - ``servo_gap_ok``: ``servo_gap_max_ms <= 1.5 * control_period_ms``;
+- ``servo_thread_realtime``: whether the client's streaming thread got ``SCHED_FIFO`` (root or
+  ``CAP_SYS_NICE``; see ``robots.ur.clock``);
 - ``tick_wall_max_ms``: the longest cell tick (tree tick + one period), ms (demo run only);
 - ``success``, ``objects_sorted_correctly``, ``objects_total``, ``run_seconds``: the demo run's
   outcome (demo run only);
@@ -65,6 +67,12 @@ def smooth(q0: np.ndarray, q1: np.ndarray, duration: float) -> JointTrajectory:
     return JointTrajectory(t, q0 + s[:, None] * (q1 - q0), sd[:, None] * (q1 - q0))
 
 
+def client_gaps(times: list[float]) -> list[float]:
+    """Gaps between consecutive servoJ calls within each stream, s (the arm marks a servoStop with NaN)."""
+    gaps = np.diff(times)
+    return gaps[np.isfinite(gaps)].tolist()
+
+
 def demo_run(path: str) -> dict:
     """The scenario's run on ur-emulated, with the loop's numbers."""
     from cell.cell import Cell
@@ -75,6 +83,7 @@ def demo_run(path: str) -> dict:
         emu, clock = cell.parts.emulator, cell.robot.clock
         emu.reset_servo_stats()
         clock.ticks = clock.overruns = 0
+        cell.robot.arm.servo_times.clear()
         longest = 0.0
         while not cell.done:
             start = time.perf_counter()
@@ -82,14 +91,18 @@ def demo_run(path: str) -> dict:
             longest = max(longest, time.perf_counter() - start)
         report = cell.report()
         state = emu.state()
+        gaps = client_gaps(cell.robot.arm.servo_times)
     finally:
         cell.close()
     period_ms = 1e3 * clock.period
     return {
         "servo_gap_max_ms": round(1e3 * state["servo_gap_max"], 3),
+        "client_servo_gap_max_ms": round(1e3 * max(gaps), 3) if gaps else None,
+        "client_servo_gap_p99_ms": round(1e3 * float(np.percentile(gaps, 99)), 3) if gaps else None,
         "control_period_ms": round(period_ms, 3),
         "tick_overrun_frac": round(clock.overrun_fraction, 5),
         "servo_gap_ok": bool(1e3 * state["servo_gap_max"] <= 1.5 * period_ms),
+        "servo_thread_realtime": clock.realtime,
         "tick_wall_max_ms": round(1e3 * longest, 3),
         "servo_commands": state["servo_count"],
         "success": report["success"],
@@ -123,11 +136,12 @@ def main() -> None:
             arm.servo_times.clear()
             while not handle.done():
                 clock.advance(RUNNER_TICK)
-            gaps += np.diff(arm.servo_times).tolist()
+            gaps += client_gaps(arm.servo_times)
             motions += 1
             succeeded += handle.status is MotionStatus.SUCCEEDED
         state = emu.state()
         arm.close()
+        clock.close()
     finally:
         emu.close()
     period_ms = 1e3 * clock.period
@@ -138,6 +152,7 @@ def main() -> None:
         "control_period_ms": round(period_ms, 3),
         "tick_overrun_frac": round(clock.overrun_fraction, 5),
         "servo_gap_ok": bool(1e3 * state["servo_gap_max"] <= 1.5 * period_ms),
+        "servo_thread_realtime": clock.realtime,
         "motions": motions,
         "motions_succeeded": int(succeeded),
         "servo_commands": state["servo_count"],

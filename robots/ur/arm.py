@@ -1,11 +1,12 @@
 """The UR arm over ``ur-rtde``: measured state from RTDE, trajectories streamed with servoJ.
 
 :class:`URArm` implements :class:`robots.interface.Arm`.  ``follow`` returns at once; the motion
-progresses at every control period of the :class:`~robots.ur.clock.WallClock` (the runner's
-``Clock.advance``), where the arm checks the controller's health and sends the trajectory's sample
-for that instant with ``servoJ`` (``time`` = one period, so the controller interpolates between two
-targets).  After the last sample the arm waits for the joints to settle within
-:data:`GOAL_TOLERANCE` (or fails after ``settle_time``), then ends servoing with ``servoStop``.
+progresses at every control period of the :class:`~robots.ur.clock.WallClock`, in the clock's
+streaming thread (whatever the runner's tick is doing), where the arm checks the controller's
+health and sends the trajectory's sample for that instant with ``servoJ`` (``time`` = one period,
+so the controller interpolates between two targets).  After the last sample the arm waits for the
+joints to settle within :data:`GOAL_TOLERANCE` (or fails after ``settle_time``), then ends servoing
+with ``servoStop``.
 
 Failure detection, checked every period before any command (so no handle waits for ever):
 
@@ -98,6 +99,7 @@ class URArm:
         self._t0 = 0.0
         self._settle_deadline: float | None = None
         self._last_stamp = (-1.0, time.perf_counter())
+        #: perf_counter() of every servoJ sent, s; NaN where a stream ended (servoStop).
         self.servo_times: list[float] = []
         self.fault = ""
         clock.on_tick(self._tick)
@@ -141,6 +143,10 @@ class URArm:
 
     # ------------------------------------------------------------------ motion
     def follow(self, trajectory: JointTrajectory) -> DeviceMotion:
+        with self.clock.lock:  # never between two servo commands of the clock's thread
+            return self._follow(trajectory)
+
+    def _follow(self, trajectory: JointTrajectory) -> DeviceMotion:
         if self._motion is not None and not self._motion.done():
             self._motion.finish(MotionStatus.CANCELLED, "replaced by a new trajectory")
         motion = DeviceMotion(on_cancel=self.stop)
@@ -159,14 +165,22 @@ class URArm:
 
     def stop(self) -> None:
         """Stop servoing and hold: ``servoStop`` with :attr:`stop_deceleration`."""
+        with self.clock.lock:
+            self._stop()
+
+    def _stop(self) -> None:
         if self._motion is not None and not self._motion.done():
             self._motion.finish(MotionStatus.CANCELLED, "stopped")
         self._trajectory = None
         if not self.health():
             try:
-                self.control.servoStop(self.stop_deceleration)
+                self._servo_stop()
             except RuntimeError as exc:  # the link dropped just now: nothing more to stop through it
                 log.error("UR arm %s: servoStop failed: %s", self.host, exc)
+
+    def _servo_stop(self) -> None:
+        self.control.servoStop(self.stop_deceleration)
+        self.servo_times.append(float("nan"))
 
     def _fail(self, message: str) -> None:
         self.fault = message
@@ -202,11 +216,11 @@ class URArm:
             self._settle_deadline = now + self.settle_time
         error = float(np.max(np.abs(self.joint_positions() - traj.positions[-1])))
         if error <= GOAL_TOLERANCE:
-            self.control.servoStop(self.stop_deceleration)
+            self._servo_stop()
             self._trajectory = None
             self._motion.finish(MotionStatus.SUCCEEDED)
         elif now > self._settle_deadline:
-            self.control.servoStop(self.stop_deceleration)
+            self._servo_stop()
             self._fail(f"joints {error:.4f} rad from the goal {self.settle_time:g} s after the trajectory's end")
         else:
             q = traj.positions[-1]
@@ -238,7 +252,8 @@ class URArm:
             if time.monotonic() > deadline:
                 raise URArmError(f"control script on {self.host} not running 2 s after the re-upload")
             time.sleep(0.01)
-        self.fault = ""
+        with self.clock.lock:
+            self.fault = ""
 
     def close(self) -> None:
         """Stop servoing and disconnect (an interface on a dropped or stalled link is left alone)."""

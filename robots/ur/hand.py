@@ -15,7 +15,8 @@
 - fingers: any :class:`~robots.ur.gripper.FingerDriver` (a Robotiq 2F over its URCap socket by
   default); a move that stops on an object ends BLOCKED, the normal end of a grasp.
 
-All motion progresses in the clock's tick callbacks, like the arm's; nothing here blocks.
+All motion progresses in the clock's tick callbacks (its streaming thread), like the arm's; the
+commands take the clock's lock, so they never interleave with a tick.  Nothing here blocks.
 """
 
 from __future__ import annotations
@@ -102,6 +103,10 @@ class URHand:
 
     # ------------------------------------------------------------------ vacuum
     def set_vacuum(self, on: bool) -> None:
+        with self.clock.lock:  # never in the middle of a tick of the clock's thread
+            self._set_vacuum(on)
+
+    def _set_vacuum(self, on: bool) -> None:
         if on == self._vacuum:
             return
         self._write(self.io_map.vacuum_valve, on)
@@ -143,6 +148,10 @@ class URHand:
 
     # ------------------------------------------------------------------ rod
     def move_rod(self, extension: float) -> DeviceMotion:
+        with self.clock.lock:  # never in the middle of a tick of the clock's thread
+            return self._move_rod(extension)
+
+    def _move_rod(self, extension: float) -> DeviceMotion:
         out = extension > self._geometry.rod_travel / 2
         if self._rod_motion is not None and not self._rod_motion.done():
             self._rod_motion.finish(MotionStatus.CANCELLED, "replaced by a new rod command")
@@ -182,6 +191,10 @@ class URHand:
         return self.fingers.width()
 
     def move_fingers(self, width: float, max_force: float = 40.0) -> DeviceMotion:
+        with self.clock.lock:  # never in the middle of a tick of the clock's thread
+            return self._move_fingers(width, max_force)
+
+    def _move_fingers(self, width: float, max_force: float = 40.0) -> DeviceMotion:
         if self._finger_motion is not None and not self._finger_motion.done():
             self._finger_motion.finish(MotionStatus.CANCELLED, "replaced by a new finger command")
         motion = DeviceMotion()

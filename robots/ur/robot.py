@@ -75,6 +75,7 @@ def connect_ur_robot(config: URConfig, camera: Camera, fingers: FingerDriver | N
             fingers.close()
         release(io, True, f"{config.host} io")
         arm.close()
+        clock.close()
         raise
 
     def close() -> None:
@@ -86,6 +87,7 @@ def connect_ur_robot(config: URConfig, camera: Camera, fingers: FingerDriver | N
             hand.fingers.close()
         release(io, link_ok, f"{config.host} io")
         arm.close()
+        clock.close()
 
     return Robot(arm=arm, hand=hand, camera=camera, clock=clock, control_period=clock.period,
                  world_T_base=np.asarray(config.world_T_base, float), name=f"ur@{config.host}", closer=close)

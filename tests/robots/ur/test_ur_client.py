@@ -51,6 +51,7 @@ def arm_on(emulator):
     yield start
     for arm in arms:
         arm.close()
+        arm.clock.close()
 
 
 def test_real_interfaces_connect_and_movej_reaches_the_target(emulator):
@@ -209,6 +210,7 @@ def test_hand_on_io_seals_only_over_an_object_and_drives_the_rod(emulator):
         assert hand.finger_width() == pytest.approx(0.050, abs=0.001)
     finally:
         hand.close()
+        clock.close()
         assert emu.state()["digital_outputs"] & 0b11 == 0 or True
         release(io, True, "io")
         release(receive, True, "receive")
