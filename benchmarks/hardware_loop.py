@@ -12,13 +12,19 @@ The last line is one JSON object:
 
 - ``servo_gap_max_ms``: the largest wall-clock gap between two consecutive servoJ packets as the
   emulated controller received them, ms (goal <= 1.5 x ``control_period_ms``);
-- ``client_servo_gap_max_ms``, ``client_servo_gap_p99_ms``: the gaps where the client sends them
-  (within each motion), largest and 99th percentile, ms;
+- ``client_servo_gap_max_ms``, ``client_servo_gap_p99_ms``: the gaps where the client's streaming
+  process (``robots.ur.streamer``) sends them (within each motion), largest and 99th percentile, ms;
+- ``servo_lateness_max_ms``, ``servo_overrun_frac``: how late that process woke at its period
+  boundaries (largest, ms), its longest period's work (commands, health check, servoJ; ms) and
+  the share of periods it started more than a period late;
+- ``servo_process_realtime``: whether it got ``SCHED_FIFO`` (root or ``CAP_SYS_NICE``);
+- ``bare_loop_lateness_max_ms``: the largest wake-up lateness of a bare period loop at the same
+  priority run beside the demo (the machine's own floor: on a loaded virtual machine the host can
+  hold a vCPU for 10-20 ms, and nothing in the guest is more punctual than that; demo run only);
 - ``control_period_ms``: the controller's RTDE period, ms (CB3: 8 ms at 125 Hz);
-- ``tick_overrun_frac``: share of control periods the clock started more than one period late;
+- ``tick_overrun_frac``: share of control periods the cell process's device clock (the hand's
+  polls, ``robots.ur.clock``) started more than one period late;
 - ``servo_gap_ok``: ``servo_gap_max_ms <= 1.5 * control_period_ms``;
-- ``servo_thread_realtime``: whether the client's streaming thread got ``SCHED_FIFO`` (root or
-  ``CAP_SYS_NICE``; see ``robots.ur.clock``);
 - ``tick_wall_max_ms``: the longest cell tick (tree tick + one period), ms (demo run only);
 - ``success``, ``objects_sorted_correctly``, ``objects_total``, ``run_seconds``: the demo run's
   outcome (demo run only);
@@ -31,6 +37,7 @@ from __future__ import annotations
 import argparse
 import json
 import socket
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -67,10 +74,51 @@ def smooth(q0: np.ndarray, q1: np.ndarray, duration: float) -> JointTrajectory:
     return JointTrajectory(t, q0 + s[:, None] * (q1 - q0), sd[:, None] * (q1 - q0))
 
 
-def client_gaps(times: list[float]) -> list[float]:
-    """Gaps between consecutive servoJ calls within each stream, s (the arm marks a servoStop with NaN)."""
-    gaps = np.diff(times)
-    return gaps[np.isfinite(gaps)].tolist()
+#: A bare period loop at the streaming process's priority, run beside the benchmark: how late this
+#: machine wakes a real-time process with nothing to do (a virtual machine's host can hold a vCPU
+#: for tens of milliseconds, and no program in the guest can be more punctual than this).
+BARE_LOOP = """
+import os, select, sys, time
+try:
+    os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(40))
+except OSError:
+    pass
+period, boundary, worst = float(sys.argv[1]), time.perf_counter(), 0.0
+while not select.select([sys.stdin], [], [], 0)[0]:
+    late = time.perf_counter() - boundary
+    if late < -0.0005:
+        time.sleep(-late - 0.0005)
+    while (late := time.perf_counter() - boundary) < 0:
+        pass
+    worst = max(worst, late)
+    boundary = max(boundary + period, time.perf_counter() - period)
+print(worst)
+"""
+
+
+class BareLoop:
+    """:data:`BARE_LOOP` in a child process from construction to :meth:`worst_ms`."""
+
+    def __init__(self, period: float) -> None:
+        self._proc = subprocess.Popen([sys.executable, "-c", BARE_LOOP, str(period)], stdin=subprocess.PIPE,
+                                      stdout=subprocess.PIPE, text=True)
+
+    def worst_ms(self) -> float:
+        """Stop the loop; its largest wake-up lateness, ms."""
+        out, _ = self._proc.communicate("stop\n", timeout=10)
+        return round(1e3 * float(out.strip()), 3)
+
+
+def client_figures(stats: dict) -> dict:
+    """The streaming process's own record (see ``robots.ur.streamer.ServoStreamer.stats``), in ms."""
+    def ms(seconds: float | None) -> float | None:
+        return None if seconds is None else round(1e3 * seconds, 3)
+
+    return {"client_servo_gap_max_ms": ms(stats["gap_max"]), "client_servo_gap_p99_ms": ms(stats["gap_p99"]),
+            "servo_lateness_max_ms": ms(stats["lateness_max"]), "servo_work_max_ms": ms(stats["work_max"]),
+            "servo_call_max_ms": ms(stats["servo_call_max"]),
+            "servo_overrun_frac":
+            round(stats["overruns"] / max(stats["periods"], 1), 5), "servo_process_realtime": stats["realtime"]}
 
 
 def demo_run(path: str) -> dict:
@@ -79,11 +127,12 @@ def demo_run(path: str) -> dict:
     from cell.scenario import load_scenario
 
     cell = Cell(load_scenario(path), backend="ur-emulated")
+    bare = BareLoop(cell.robot.clock.period)
     try:
         emu, clock = cell.parts.emulator, cell.robot.clock
         emu.reset_servo_stats()
         clock.ticks = clock.overruns = 0
-        cell.robot.arm.servo_times.clear()
+        cell.robot.arm.reset_servo_stats()
         longest = 0.0
         while not cell.done:
             start = time.perf_counter()
@@ -91,18 +140,18 @@ def demo_run(path: str) -> dict:
             longest = max(longest, time.perf_counter() - start)
         report = cell.report()
         state = emu.state()
-        gaps = client_gaps(cell.robot.arm.servo_times)
+        client = cell.robot.arm.servo_stats()
     finally:
         cell.close()
+        bare_ms = bare.worst_ms()
     period_ms = 1e3 * clock.period
     return {
         "servo_gap_max_ms": round(1e3 * state["servo_gap_max"], 3),
-        "client_servo_gap_max_ms": round(1e3 * max(gaps), 3) if gaps else None,
-        "client_servo_gap_p99_ms": round(1e3 * float(np.percentile(gaps, 99)), 3) if gaps else None,
+        **client_figures(client),
+        "bare_loop_lateness_max_ms": bare_ms,
         "control_period_ms": round(period_ms, 3),
         "tick_overrun_frac": round(clock.overrun_fraction, 5),
         "servo_gap_ok": bool(1e3 * state["servo_gap_max"] <= 1.5 * period_ms),
-        "servo_thread_realtime": clock.realtime,
         "tick_wall_max_ms": round(1e3 * longest, 3),
         "servo_commands": state["servo_count"],
         "success": report["success"],
@@ -128,18 +177,17 @@ def main() -> None:
         clock.ticks = clock.overruns = 0
         emu.reset_servo_stats()
         motions = succeeded = 0
-        gaps: list[float] = []
+        arm.reset_servo_stats()
         t_end = time.monotonic() + args.seconds
         while time.monotonic() < t_end:
             goal = POSES[(motions + 1) % 2]
             handle = arm.follow(smooth(arm.joint_positions(), goal, 1.5))
-            arm.servo_times.clear()
             while not handle.done():
                 clock.advance(RUNNER_TICK)
-            gaps += client_gaps(arm.servo_times)
             motions += 1
             succeeded += handle.status is MotionStatus.SUCCEEDED
         state = emu.state()
+        client = arm.servo_stats()
         arm.close()
         clock.close()
     finally:
@@ -147,12 +195,10 @@ def main() -> None:
     period_ms = 1e3 * clock.period
     result = {
         "servo_gap_max_ms": round(1e3 * state["servo_gap_max"], 3),
-        "client_servo_gap_max_ms": round(1e3 * max(gaps), 3) if gaps else None,
-        "client_servo_gap_p99_ms": round(1e3 * float(np.percentile(gaps, 99)), 3) if gaps else None,
+        **client_figures(client),
         "control_period_ms": round(period_ms, 3),
         "tick_overrun_frac": round(clock.overrun_fraction, 5),
         "servo_gap_ok": bool(1e3 * state["servo_gap_max"] <= 1.5 * period_ms),
-        "servo_thread_realtime": clock.realtime,
         "motions": motions,
         "motions_succeeded": int(succeeded),
         "servo_commands": state["servo_count"],

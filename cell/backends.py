@@ -7,8 +7,9 @@ cell) and the closer.  Kinds (a scenario's ``backend.kind``, or ``pickcell run|e
 - ``sim``: the PyBullet cell in this process; judged by the simulator's ground truth.
 - ``ur-emulated``: a loopback UR controller emulator in its own process whose world is the same
   PyBullet cell (``robots.ur.emulator.sim_world``), driven through the real ``ur-rtde`` client
-  exactly as a real arm is; frames of the simulated camera and the emulator's oracle come over
-  the emulator process's pipe.  Settings: ``host`` (a 127.0.0.x; default a free one),
+  exactly as a real arm is; the simulated camera renders here from a replica of the emulator's
+  scene (poses over the emulator process's pipe), and the emulator's oracle answers over it.
+  Settings: ``host`` (a 127.0.0.x; default a free one),
   ``frequency`` (Hz, default 125), ``force_limit`` (N, default 250), ``protective_stop_holdoff``
   (s, default 5), and the ``ur`` settings ``limits``, ``workspace_box``, ``io_map``.
 - ``ur``: a real UR arm (see the README, "Running on a real cell").  Settings: ``host``

@@ -89,6 +89,34 @@ class SimCell:
         pb.removeBody(body, physicsClientId=self.world.client)
         self.removed.add(name)
 
+    def pose_state(self) -> dict:
+        """Where everything is now: ``{"robot": [every joint's position], "objects": {name: [x, y, z,
+        qx, qy, qz, qw]}}`` (m, unit quaternion; removed objects are absent).  JSON-able."""
+        client = self.world.client
+        joints = [pb.getJointState(self.robot_body, j, physicsClientId=client)[0]
+                  for j in range(pb.getNumJoints(self.robot_body, physicsClientId=client))]
+        objects = {}
+        for name, body in self.bodies.items():
+            if name not in self.removed:
+                pos, quat = pb.getBasePositionAndOrientation(body, physicsClientId=client)
+                objects[name] = [*pos, *quat]
+        return {"robot": joints, "objects": objects}
+
+    def apply_pose_state(self, state: dict) -> None:
+        """Put everything where :meth:`pose_state` of a cell built the same way found it (a replica
+        that only renders: nothing is stepped; objects absent from ``state`` are removed)."""
+        client = self.world.client
+        for j, q in enumerate(state["robot"]):
+            pb.resetJointState(self.robot_body, j, q, physicsClientId=client)
+        for name, body in self.bodies.items():
+            if name in self.removed:
+                continue
+            pose = state["objects"].get(name)
+            if pose is None:
+                self.remove_object(name)
+            else:
+                pb.resetBasePositionAndOrientation(body, pose[:3], pose[3:], physicsClientId=client)
+
     def object_at(self, body: int) -> str | None:
         """Name of the object with PyBullet id ``body`` (evaluation only)."""
         for name, b in self.bodies.items():

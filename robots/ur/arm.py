@@ -1,19 +1,21 @@
 """The UR arm over ``ur-rtde``: measured state from RTDE, trajectories streamed with servoJ.
 
-:class:`URArm` implements :class:`robots.interface.Arm`.  ``follow`` returns at once; the motion
-progresses at every control period of the :class:`~robots.ur.clock.WallClock`, in the clock's
-streaming thread (whatever the runner's tick is doing), where the arm checks the controller's
-health and sends the trajectory's sample for that instant with ``servoJ`` (``time`` = one period,
-so the controller interpolates between two targets).  After the last sample the arm waits for the
-joints to settle within :data:`GOAL_TOLERANCE` (or fails after ``settle_time``), then ends servoing
-with ``servoStop``.
+:class:`URArm` implements :class:`robots.interface.Arm`.  ``follow`` returns at once; the
+trajectory is streamed by a :class:`~robots.ur.streamer.ServoStreamer`, a child process that owns
+the arm's ``RTDEControlInterface`` and sends one ``servoJ`` target per control period (``time`` =
+one period, so the controller interpolates between two targets) whatever the cell's process is
+doing.  After the last sample the child waits for the joints to settle within
+:data:`GOAL_TOLERANCE` (or fails after ``settle_time``), then ends servoing with ``servoStop``.
+The cell's process keeps an ``RTDEReceiveInterface`` of its own for the measured state.
 
-Failure detection, checked every period before any command (so no handle waits for ever):
+Failure detection, checked by the child every period before any command (so no handle waits for
+ever), and by :meth:`URArm.health` before every new motion:
 
 - protective stop / emergency stop: ``safety_status_bits`` bits 2 / 7 (RTDEReceiveInterface);
 - the control script stopped: ``runtime_state`` != PLAYING;
-- the connection dropped: either interface reports not connected;
-- the controller stalled: the RTDE ``timestamp`` has not advanced for ``stale_timeout`` seconds.
+- the connection dropped: either interface reports not connected, or the child exited;
+- the controller stalled: the RTDE ``timestamp`` has not advanced for ``stale_timeout`` seconds, or
+  the child has not completed a period for that long.
 
 Any of these ends the running motion FAILED with the reason; nothing restarts by itself.
 :meth:`URArm.recover_protective_stop` is the explicit recovery (dashboard ``unlock protective
@@ -22,8 +24,10 @@ stop``, ``close safety popup``, script re-upload).
 
 from __future__ import annotations
 
+import itertools
 import logging
 import socket
+import threading
 import time
 from collections.abc import Callable
 from typing import Any
@@ -33,7 +37,8 @@ import numpy as np
 from robots.interface import JointTrajectory, MotionStatus
 from robots.motion import DeviceMotion
 from robots.ur.clock import WallClock
-from robots.ur.connection import open_control, open_receive, release
+from robots.ur.connection import open_receive, release
+from robots.ur.streamer import GOAL_TOLERANCE, RUNTIME_PLAYING, ServoStreamer, StreamSettings
 
 __all__ = ["GOAL_TOLERANCE", "URArm", "URArmError", "dashboard_command"]
 
@@ -42,10 +47,6 @@ log = logging.getLogger("robots.ur")
 #: The UR5's joints, base to wrist (the simulated arm's names).
 UR5_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint",
               "wrist_3_joint")
-#: A trajectory ends once every joint is this close to its final sample, rad.
-GOAL_TOLERANCE = 2e-3
-#: runtime_state of a playing program.
-RUNTIME_PLAYING = 2
 #: Largest distance between the measured joints and a trajectory's first sample, rad; more would
 #: make servoJ jump.
 START_TOLERANCE = 0.05
@@ -72,37 +73,34 @@ class URArm:
 
     Args:
         host: controller address.
-        clock: the cell's wall clock; its period should be the controller's RTDE period.
+        clock: the cell's wall clock; its period is the servo stream's (the controller's RTDE period).
         lookahead_time: servoJ lookahead, s (0.03-0.2: smoother but later).
         gain: servoJ proportional gain (100-2000).
         stop_deceleration: joint deceleration of :meth:`stop`, rad/s^2.
         settle_time: time allowed after the last sample to reach :data:`GOAL_TOLERANCE`, s.
         stale_timeout: RTDE data older than this means a stalled controller, s.
         frequency: RTDE frequency, Hz (-1: the client's default, 125 on CB3, 500 on e-Series).
+        rt_priority: ``SCHED_FIFO`` priority of the streaming process, or None (see ``robots.ur.streamer``).
     """
 
     def __init__(self, host: str, clock: WallClock, lookahead_time: float = 0.1, gain: float = 300.0,
                  stop_deceleration: float = 10.0, settle_time: float = 1.0, stale_timeout: float = 0.1,
-                 frequency: float = -1.0) -> None:
+                 frequency: float = -1.0, rt_priority: int | None = 40) -> None:
         self.host, self.clock = host, clock
-        self.lookahead_time, self.gain = lookahead_time, gain
-        self.stop_deceleration, self.settle_time, self.stale_timeout = stop_deceleration, settle_time, stale_timeout
-        self.frequency = frequency
+        self.stop_deceleration = stop_deceleration
         self.receive: Any = open_receive(host, frequency)
+        self._lock = threading.Lock()
+        self._motion: DeviceMotion | None = None
+        self._motion_id = 0
+        self._ids = itertools.count(1)
+        self.fault = ""
+        settings = StreamSettings(host, clock.period, frequency, lookahead_time, gain, stop_deceleration,
+                                  settle_time, stale_timeout, rt_priority)
         try:
-            self.control: Any = open_control(host, frequency)
+            self.streamer: ServoStreamer | None = ServoStreamer(settings, self._motion_ended, self._streamer_gone)
         except BaseException:
             release(self.receive, True, f"{host} receive")
             raise
-        self._motion: DeviceMotion | None = None
-        self._trajectory: JointTrajectory | None = None
-        self._t0 = 0.0
-        self._settle_deadline: float | None = None
-        self._last_stamp = (-1.0, time.perf_counter())
-        #: perf_counter() of every servoJ sent, s; NaN where a stream ended (servoStop).
-        self.servo_times: list[float] = []
-        self.fault = ""
-        clock.on_tick(self._tick)
 
     # ------------------------------------------------------------------ state
     @property
@@ -117,122 +115,89 @@ class URArm:
 
     def health(self) -> str:
         """Why the controller cannot execute motions now ("" when it can)."""
-        r = self.receive
-        if not r.isConnected() or not self.control.isConnected():
+        if self.streamer is None:
+            return f"the UR arm {self.host} was closed"
+        if not self.receive.isConnected():
             return f"connection to the UR controller {self.host} dropped"
-        stamp = r.getTimestamp()
-        now = time.perf_counter()
-        if stamp != self._last_stamp[0]:
-            self._last_stamp = (stamp, now)
-        elif now - self._last_stamp[1] > self.stale_timeout:
-            return (f"UR controller {self.host} stalled: no RTDE data for {now - self._last_stamp[1]:.3f} s "
-                    f"(limit {self.stale_timeout:g} s)")
-        if r.isEmergencyStopped():
-            problem = "emergency stop on the UR controller"
-        elif r.isProtectiveStopped():
-            problem = "protective stop on the UR controller"
-        elif r.getRuntimeState() != RUNTIME_PLAYING:
-            problem = "the RTDE control script is not running on the UR controller"
-        else:
-            return ""
-        # ur-rtde can clear its state a moment before isConnected() turns false: name a drop as a drop
-        time.sleep(0.005)
-        if not r.isConnected() or not self.control.isConnected():
-            return f"connection to the UR controller {self.host} dropped"
-        return problem
+        return self.streamer.link_problem()
 
     # ------------------------------------------------------------------ motion
     def follow(self, trajectory: JointTrajectory) -> DeviceMotion:
-        with self.clock.lock:  # never between two servo commands of the clock's thread
-            return self._follow(trajectory)
+        with self._lock:
+            if self._motion is not None and not self._motion.done():
+                self._motion.finish(MotionStatus.CANCELLED, "replaced by a new trajectory")
+            motion = DeviceMotion(on_cancel=self.stop)
+            self._motion, self._motion_id = motion, next(self._ids)
+            problem = self.health()
+            if problem:
+                motion.finish(MotionStatus.FAILED, problem)
+                return motion
+            start_error = float(np.max(np.abs(trajectory.positions[0] - self.joint_positions())))
+            if start_error > START_TOLERANCE:
+                motion.finish(MotionStatus.FAILED, f"trajectory starts {start_error:.3f} rad from the measured "
+                                                   f"joints (limit {START_TOLERANCE} rad); servoJ would jump")
+                return motion
+            try:
+                self.streamer.follow(self._motion_id, trajectory)
+            except (OSError, ValueError) as exc:
+                motion.finish(MotionStatus.FAILED, f"connection to the UR controller {self.host} dropped ({exc})")
+            return motion
 
-    def _follow(self, trajectory: JointTrajectory) -> DeviceMotion:
-        if self._motion is not None and not self._motion.done():
-            self._motion.finish(MotionStatus.CANCELLED, "replaced by a new trajectory")
-        motion = DeviceMotion(on_cancel=self.stop)
-        self._motion, self._trajectory, self._settle_deadline = motion, trajectory, None
-        problem = self.health()
-        if problem:
-            motion.finish(MotionStatus.FAILED, problem)
-            return motion
-        start_error = float(np.max(np.abs(trajectory.positions[0] - self.joint_positions())))
-        if start_error > START_TOLERANCE:
-            motion.finish(MotionStatus.FAILED, f"trajectory starts {start_error:.3f} rad from the measured joints "
-                                               f"(limit {START_TOLERANCE} rad); servoJ would jump")
-            return motion
-        self._t0 = self.clock.now()
-        return motion
+    def _motion_ended(self, motion_id: int, status: str, message: str) -> None:
+        """The streamer's report (its receiving thread): finish the handle it belongs to."""
+        with self._lock:
+            if motion_id != self._motion_id or self._motion is None or self._motion.done():
+                return
+            self._motion.finish(MotionStatus[status], message)
+            if status == "FAILED":
+                self.fault = message
+                log.error("UR arm %s: %s", self.host, message)
+
+    def _streamer_gone(self, reason: str) -> None:
+        """The streaming process is gone: whatever was running cannot end well."""
+        with self._lock:
+            if self._motion is not None and not self._motion.done():
+                self._motion.finish(MotionStatus.FAILED, reason)
+                self.fault = reason
+                log.error("UR arm %s: %s", self.host, reason)
 
     def stop(self) -> None:
-        """Stop servoing and hold: ``servoStop`` with :attr:`stop_deceleration`."""
-        with self.clock.lock:
-            self._stop()
-
-    def _stop(self) -> None:
-        if self._motion is not None and not self._motion.done():
-            self._motion.finish(MotionStatus.CANCELLED, "stopped")
-        self._trajectory = None
-        if not self.health():
+        """Stop servoing and hold: ``servoStop`` with :attr:`stop_deceleration` (returns once it is sent)."""
+        with self._lock:
+            if self._motion is not None and not self._motion.done():
+                self._motion.finish(MotionStatus.CANCELLED, "stopped")
+            self._motion_id = next(self._ids)  # a late report of the stopped motion finds no handle
+        if self.streamer is not None and not self.health():
             try:
-                self._servo_stop()
+                self.streamer.request("stop")
             except RuntimeError as exc:  # the link dropped just now: nothing more to stop through it
                 log.error("UR arm %s: servoStop failed: %s", self.host, exc)
 
-    def _servo_stop(self) -> None:
-        self.control.servoStop(self.stop_deceleration)
-        self.servo_times.append(float("nan"))
-
-    def _fail(self, message: str) -> None:
-        self.fault = message
-        if self._motion is not None:
-            self._motion.finish(MotionStatus.FAILED, message)
-        self._trajectory = None
-        log.error("UR arm %s: %s", self.host, message)
-
-    def _tick(self, now: float) -> None:
-        if self._trajectory is None or self._motion is None or self._motion.done():
-            return
-        problem = self.health()
-        if problem:
-            self._fail(problem)
-            return
-        try:
-            self._stream(now)
-        except RuntimeError as exc:  # ur-rtde raises when the link drops between health() and the command
-            self._fail(f"connection to the UR controller {self.host} dropped ({exc})")
-
-    def _stream(self, now: float) -> None:
-        """Send this period's command of the followed trajectory (servoJ, or servoStop at its end)."""
-        traj = self._trajectory
-        t = now - self._t0
-        if t <= traj.duration + self.clock.period:
-            q, _ = traj.sample(t + self.clock.period)  # the target for the end of this period
-            ok = self.control.servoJ(q.tolist(), 0.0, 0.0, self.clock.period, self.lookahead_time, self.gain)
-            self.servo_times.append(time.perf_counter())
-            if ok is False:
-                self._fail("servoJ refused by the UR controller (script not running or stopped)")
-            return
-        if self._settle_deadline is None:
-            self._settle_deadline = now + self.settle_time
-        error = float(np.max(np.abs(self.joint_positions() - traj.positions[-1])))
-        if error <= GOAL_TOLERANCE:
-            self._servo_stop()
-            self._trajectory = None
-            self._motion.finish(MotionStatus.SUCCEEDED)
-        elif now > self._settle_deadline:
-            self._servo_stop()
-            self._fail(f"joints {error:.4f} rad from the goal {self.settle_time:g} s after the trajectory's end")
-        else:
-            q = traj.positions[-1]
-            self.control.servoJ(q.tolist(), 0.0, 0.0, self.clock.period, self.lookahead_time, self.gain)
-            self.servo_times.append(time.perf_counter())
-
-    def move_joints(self, q: np.ndarray, speed: float = 1.05, acceleration: float = 1.4) -> None:
+    def move_joints(self, q: np.ndarray, speed: float = 1.05, acceleration: float = 1.4,
+                    timeout: float = 30.0) -> None:
         """A blocking ``moveJ`` (set-up moves outside a tree run); URArmError if the controller refuses."""
         if problem := self.health():
             raise URArmError(problem)
-        if not self.control.moveJ(list(map(float, q)), speed, acceleration):
+        try:
+            ok = self.streamer.request("moveJ", list(map(float, q)), speed, acceleration, timeout=timeout)
+        except RuntimeError as exc:
+            raise URArmError(f"moveJ on the UR controller {self.host}: {exc}") from exc
+        if not ok:
             raise URArmError(f"moveJ refused by the UR controller {self.host}: {self.health() or 'unknown reason'}")
+
+    def command(self, name: str, *args: Any, timeout: float = 30.0) -> Any:
+        """Call ``RTDEControlInterface.name(*args)`` in the streaming process and return its answer
+        (for commands this class does not wrap; RuntimeError with the client's message)."""
+        if self.streamer is None:
+            raise RuntimeError(f"the UR arm {self.host} was closed")
+        return self.streamer.request(name, *args, timeout=timeout)
+
+    def servo_stats(self) -> dict:
+        """The streaming process's timing record (see :meth:`ServoStreamer.stats`)."""
+        return self.streamer.stats()
+
+    def reset_servo_stats(self) -> None:
+        self.streamer.request("reset_stats")
 
     # ------------------------------------------------------------------ recovery and shutdown
     def recover_protective_stop(self, command: Callable[[str, str], str] = dashboard_command) -> None:
@@ -245,31 +210,26 @@ class URArm:
         if answer != "Protective stop releasing":
             raise URArmError(f"dashboard refused 'unlock protective stop': {answer}")
         command(self.host, "close safety popup")
-        if not self.control.reuploadScript():
+        try:
+            uploaded = self.streamer.request("reuploadScript", timeout=5.0)
+        except RuntimeError as exc:
+            raise URArmError(f"re-uploading the control script to {self.host} failed: {exc}") from exc
+        if not uploaded:
             raise URArmError(f"re-uploading the control script to {self.host} failed")
         deadline = time.monotonic() + 2.0
-        while self.receive.getRuntimeState() != RUNTIME_PLAYING:
+        while self.receive.getRuntimeState() != RUNTIME_PLAYING or self.health():
             if time.monotonic() > deadline:
-                raise URArmError(f"control script on {self.host} not running 2 s after the re-upload")
+                raise URArmError(f"control script on {self.host} not running 2 s after the re-upload: "
+                                 f"{self.health() or 'runtime state not PLAYING'}")
             time.sleep(0.01)
-        with self.clock.lock:
-            self.fault = ""
+        self.fault = ""
 
     def close(self) -> None:
         """Stop servoing and disconnect (an interface on a dropped or stalled link is left alone)."""
-        if self.control is None:
+        if self.streamer is None:
             return
-        self.clock.remove(self._tick)
-        problem = self.health()
-        stalled = "stalled" in problem
-        link_ok = not (stalled or problem.startswith("connection"))
-        if link_ok:
-            try:
-                self.control.servoStop(self.stop_deceleration)
-                if self.receive.getRuntimeState() == RUNTIME_PLAYING:
-                    self.control.stopScript()
-            except RuntimeError as exc:
-                log.warning("UR arm %s: stopping at close failed: %s", self.host, exc)
-        release(self.control, link_ok or (not stalled and not self.control.isConnected()), f"{self.host} control")
+        stalled = "stalled" in self.health()
+        streamer, self.streamer = self.streamer, None
+        streamer.close()
         release(self.receive, not stalled, f"{self.host} receive")
-        self.control = self.receive = None
+        self.receive = None

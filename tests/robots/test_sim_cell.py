@@ -209,3 +209,22 @@ def test_object_spec_validation():
         ObjectSpec("x", "box", (0.5, 0.05, 0.05), "red", (0.5, 0, None))
     with pytest.raises(ValueError, match="class 'purple'"):
         ObjectSpec("x", "box", (0.05, 0.05, 0.05), "purple", (0.5, 0, None))
+
+
+def test_a_replica_given_the_pose_state_renders_the_same_frame(make_cell):
+    """What the ur-emulated camera does: a cell built the same way, unsettled, takes the poses of
+    the emulator's cell (arm moved, objects settled, one removed) and renders the same image."""
+    specs = random_objects(np.random.default_rng(5), 5, (0.5, 0.0), (0.25, 0.25))
+    source = make_cell(objects=specs, settle=1.0, seed=2)
+    replica = make_cell(objects=specs, settle=0.0, seed=2)
+    source.arm.servo(source.arm.joint_positions() + 0.15, np.zeros(6))
+    source.world.advance(0.5)
+    source.remove_object(specs[0].name)
+    before = replica.robot.camera.capture()
+    replica.apply_pose_state(source.pose_state())
+    assert replica.pose_state()["objects"].keys() == source.pose_state()["objects"].keys()
+    np.testing.assert_allclose(replica.pose_state()["robot"], source.pose_state()["robot"], atol=1e-9)
+    a, b = source.robot.camera.capture(), replica.robot.camera.capture()
+    np.testing.assert_array_equal(a.depth, b.depth)
+    np.testing.assert_array_equal(a.rgb, b.rgb)
+    assert np.abs(before.depth - b.depth).max() > 0.01  # the poses made the difference

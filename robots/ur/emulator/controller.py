@@ -347,12 +347,14 @@ class Controller:
         """Forget the servo-command timing (e.g. after the client's start-up)."""
         self.servo_gap_max, self.servo_count, self._last_servo = 0.0, 0, None
 
-    def _note_command(self, code: int) -> None:
-        """Wall-clock gaps between consecutive servoJ packets (a stream ends at any other command)."""
+    def _note_command(self, code: int, now: float) -> None:
+        """Wall-clock gaps between the arrivals of consecutive servoJ packets (``now``: this one's
+        arrival, s; a stream ends at any other command).  Arrival is stamped by the network thread
+        before it waits for the controller's lock, so the emulator's own physics and rendering do
+        not count as the client's lateness."""
         if code != RtdeControlProgram.SERVOJ:
             self._last_servo = None
             return
-        now = time.perf_counter()
         if self._last_servo is not None:
             self.servo_gap_max = max(self.servo_gap_max, now - self._last_servo)
         self._last_servo = now
@@ -465,12 +467,15 @@ class Controller:
             return 1 << SAFETY_BIT_PROTECTIVE
         return (1 << SAFETY_BIT_ROBOT_ESTOP) | (1 << SAFETY_BIT_ESTOPPED)
 
-    def apply_inputs(self, names: list[str], values: list[object]) -> None:
-        """Values of one client data package (masks before values, as the controller applies them)."""
+    def apply_inputs(self, names: list[str], values: list[object], received: float | None = None) -> None:
+        """Values of one client data package (masks before values, as the controller applies them).
+
+        ``received``: ``time.perf_counter()`` when the package's bytes arrived (default: now).
+        """
         given = dict(zip(names, values, strict=True))
         for reg in ("input_int_register_0", "input_int_register_24"):
             if reg in given:
-                self._note_command(int(given[reg]))  # type: ignore[arg-type]
+                self._note_command(int(given[reg]), time.perf_counter() if received is None else received)
         for name in names:
             self._input_written[name] = self.t
         for group, shift in (("standard", 0), ("configurable", 8), ("tool", 16)):

@@ -3,8 +3,8 @@
 :func:`start_emulated_cell` starts an :class:`~robots.ur.emulator.emulator.EmulatorProcess` whose
 world is :class:`~robots.ur.emulator.sim_world.PyBulletWorld` and returns what the cell process
 needs besides the ``ur-rtde`` connections: :class:`EmulatorCamera`, a
-:class:`robots.interface.Camera` whose frames the emulator process renders on request and sends
-over the emulator's pipe (raw RGB and depth bytes), and :class:`EmulatorOracle`, the *emulator's*
+:class:`robots.interface.Camera` that renders the emulator's scene from a replica in this process,
+and :class:`EmulatorOracle`, the *emulator's*
 ground truth (object poses and locations, object removal) for judging a run.  A real cell has
 neither an oracle nor this camera; its camera is a device of its own.
 """
@@ -63,25 +63,31 @@ def free_loopback_host() -> str:
 class EmulatorCamera:
     """The simulated camera of the emulator's world, as a :class:`robots.interface.Camera`.
 
-    Each :meth:`capture` asks the emulator process to render one frame (PyBullet's CPU renderer,
-    tens of milliseconds at 640 x 480, between two control periods of the emulated controller).
+    The frame is rendered here, in the cell's process, from a replica of the emulator's scene (the
+    same layout, objects and camera seed, built without settling): each :meth:`capture` asks the
+    emulator for the poses of the robot's joints and of the objects, puts the replica's bodies
+    there and renders.  Rendering in the emulator would hold its interpreter -- and so its control
+    loop -- for tens of milliseconds at 640 x 480, which no real controller does while the camera
+    takes a picture.
     """
 
-    def __init__(self, emulator: EmulatorProcess) -> None:
+    def __init__(self, emulator: EmulatorProcess, layout: CellLayout, objects: list[ObjectSpec], seed: int) -> None:
+        from robots.pybullet import build_sim_cell
+
         self._emulator = emulator
-        info = emulator.world_call("camera_info", [])
-        self._intrinsics = CameraIntrinsics(np.asarray(info["K"], float), int(info["width"]), int(info["height"]))
+        self._replica = build_sim_cell(layout, objects, seed=seed, settle=0.0)
 
     @property
     def intrinsics(self) -> CameraIntrinsics:
-        return self._intrinsics
+        return self._replica.robot.camera.intrinsics
 
     def capture(self) -> RGBDFrame:
-        data = self._emulator.world_call("capture", [])
-        h, w = int(data["height"]), int(data["width"])
-        rgb = np.frombuffer(data["rgb"], np.uint8).reshape(h, w, 3).copy()
-        depth = np.frombuffer(data["depth"], np.float32).reshape(h, w).copy()
-        return RGBDFrame(rgb, depth, self._intrinsics, np.asarray(data["world_T_camera"], float), t=float(data["t"]))
+        state = self._emulator.world_call("pose_state", [])
+        self._replica.apply_pose_state(state)
+        return dataclasses.replace(self._replica.robot.camera.capture(), t=float(state["t"]))
+
+    def close(self) -> None:
+        self._replica.robot.close()
 
 
 class EmulatorOracle:
@@ -112,6 +118,7 @@ class EmulatedCell:
     host: str
 
     def close(self) -> None:
+        self.camera.close()
         self.emulator.close()
 
 
@@ -137,7 +144,8 @@ def start_emulated_cell(layout: CellLayout, objects: list[ObjectSpec], seed: int
     emulator = EmulatorProcess(host, EmulatorPorts(), config, world="robots.ur.emulator.sim_world:pybullet_world",
                                world_args=world_args, timeout=timeout)
     try:
-        return EmulatedCell(emulator, EmulatorCamera(emulator), EmulatorOracle(emulator), host)
+        return EmulatedCell(emulator, EmulatorCamera(emulator, layout, list(objects), seed), EmulatorOracle(emulator),
+                            host)
     except BaseException:
         emulator.close()
         raise

@@ -208,6 +208,15 @@ class PacketReader:
             yield kind, payload
 
     @property
+    def wanted(self) -> int:
+        """Bytes still missing from the next packet (its header first), so that a reader can stop
+        each read at a packet's end."""
+        if len(self._buffer) < HEADER.size:
+            return HEADER.size - len(self._buffer)
+        size, _ = HEADER.unpack_from(self._buffer)
+        return max(size - len(self._buffer), 1)
+
+    @property
     def pending(self) -> int:
         """Bytes received but not yet part of a complete packet."""
         return len(self._buffer)

@@ -12,6 +12,7 @@ import select
 import socket
 import struct
 import threading
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -171,6 +172,39 @@ class _RtdeClient:
             self.sock.sendall(packet)
 
 
+_SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)  # Linux
+
+
+def _enable_kernel_timestamps(sock: socket.socket) -> bool:
+    """Ask the kernel to stamp received data (``SO_TIMESTAMPNS``); False where it cannot."""
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, _SO_TIMESTAMPNS, 1)
+    except OSError:
+        return False
+    return True
+
+
+def _recv_stamped(sock: socket.socket, stamped: bool, size: int) -> tuple[bytes, float]:
+    """At most ``size`` received bytes and when they arrived, as ``time.perf_counter()`` seconds.
+
+    The arrival is the kernel's timestamp of the data where the socket has them (``stamped``), so
+    that neither the emulator's physics (which holds this process's interpreter lock) nor the
+    controller's lock count as the client's lateness; else the time ``recv`` returned.  The kernel
+    stamps the last segment a read takes, so the caller reads up to one packet's end at a time
+    (``size``): packets that queued up while the emulator was busy keep their own arrival times.
+    """
+    if not stamped:
+        data = sock.recv(size)
+        return data, time.perf_counter()
+    data, ancillary, _, _ = sock.recvmsg(size, socket.CMSG_SPACE(16))
+    now_perf, now_real = time.perf_counter(), time.clock_gettime(time.CLOCK_REALTIME)
+    for level, kind, value in ancillary:
+        if level == socket.SOL_SOCKET and kind == _SO_TIMESTAMPNS and len(value) >= 16:
+            sec, nsec = struct.unpack("qq", value[:16])
+            return data, now_perf - max(now_real - (sec + nsec * 1e-9), 0.0)
+    return data, now_perf
+
+
 class RtdeServer:
     """RTDE protocol 2 with per-connection recipes; :meth:`publish` sends the data packages each period."""
 
@@ -184,26 +218,27 @@ class RtdeServer:
 
     def _handle(self, sock: socket.socket, stop: threading.Event) -> None:
         client = _RtdeClient(sock)
+        stamped = _enable_kernel_timestamps(sock)
         with self._lock:
             self._clients.append(client)
         reader = PacketReader()
         try:
             while not stop.is_set():
                 try:
-                    data = sock.recv(65536)
+                    data, received = _recv_stamped(sock, stamped, reader.wanted if stamped else 65536)
                 except TimeoutError:
                     continue
                 if not data:
                     return
                 for kind, payload in reader.feed(data):
-                    self._packet(client, kind, payload)
+                    self._packet(client, kind, payload, received)
         finally:
             with self._lock:
                 self._clients.remove(client)
                 for name in [n for n, owner in self._owners.items() if owner == id(client)]:
                     del self._owners[name]
 
-    def _packet(self, client: _RtdeClient, kind: int, payload: bytes) -> None:
+    def _packet(self, client: _RtdeClient, kind: int, payload: bytes, received: float) -> None:
         ctrl = self.ctrl
         if kind == Type.REQUEST_PROTOCOL_VERSION:
             (version,) = struct.unpack(">H", payload)
@@ -266,7 +301,7 @@ class RtdeServer:
                 ctrl.error(f"RTDE input recipe {recipe_id}: {exc}")
                 return
             with ctrl.lock:
-                ctrl.apply_inputs(names, values)
+                ctrl.apply_inputs(names, values, received)
         elif kind == Type.TEXT_MESSAGE:
             ctrl.event(f"RTDE text message from client: {payload!r}")
         else:

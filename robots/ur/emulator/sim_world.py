@@ -10,10 +10,12 @@ URCap gripper socket drives the simulated fingers (:class:`SimFingerGripper`).  
 the arm or hand above ``force_limit`` newtons raises a protective stop, as a real controller's
 force limit does.
 
-The emulator process owns PyBullet, so the cell process reaches the world's camera and the
-simulator's oracle (ground truth, object removal) only through :meth:`PyBulletWorld.rpc` -- the
-emulator's ``world_call`` (see ``robots.ur.emulator.remote``).  The oracle is the emulator's: a
-real cell has none.
+The emulator process owns the simulation, so the cell process reaches the world only through
+:meth:`PyBulletWorld.rpc` -- the emulator's ``world_call`` (see ``robots.ur.emulator.remote``): the
+poses of the robot's joints and the objects (the cell process renders its camera images from a
+replica of the scene, because rendering here would stall the emulated controller's loop for tens
+of milliseconds) and the simulator's oracle (ground truth, object removal).  The oracle is the
+emulator's: a real cell has none.
 
 Build it in the emulator's child process with
 ``EmulatorProcess(host, world="robots.ur.emulator.sim_world:pybullet_world", world_args={...})``.
@@ -108,7 +110,7 @@ class PyBulletWorld:
     """
 
     #: What :meth:`rpc` answers (the cell process's camera and the emulator's oracle).
-    RPC = frozenset({"camera_info", "capture", "ground_truth", "remove_object", "max_contact_force"})
+    RPC = frozenset({"pose_state", "ground_truth", "remove_object", "max_contact_force"})
 
     def __init__(self, layout: CellLayout, objects: list[ObjectSpec], seed: int = 0, io: IOMap | None = None,
                  force_limit: float = DEFAULT_FORCE_LIMIT, control_period: float = 0.008, gui: bool = False) -> None:
@@ -192,19 +194,10 @@ class PyBulletWorld:
             raise ValueError(f"unknown world call {method!r} (known: {', '.join(sorted(self.RPC))})")
         return getattr(self, method)(*args)
 
-    def camera_info(self) -> dict:
-        camera = self.sim.robot.camera
-        frame_pose = self.sim.world.layout.camera.world_T_camera()
-        k = camera.intrinsics
-        return {"K": k.K.tolist(), "width": k.width, "height": k.height, "world_T_camera": frame_pose.tolist()}
-
-    def capture(self) -> dict:
-        """One RGB-D frame of the simulated camera: raw bytes of uint8 rgb and float32 depth."""
-        frame = self.sim.robot.camera.capture()
-        return {"rgb": np.ascontiguousarray(frame.rgb, np.uint8).tobytes(),
-                "depth": np.ascontiguousarray(frame.depth, np.float32).tobytes(),
-                "height": frame.depth.shape[0], "width": frame.depth.shape[1],
-                "world_T_camera": frame.world_T_camera.tolist(), "t": frame.t}
+    def pose_state(self) -> dict:
+        """The joints' and objects' poses (:meth:`robots.pybullet.cell.SimCell.pose_state`) and the
+        simulated time ``t``, s."""
+        return {**self.sim.pose_state(), "t": self.sim.world.now()}
 
     def ground_truth(self) -> list[dict]:
         return [{"name": s.name, "cls": s.cls, "pose": s.pose.tolist(), "location": s.location}

@@ -139,7 +139,7 @@ def test_script_stopped_by_the_controller_fails_the_handle_and_unknown_commands_
     handle = arm.follow(smooth(arm.joint_positions(), GOAL, duration=2.0))
     clock.advance(0.1)
     # moveL (code 3) is not emulated: the emulator logs it as an error and stops the program
-    assert arm.control.moveL([0.3, 0.1, 0.4, 0.0, 3.14, 0.0], 0.25, 1.2) is False
+    assert arm.command("moveL", [0.3, 0.1, 0.4, 0.0, 3.14, 0.0], 0.25, 1.2) is False
     run(clock, handle, limit=1.0)
     assert handle.status is MotionStatus.FAILED and "not running" in handle.message
     assert any("unknown command code 3" in e for e in emu.state()["errors"])
@@ -276,3 +276,33 @@ def test_rtde_watchdog_stops_the_script_when_the_client_goes_quiet(emulator):
         assert any("watchdog" in e for e in emu.state()["errors"])
     finally:
         release(control, True, "control")
+
+
+def test_servo_stream_keeps_its_period_while_the_cell_process_is_busy(arm_on):
+    """The stream runs in its own process: a tick that holds this interpreter for 0.6 s (no
+    advance, no GIL release) leaves no gap in it -- in the cell's process it would be a 0.6 s gap."""
+    emu, clock, arm = arm_on()
+    handle = arm.follow(smooth(arm.joint_positions(), GOAL, duration=1.5))
+    clock.advance(0.1)
+    emu.reset_servo_stats()
+    busy_until = time.perf_counter() + 0.6
+    x = 0
+    while time.perf_counter() < busy_until:
+        x += 1
+    run(clock, handle)
+    assert handle.status is MotionStatus.SUCCEEDED, handle.message
+    state = emu.state()
+    assert state["servo_count"] >= 0.6 / PERIOD
+    assert state["servo_gap_max"] < 6 * PERIOD  # loose: a shared CI machine; the point is no 0.6 s hole
+
+
+def test_a_dead_servo_process_fails_the_motion_and_health_names_it(arm_on):
+    emu, clock, arm = arm_on()
+    handle = arm.follow(smooth(arm.joint_positions(), GOAL, duration=2.0))
+    clock.advance(0.1)
+    arm.streamer._process.kill()
+    took = run(clock, handle, limit=1.0)
+    assert handle.status is MotionStatus.FAILED and "servo process" in handle.message
+    assert took < 1.0
+    assert "servo process" in arm.health()
+    assert arm.follow(smooth(arm.joint_positions(), GOAL)).status is MotionStatus.FAILED
