@@ -208,12 +208,20 @@ def test_hand_on_io_seals_only_over_an_object_and_drives_the_rod(emulator):
         run(clock, grasp, limit=2.0)
         assert grasp.status is MotionStatus.BLOCKED and hand.holding()
         assert hand.finger_width() == pytest.approx(0.050, abs=0.001)
+        hand.set_vacuum(True)  # close() must vent it
+        for _ in range(5):
+            clock.advance(0.02)
+        assert emu.state()["digital_outputs"] & 1
     finally:
         hand.close()
         clock.close()
-        assert emu.state()["digital_outputs"] & 0b11 == 0 or True
+        deadline = time.monotonic() + 1.0  # the valve outputs reach the controller with its next package
+        while emu.state()["digital_outputs"] & 0b11 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        outputs = emu.state()["digital_outputs"]
         release(io, True, "io")
         release(receive, True, "receive")
+    assert outputs & 0b11 == 0, f"closing the hand left the valves on (outputs {outputs:#b})"
 
 
 class _NoCamera:
