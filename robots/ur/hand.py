@@ -103,8 +103,14 @@ class URHand:
 
     # ------------------------------------------------------------------ vacuum
     def set_vacuum(self, on: bool) -> None:
+        """Open or close the vacuum valve.  On a dropped RTDE link the command cannot reach the
+        controller: it is logged, not raised (the arm's health reports the drop and the cell stops;
+        a real controller switches its outputs off when the link goes)."""
         with self.clock.lock:  # never in the middle of a tick of the clock's thread
-            self._set_vacuum(on)
+            try:
+                self._set_vacuum(on)
+            except RuntimeError as exc:
+                log.error("UR hand: vacuum %s not sent: %s", "on" if on else "off", exc)
 
     def _set_vacuum(self, on: bool) -> None:
         if on == self._vacuum:
@@ -149,7 +155,11 @@ class URHand:
     # ------------------------------------------------------------------ rod
     def move_rod(self, extension: float) -> DeviceMotion:
         with self.clock.lock:  # never in the middle of a tick of the clock's thread
-            return self._move_rod(extension)
+            try:
+                return self._move_rod(extension)
+            except RuntimeError as exc:  # a dropped RTDE link: the handle says so
+                self._rod_motion.finish(MotionStatus.FAILED, f"hand I/O: rod command not sent: {exc}")
+                return self._rod_motion
 
     def _move_rod(self, extension: float) -> DeviceMotion:
         out = extension > self._geometry.rod_travel / 2

@@ -314,3 +314,24 @@ def test_a_dead_servo_process_fails_the_motion_and_health_names_it(arm_on):
     assert took < 1.0
     assert "servo process" in arm.health()
     assert arm.follow(smooth(arm.joint_positions(), GOAL)).status is MotionStatus.FAILED
+
+
+def test_hand_commands_after_a_dropped_link_do_not_raise_and_the_rod_fails(emulator):
+    emu = emulator()
+    clock = WallClock(PERIOD)
+    receive, io = open_receive(emu.host), open_io(emu.host)
+    fingers = RobotiqSocketGripper(emu.host, max_width=UR_HAND.finger_max_width)
+    hand = URHand(clock, receive, io, fingers, UR_HAND, seal_timeout=0.3)
+    try:
+        clock.advance(0.05)
+        emu.drop_connections()
+        time.sleep(0.1)
+        hand.set_vacuum(True)  # logged, not raised: the behaviour calling it must not crash the tree
+        rod = hand.move_rod(UR_HAND.rod_travel)
+        run(clock, rod, limit=2.5)
+        assert rod.status is MotionStatus.FAILED, rod.message
+    finally:
+        clock.close()
+        hand.fingers.close()
+        release(io, False, "io")
+        release(receive, False, "receive")
