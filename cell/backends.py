@@ -290,10 +290,12 @@ EMULATED_KEYS = ("host", "frequency", "limits", "workspace_box", "io_map", "forc
 # ---------------------------------------------------------------------------------------------- building
 
 def make_backend(scenario: Any, kind: str | None = None, seed: int = 0, gui: bool = False,
-                 settings: Mapping | None = None) -> BackendParts:
+                 settings: Mapping | None = None, calibrating: bool = False) -> BackendParts:
     """Build the backend ``kind`` (default the scenario's ``backend.kind``) for ``scenario``.
 
     ``settings`` override the scenario's ``backend.settings`` key by key (tests: a host of their own).
+    ``calibrating``: for ``pickcell calibrate`` -- a ``ur`` cell without a calibration file yet poses
+    its camera at the layout's nominal mount (the rough guess the calibration starts from).
     """
     kind = kind or scenario.backend.kind
     if kind not in KINDS:
@@ -305,7 +307,7 @@ def make_backend(scenario: Any, kind: str | None = None, seed: int = 0, gui: boo
         return _sim(scenario, seed, gui)
     if kind == "ur-emulated":
         return _ur_emulated(scenario, seed, merged)
-    return _ur(scenario, merged)
+    return _ur(scenario, merged, calibrating)
 
 
 def _sim(scenario: Any, seed: int, gui: bool) -> BackendParts:
@@ -366,7 +368,7 @@ def _ur_emulated(scenario: Any, seed: int, settings: Mapping) -> BackendParts:
                         limits, health=ur_arm.health, emulator=emulated.emulator, kind="ur-emulated")
 
 
-def _ur(scenario: Any, settings: Mapping) -> BackendParts:
+def _ur(scenario: Any, settings: Mapping, calibrating: bool = False) -> BackendParts:
     _check_keys(scenario, settings, UR_KEYS)
     host = settings.get("host")
     if not isinstance(host, str) or not host:
@@ -382,6 +384,8 @@ def _ur(scenario: Any, settings: Mapping) -> BackendParts:
     if not isinstance(serial, str) or not serial:
         raise UserError(f"{_where(scenario, 'camera_serial')}: required, the RealSense camera's serial number")
     world_T_camera, world_T_base = _calibration(scenario, settings)
+    if world_T_camera is None and calibrating:
+        world_T_camera = scenario.layout().camera.world_T_camera()
     if world_T_camera is None:
         raise UserError(f"{_where(scenario, 'calibration')}: required, the camera-to-robot calibration file")
     camera = _realsense(scenario, serial, world_T_camera)

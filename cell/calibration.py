@@ -15,9 +15,13 @@ only the board staying in view.  All choices come from one seeded generator.
 In the simulated cell the board is a textured rectangle fixed 0.15 m beside the flange (along
 tool0's x, printed face toward -z of tool0, i.e. up when the hand points down: clear of the wrist
 and of the hand below it), and the true camera pose is known, so the command also prints the
-error of the solution.  On a real cell the same collection runs over the UR backend once the
-cell's backend option exists (the board is then mounted by hand; its pose on the flange is
-solved, not measured).
+error of the solution.  ``--backend ur-emulated`` runs the same collection through the real
+``ur-rtde`` client against the emulated controller (the board is drawn in the camera's replica of
+the scene), the true pose still known.  ``--backend ur`` runs it on a real cell: mount the board
+on the flange as :data:`BOARD_CENTRE_IN_TOOL` says (about 0.15 m beside it along tool0's x,
+printed face along tool0's -z; its exact pose on the flange is solved, not measured), keep the
+table clear, and the arm moves to the seeded poses inside the workspace box (a pose outside it
+is refused and skipped).
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import argparse
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -145,6 +150,26 @@ class SimCalibration:
         return float(np.arccos(np.clip((np.trace(r) - 1) / 2, -1.0, 1.0)))
 
 
+def calibrate_robot(robot: Robot, layout: CellLayout, board: Chessboard, poses: int, seed: int = 0,
+                    rough_offset: np.ndarray | None = None,
+                    true_world_T_camera: np.ndarray | None = None) -> SimCalibration:
+    """Collect ``poses`` views of ``board`` (mounted as :func:`board_mount` says) with ``robot`` and solve.
+
+    The targets are planned from the layout's camera mount (moved by ``rough_offset``, 4x4, if
+    given); ``true_world_T_camera`` is the truth to compare with where one is known (simulation,
+    emulation), else the layout's mount is reported in its place."""
+    tool_T_board = board_mount(board)
+    nominal = layout.camera.world_T_camera()
+    base_T_world = np.linalg.inv(robot.world_T_base)
+    rough = base_T_world @ nominal @ (np.eye(4) if rough_offset is None else rough_offset)
+    targets = calibration_poses(poses, rough, tool_T_board, board, np.random.default_rng(seed))
+    collection = collect_views(robot, Kinematics(), board, targets)
+    result = solve_eye_to_hand(collection.views, board, robot.camera.intrinsics)
+    return SimCalibration(result, robot.world_T_base @ result.base_T_camera,
+                          nominal if true_world_T_camera is None else true_world_T_camera, collection,
+                          robot.world_T_base.copy(), robot.camera.intrinsics)
+
+
 def calibrate_sim(layout: CellLayout, poses: int, seed: int = 0, board: Chessboard | None = None,
                   rough_offset: np.ndarray | None = None) -> SimCalibration:
     """Calibrate the simulated cell of ``layout`` with ``poses`` views (an empty table; seeded poses).
@@ -157,36 +182,53 @@ def calibrate_sim(layout: CellLayout, poses: int, seed: int = 0, board: Chessboa
     board = board or Chessboard()
     sim = build_sim_cell(layout, (), seed=seed, settle=0.0)
     try:
-        robot = sim.robot
-        tool_T_board = board_mount(board)
-        attach_board(sim.world, sim.robot_body, sim.links[TOOL_FRAME], board.image(), board.size, tool_T_board)
-        true_world_T_camera = layout.camera.world_T_camera()
-        base_T_world = np.linalg.inv(robot.world_T_base)
-        rough = base_T_world @ true_world_T_camera @ (np.eye(4) if rough_offset is None else rough_offset)
-        targets = calibration_poses(poses, rough, tool_T_board, board, np.random.default_rng(seed))
-        collection = collect_views(robot, Kinematics(), board, targets)
-        result = solve_eye_to_hand(collection.views, board, robot.camera.intrinsics)
-        return SimCalibration(result, robot.world_T_base @ result.base_T_camera, true_world_T_camera, collection,
-                              robot.world_T_base.copy(), robot.camera.intrinsics)
+        attach_board(sim.world, sim.robot_body, sim.links[TOOL_FRAME], board.image(), board.size, board_mount(board))
+        return calibrate_robot(sim.robot, layout, board, poses, seed, rough_offset, layout.camera.world_T_camera())
     finally:
         sim.close()
 
 
+def calibrate_on_backend(scenario: Any, kind: str, poses: int, seed: int = 0,
+                         board: Chessboard | None = None) -> SimCalibration:
+    """Calibrate the scenario's cell on ``kind`` (``ur-emulated``: the board is drawn in the emulated
+    camera's images and the truth is known; ``ur``: a real cell, the board mounted by hand)."""
+    from cell.backends import make_backend
+
+    board = board or Chessboard()
+    layout = scenario.layout()
+    parts = make_backend(scenario, kind, seed, calibrating=True)
+    try:
+        truth = None
+        if kind == "ur-emulated":
+            parts.robot.camera.attach_board(board.image(), board.size, board_mount(board))
+            truth = layout.camera.world_T_camera()
+        return calibrate_robot(parts.robot, layout, board, poses, seed, None, truth)
+    finally:
+        parts.closer()
+
+
 def calibrate_command(args: argparse.Namespace) -> int:
-    """``pickcell calibrate SCENARIO.yaml --poses N --out FILE``: calibrate the scenario's simulated cell."""
+    """``pickcell calibrate SCENARIO.yaml [--backend KIND] --poses N --out FILE``: calibrate the scenario's cell."""
     from cell.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     board = Chessboard()
+    kind = getattr(args, "backend", None) or "sim"
     try:
-        outcome = calibrate_sim(scenario.layout(), args.poses, seed=args.seed, board=board)
+        if kind == "sim":
+            outcome = calibrate_sim(scenario.layout(), args.poses, seed=args.seed, board=board)
+        else:
+            outcome = calibrate_on_backend(scenario, kind, args.poses, seed=args.seed, board=board)
     except CalibrationError as error:
         raise UserError(f"pickcell calibrate {args.scenario}: {error}") from None
     for line in outcome.collection.skipped:
         print(f"  skipped {line}")
     path = write_calibration(args.out, outcome.result, outcome.world_T_base, board, outcome.intrinsics)
     print(f"calibration: {outcome.result.summary()}")
-    print(f"  simulated cell, error against the true camera pose: {outcome.position_error_m * 1000:.2f} mm, "
-          f"{math.degrees(outcome.rotation_error_rad):.3f} deg")
+    error = (f"{outcome.position_error_m * 1000:.2f} mm, {math.degrees(outcome.rotation_error_rad):.3f} deg")
+    if kind == "ur":
+        print(f"  distance from the cell file's nominal camera mount: {error}")
+    else:
+        print(f"  {'simulated' if kind == 'sim' else 'emulated'} cell, error against the true camera pose: {error}")
     print(f"  wrote {path}")
     return 0

@@ -180,11 +180,14 @@ def build_parser() -> argparse.ArgumentParser:
                             help="copy the trained weights to skills/perception/weights/")
 
     calibrate = commands.add_parser("calibrate", help="find the camera's pose from views of a chessboard on the "
-                                    "flange (simulated cell) and write the calibration file")
+                                    "flange (simulated, emulated or real cell) and write the calibration file")
     calibrate.add_argument("scenario", metavar="SCENARIO.yaml")
     calibrate.add_argument("--poses", type=_positive, default=12, help="arm poses to take a view at (default 12)")
     calibrate.add_argument("--out", metavar="FILE", required=True, help="the calibration file to write (YAML)")
     calibrate.add_argument("--seed", type=_natural, default=0, help="seed of the pose choice (default 0)")
+    calibrate.add_argument("--backend", choices=("sim", "ur-emulated", "ur"), default="sim",
+                           help="where: the simulated cell (default), the emulated UR through the real client, "
+                                "or a real cell (the scenario's backend settings)")
 
     from robots.ur.emulator.command import add_arguments as emulate_ur_arguments
 

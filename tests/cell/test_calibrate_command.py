@@ -82,3 +82,17 @@ def test_calibrate_command_refuses_too_few_poses(tmp_path, capsys):
     out = tmp_path / "calib.yaml"
     assert cli.main(["calibrate", "scenarios/demo.yaml", "--poses", "2", "--out", str(out)]) == 2
     assert "at least 3" in capsys.readouterr().err and not out.exists()
+
+
+def test_calibrate_on_the_emulated_ur_through_the_real_client(tmp_path, capsys):
+    """The real-cell procedure, dry-run: ur-rtde streams the arm to each pose on the emulated
+    controller, the emulated camera sees the board on the flange, the solution is within 2 mm / 0.2 deg."""
+    pytest.importorskip("rtde_control")
+    out = tmp_path / "calib.yaml"
+    assert cli.main(["calibrate", "scenarios/demo.yaml", "--backend", "ur-emulated", "--poses", "8",
+                     "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "emulated cell, error against the true camera pose" in printed
+    truth = load_scenario("scenarios/demo.yaml").layout().camera.world_T_camera()
+    position, angle = _errors(read_calibration(out), truth)
+    assert position < 2e-3 and angle < 0.2

@@ -76,6 +76,7 @@ class EmulatorCamera:
 
         self._emulator = emulator
         self._replica = build_sim_cell(layout, objects, seed=seed, settle=0.0)
+        self._followers: list[Any] = []  # bodies carried by the arm in the replica only (a board)
 
     @property
     def intrinsics(self) -> CameraIntrinsics:
@@ -84,7 +85,20 @@ class EmulatorCamera:
     def capture(self) -> RGBDFrame:
         state = self._emulator.world_call("pose_state", [])
         self._replica.apply_pose_state(state)
+        for follow in self._followers:
+            follow()
         return dataclasses.replace(self._replica.robot.camera.capture(), t=float(state["t"]))
+
+    def attach_board(self, image: np.ndarray, size: tuple[float, float], tool_T_board: np.ndarray) -> None:
+        """Show a calibration board fixed to ``tool0`` in the camera's images (``pickcell calibrate
+        --backend ur-emulated``; see :func:`robots.pybullet.board.attach_board`).  It exists in the
+        replica only: visual, massless, it would touch nothing in the emulator's world either."""
+        from robots.description import TOOL_FRAME
+        from robots.pybullet.board import attach_board
+
+        board = attach_board(self._replica.world, self._replica.robot_body, self._replica.links[TOOL_FRAME], image,
+                             size, tool_T_board)
+        self._followers.append(board.follow)
 
     def close(self) -> None:
         self._replica.robot.close()
