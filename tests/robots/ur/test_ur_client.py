@@ -169,12 +169,17 @@ def test_gripper_driver_activates_moves_and_reads_position(emulator):
         g.close()
 
 
-def test_hand_on_io_seals_only_over_an_object_and_drives_the_rod(emulator):
-    emu = emulator()
+def hand_on(emu):
+    """A URHand on ``emu``'s I/O and gripper socket: (clock, receive, io, hand)."""
     clock = WallClock(PERIOD)
     receive, io = open_receive(emu.host), open_io(emu.host)
     fingers = RobotiqSocketGripper(emu.host, max_width=UR_HAND.finger_max_width)
-    hand = URHand(clock, receive, io, fingers, UR_HAND, seal_timeout=0.3)
+    return clock, receive, io, URHand(clock, receive, io, fingers, UR_HAND, seal_timeout=0.3)
+
+
+def test_hand_on_io_seals_only_over_an_object_and_drives_the_rod(emulator):
+    emu = emulator()
+    clock, receive, io, hand = hand_on(emu)
     try:
         assert isinstance(hand, Hand)
         hand.set_vacuum(True)
@@ -318,10 +323,7 @@ def test_a_dead_servo_process_fails_the_motion_and_health_names_it(arm_on):
 
 def test_hand_commands_after_a_dropped_link_do_not_raise_and_the_rod_fails(emulator):
     emu = emulator()
-    clock = WallClock(PERIOD)
-    receive, io = open_receive(emu.host), open_io(emu.host)
-    fingers = RobotiqSocketGripper(emu.host, max_width=UR_HAND.finger_max_width)
-    hand = URHand(clock, receive, io, fingers, UR_HAND, seal_timeout=0.3)
+    clock, receive, io, hand = hand_on(emu)
     try:
         clock.advance(0.05)
         emu.drop_connections()
