@@ -26,6 +26,7 @@ peaks on their junction, the middle of that surface: the paper's "gathering" fai
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import cv2
@@ -79,51 +80,125 @@ class AnalyticConfig:
     depth_filter: DepthFilterConfig = DEFAULT_FILTER
 
 
-def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfig()) -> np.ndarray:
+def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfig(),
+                        stage_ms: dict[str, float] | None = None) -> np.ndarray:
     """Suction affordance of every pixel of ``frame``, float32 HxW in [0, 1] (0 on the table and
-    where depth is missing)."""
+    where depth is missing).
+
+    ``stage_ms``, when given, receives the milliseconds each stage took (keys ``preprocess``,
+    ``foreground``, ``smooth``, ``normals``, ``flatness``, ``score``, ``shape``), added to what it holds,
+    so a caller can sum over frames; the benchmark prints them.
+
+    Cost: the stages that the table's noise floor needs (depth blur, normals, window means) run on
+    the whole frame; the score and its shaping only on the foreground's bounding box with a margin
+    wider than the blur's reach, which gives the same map as the whole frame would (the score is 0
+    off the foreground).
+    """
+    clock = _StageClock(stage_ms)
     frame = prepared(frame, config.depth_filter)
+    clock.lap("preprocess")
     depth = np.asarray(frame.depth, dtype=np.float32)
     valid = valid_depth(depth)
     height = height_above_table(frame, config.table_height)
-    min_height = max(config.min_height, config.noise_margin * frame.meta.get("depth_noise_m", 0.0))
+    noise = frame.meta.get("depth_noise_m", 0.0)
+    min_height = max(config.min_height, config.noise_margin * noise)
     with np.errstate(invalid="ignore"):
         foreground = valid & (height > min_height)
-    if frame.meta.get("depth_noise_m", 0.0) > 0:
+    if noise > 0:
         speck = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
-        foreground = cv2.morphologyEx(foreground.astype(np.uint8), cv2.MORPH_OPEN, speck).astype(bool)
-    if not foreground.any():
+        foreground = cv2.morphologyEx(foreground.view(np.uint8), cv2.MORPH_OPEN, speck).view(bool)
+    box = cv2.boundingRect(foreground.view(np.uint8))
+    if box[2] == 0:
         return np.zeros(depth.shape, np.float32)
-    px_per_metre = _px_per_metre(frame, depth[foreground])
+    inner = np.s_[box[1]:box[1] + box[3], box[0]:box[0] + box[2]]
+    px_per_metre = _px_per_metre(frame, depth[inner][foreground[inner]])  # the same readings, in the same order
     cup_radius_px = px_per_metre * config.cup_radius
+    blur_sigma = config.smoothing * cup_radius_px
+    roi = _grown(box, _gaussian_reach(blur_sigma) + _CLOSE_REACH + 1, depth.shape)
+    clock.lap("foreground")
 
     smooth = _smooth_depth(depth, valid, max(0.5, px_per_metre * config.depth_blur))
+    clock.lap("smooth")
     normals, has_normal = _surface_normals(frame, smooth)
-    sx, sy, sz, count = _disk_means([*normals, has_normal.astype(np.float32)], cup_radius_px * config.window)
+    clock.lap("normals")
+    sx, sy, sz, count = _disk_means([*normals, has_normal], cup_radius_px * config.window)
+    table = valid & ~foreground
+    with np.errstate(invalid="ignore"):
+        table &= height < min_height
+    noise_deficit = _noise_deficit(sx, sy, sz, count, table, noise)
+    clock.lap("flatness")
+
+    sx, sy, sz, count, foreground = sx[roi], sy[roi], sz[roi], count[roi], foreground[roi]
     length = np.sqrt(sx * sx + sy * sy + sz * sz)
     up = world_up_in_camera(frame)
     with np.errstate(divide="ignore", invalid="ignore"):
         deficit = 1.0 - length / count
-        deficit -= _noise_deficit(deficit, valid & ~foreground & (height < min_height), frame)
+        deficit -= noise_deficit
         flatness = 1.0 - deficit / np.float32(config.flatness_tolerance)
         cos_tilt = (up[0] * sx + up[1] * sy + up[2] * sz) / length
     cos_max = np.float32(np.cos(config.max_tilt))
     upright = (cos_tilt - cos_max) / (np.float32(1.0) - cos_max)
-    score = np.clip(np.nan_to_num(flatness, nan=0.0), 0, 1) * np.clip(np.nan_to_num(upright, nan=0.0), 0, 1)
+    score = np.clip(_zero_nan(flatness), 0, 1) * np.clip(_zero_nan(upright), 0, 1)
     score *= foreground
+    clock.lap("score")
     if config.smoothing > 0:
         shaped = score * _distance_inside(score > 0.5) if config.centre_faces else score
-        blurred = cv2.GaussianBlur(shaped, (0, 0), config.smoothing * cup_radius_px)
+        blurred = cv2.GaussianBlur(shaped, (0, 0), blur_sigma)
         score = _restore_peaks(blurred, score) if config.keep_peaks else blurred
-    return np.clip(score * foreground, 0, 1).astype(np.float32, copy=False)
+    out = np.zeros(depth.shape, np.float32)
+    out[roi] = np.clip(score * foreground, 0, 1)
+    clock.lap("shape")
+    return out
 
 
-def _noise_deficit(deficit: np.ndarray, table: np.ndarray, frame: RGBDFrame) -> np.float32:
+#: Reach, pixels, of the closing in :func:`_distance_inside` (its 5x5 disk).
+_CLOSE_REACH = 2
+
+
+def _gaussian_reach(sigma_px: float) -> int:
+    """Half width, pixels, of the kernel ``cv2.GaussianBlur(..., (0, 0), sigma_px)`` uses on float32
+    images (OpenCV's size rule: 2 * round(4 sigma) + 1, made odd)."""
+    return (int(round(sigma_px * 4 * 2 + 1)) | 1) // 2
+
+
+def _grown(box: tuple[int, int, int, int], margin: int, shape: tuple[int, int]) -> tuple[slice, slice]:
+    """The slices of the (x, y, width, height) box ``box`` grown by ``margin`` pixels, within ``shape``."""
+    x, y, w, h = box
+    return (slice(max(0, y - margin), min(shape[0], y + h + margin)),
+            slice(max(0, x - margin), min(shape[1], x + w + margin)))
+
+
+def _zero_nan(values: np.ndarray) -> np.ndarray:
+    """``values`` with NaN set to 0 (in place)."""
+    return np.nan_to_num(values, copy=False, nan=0.0)
+
+
+class _StageClock:
+    """Adds the milliseconds since the previous lap to ``laps[name]`` (nothing when ``laps`` is None)."""
+
+    def __init__(self, laps: dict[str, float] | None) -> None:
+        self.laps = laps
+        self.last = time.perf_counter() if laps is not None else 0.0
+
+    def lap(self, name: str) -> None:
+        if self.laps is not None:
+            now = time.perf_counter()
+            self.laps[name] = self.laps.get(name, 0.0) + 1e3 * (now - self.last)
+            self.last = now
+
+
+def _noise_deficit(sx: np.ndarray, sy: np.ndarray, sz: np.ndarray, count: np.ndarray, table: np.ndarray,
+                   noise_m: float) -> np.float32:
     """The flatness deficit 1 - |mean normal| that depth noise alone gives: its median over the
-    table, which is flat (0 on a noiseless frame, where the table reads exactly flat anyway)."""
-    if frame.meta.get("depth_noise_m", 0.0) <= 0:
+    table (every 4th pixel of every 4th row), which is flat; 0 on a noiseless frame (``noise_m`` 0),
+    where the table reads exactly flat anyway."""
+    if noise_m <= 0:
         return np.float32(0)
-    sample = deficit[::4, ::4][table[::4, ::4]]
+    pick = np.s_[::4, ::4]
+    on_table = table[pick]
+    x, y, z, n = sx[pick][on_table], sy[pick][on_table], sz[pick][on_table], count[pick][on_table]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sample = 1.0 - np.sqrt(x * x + y * y + z * z) / n
     sample = sample[np.isfinite(sample)]
     return np.float32(max(0.0, float(np.median(sample)))) if sample.size > 100 else np.float32(0)
 
@@ -161,18 +236,29 @@ def _disk_means(channels: list[np.ndarray], radius_px: float) -> list[np.ndarray
     """The mean of each of ``channels`` (float32 HxW) over the disk of ``radius_px`` around every
     pixel (zero outside the image).
 
-    Computed at half resolution and interpolated back (4x fewer pixels and a 4x smaller kernel:
-    ~6 ms instead of ~25 ms at 640x480); the window is smooth, so little is lost.
+    Computed at half resolution and interpolated back (4x fewer pixels and a 4x smaller kernel);
+    the window is smooth, so little is lost.  The disk is a sum of separable filters, one per
+    distinct width of its rows (a box along the row times the rows of that width), which costs a
+    third of a direct 2-D convolution (an FFT one, at this size).
     """
     h, w = channels[0].shape
-    half = cv2.merge([cv2.resize(c, (max(1, w // 2), max(1, h // 2)), interpolation=cv2.INTER_AREA) for c in channels])
+    size = (max(1, w // 2), max(1, h // 2))
     radius = max(radius_px / 2, 1.0)
     reach = int(np.ceil(radius))
     r = np.arange(-reach, reach + 1, dtype=np.float32)
-    disk = (r[:, None] ** 2 + r[None, :] ** 2 <= radius**2).astype(np.float32)
-    means = cv2.filter2D(half, -1, disk / disk.sum(), borderType=cv2.BORDER_CONSTANT)
-    full = cv2.resize(means, (w, h), interpolation=cv2.INTER_LINEAR)
-    return list(cv2.split(full))
+    widths = (r[:, None] ** 2 + r[None, :] ** 2 <= radius**2).sum(axis=1)
+    scale = np.float32(1.0 / widths.sum())
+    parts = [((widths == width).astype(np.float32), np.full(width, scale, np.float32))
+             for width in np.unique(widths[widths > 0])]
+    out = []
+    for channel in channels:
+        half = cv2.resize(channel, size, interpolation=cv2.INTER_AREA)
+        means = None
+        for rows, row_box in parts:
+            part = cv2.sepFilter2D(half, -1, row_box, rows, borderType=cv2.BORDER_CONSTANT)
+            means = part if means is None else np.add(means, part, out=means)
+        out.append(cv2.resize(means, (w, h), interpolation=cv2.INTER_LINEAR))
+    return out
 
 
 def _px_per_metre(frame: RGBDFrame, object_depths: np.ndarray) -> float:
@@ -183,29 +269,44 @@ def _px_per_metre(frame: RGBDFrame, object_depths: np.ndarray) -> float:
 def _smooth_depth(depth: np.ndarray, valid: np.ndarray, sigma_px: float) -> np.ndarray:
     """``depth`` blurred by a Gaussian of ``sigma_px`` over its readings only (normalised convolution),
     which also fills holes narrower than the blur; 0 where no reading is near."""
-    known = np.where(valid, depth, 0).astype(np.float32)
+    known = np.where(valid, depth, np.float32(0))
     total = cv2.GaussianBlur(known, (0, 0), sigma_px)
-    weight = cv2.GaussianBlur(valid.astype(np.float32), (0, 0), sigma_px)
+    weight = cv2.GaussianBlur(valid.view(np.uint8).astype(np.float32), (0, 0), sigma_px)
+    out = np.zeros_like(total)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(weight > 0.05, total / weight, 0).astype(np.float32)
+        np.divide(total, weight, out=out, where=weight > 0.05)
+    return out
 
 
 def _surface_normals(frame: RGBDFrame, depth: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
     """Unit normals in the camera frame, pointing toward the camera, as three float32 HxW components
-    (0 where unknown), and the bool HxW mask of pixels that have one.
+    (0 where unknown), and the float32 HxW mask (1, else 0) of pixels that have one: those whose 3x3
+    neighbourhood has depth (``depth`` > 0).
 
     The normal is the cross product of the point cloud's tangents dP/drow x dP/dcol.  With
     P = z * (a, b, 1), a = x/z of the column and b = y/z of the row, it is proportional to
-    (fx dz/dcol, fy dz/drow, -(z + a fx dz/dcol + b fy dz/drow)).
+    (fx dz/dcol, fy dz/drow, -(z + a fx dz/dcol + b fy dz/drow)).  Missing depth is NaN through the
+    Sobel stencils, so a NaN length marks the pixels without a normal (where depth is known the
+    length is at least z > 0).
     """
     k = frame.intrinsics
-    z = np.where(depth > 0, depth, np.float32(np.nan)).astype(np.float32)
+    z = np.where(depth > 0, depth, np.float32(np.nan))
     a, b = ray_slopes(k, z.shape)
     nx = cv2.Sobel(z, cv2.CV_32F, 1, 0, ksize=3, scale=np.float32(k.fx) / 8)
     ny = cv2.Sobel(z, cv2.CV_32F, 0, 1, ksize=3, scale=np.float32(k.fy) / 8)
-    nz = -(z + a * nx + b * ny)
-    length = np.sqrt(nx * nx + ny * ny + nz * nz)
-    has_normal = np.isfinite(length) & (length > 0)
+    nz = a * nx
+    nz += z
+    nz += b * ny
+    np.negative(nz, out=nz)
+    length = nx * nx
+    length += ny * ny
+    length += nz * nz
+    np.sqrt(length, out=length)
     with np.errstate(divide="ignore", invalid="ignore"):
-        inverse = np.where(has_normal, np.float32(1) / length, np.float32(0))
-    return [np.nan_to_num(c * inverse, nan=0.0) for c in (nx, ny, nz)], has_normal
+        inverse = np.divide(np.float32(1), length, out=length)
+    has_normal = np.isfinite(inverse).view(np.uint8).astype(np.float32)
+    normals = []
+    for c in (nx, ny, nz):
+        c *= inverse
+        normals.append(np.nan_to_num(c, copy=False, nan=0.0))
+    return normals, has_normal
