@@ -121,14 +121,17 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     clock.lap("smooth")
     normals, has_normal = _surface_normals(frame, smooth)
     clock.lap("normals")
-    sx, sy, sz, count = _disk_means([*normals, has_normal], cup_radius_px * config.window)
-    table = valid & ~foreground
-    with np.errstate(invalid="ignore"):
-        table &= height < min_height
-    noise_deficit = _noise_deficit(sx, sy, sz, count, table, noise)
+    means = _disk_means([*normals, has_normal], cup_radius_px * config.window)
+    noise_deficit = np.float32(0)
+    if noise > 0:
+        table = valid & ~foreground
+        with np.errstate(invalid="ignore"):
+            table &= height < min_height
+        noise_deficit = _noise_deficit([_every_fourth(m, depth.shape) for m in means], table[::4, ::4])
     clock.lap("flatness")
 
-    sx, sy, sz, count, foreground = sx[roi], sy[roi], sz[roi], count[roi], foreground[roi]
+    sx, sy, sz, count = (_upsampled(m, roi, depth.shape) for m in means)
+    foreground = foreground[roi]
     length = np.sqrt(sx * sx + sy * sy + sz * sz)
     up = world_up_in_camera(frame)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -187,16 +190,11 @@ class _StageClock:
             self.last = now
 
 
-def _noise_deficit(sx: np.ndarray, sy: np.ndarray, sz: np.ndarray, count: np.ndarray, table: np.ndarray,
-                   noise_m: float) -> np.float32:
+def _noise_deficit(means: list[np.ndarray], table: np.ndarray) -> np.float32:
     """The flatness deficit 1 - |mean normal| that depth noise alone gives: its median over the
-    table (every 4th pixel of every 4th row), which is flat; 0 on a noiseless frame (``noise_m`` 0),
-    where the table reads exactly flat anyway."""
-    if noise_m <= 0:
-        return np.float32(0)
-    pick = np.s_[::4, ::4]
-    on_table = table[pick]
-    x, y, z, n = sx[pick][on_table], sy[pick][on_table], sz[pick][on_table], count[pick][on_table]
+    table, which is flat.  ``means``: the window means (x, y, z, count) and ``table`` (bool) at the
+    pixels sampled (every 4th pixel of every 4th row)."""
+    x, y, z, n = (m[table] for m in means)
     with np.errstate(divide="ignore", invalid="ignore"):
         sample = 1.0 - np.sqrt(x * x + y * y + z * z) / n
     sample = sample[np.isfinite(sample)]
@@ -234,12 +232,13 @@ def _restore_peaks(blurred: np.ndarray, sharp: np.ndarray) -> np.ndarray:
 
 def _disk_means(channels: list[np.ndarray], radius_px: float) -> list[np.ndarray]:
     """The mean of each of ``channels`` (float32 HxW) over the disk of ``radius_px`` around every
-    pixel (zero outside the image).
+    pixel (zero outside the image), at half resolution (H/2 x W/2; :func:`_upsampled` and
+    :func:`_every_fourth` read it at full resolution).
 
-    Computed at half resolution and interpolated back (4x fewer pixels and a 4x smaller kernel);
-    the window is smooth, so little is lost.  The disk is a sum of separable filters, one per
-    distinct width of its rows (a box along the row times the rows of that width), which costs a
-    third of a direct 2-D convolution (an FFT one, at this size).
+    Half resolution: 4x fewer pixels and a 4x smaller kernel; the window is smooth, so little is
+    lost.  The disk is a sum of separable filters, one per distinct width of its rows (a box along
+    the row times the rows of that width), which costs a third of a direct 2-D convolution (an FFT
+    one, at this size).
     """
     h, w = channels[0].shape
     size = (max(1, w // 2), max(1, h // 2))
@@ -251,14 +250,51 @@ def _disk_means(channels: list[np.ndarray], radius_px: float) -> list[np.ndarray
     parts = [((widths == width).astype(np.float32), np.full(width, scale, np.float32))
              for width in np.unique(widths[widths > 0])]
     out = []
+    part = None
     for channel in channels:
         half = cv2.resize(channel, size, interpolation=cv2.INTER_AREA)
-        means = None
-        for rows, row_box in parts:
-            part = cv2.sepFilter2D(half, -1, row_box, rows, borderType=cv2.BORDER_CONSTANT)
-            means = part if means is None else np.add(means, part, out=means)
-        out.append(cv2.resize(means, (w, h), interpolation=cv2.INTER_LINEAR))
+        means = cv2.sepFilter2D(half, -1, parts[0][1], parts[0][0], borderType=cv2.BORDER_CONSTANT)
+        for rows, row_box in parts[1:]:
+            part = cv2.sepFilter2D(half, -1, row_box, rows, dst=part, borderType=cv2.BORDER_CONSTANT)
+            means += part
+        out.append(means)
     return out
+
+
+def _is_half(half: np.ndarray, shape: tuple[int, int]) -> bool:
+    """True when ``shape`` is exactly twice ``half``'s (even sides), so the upsampling is a 2x one."""
+    return shape[0] % 2 == 0 and shape[1] % 2 == 0 and half.shape == (shape[0] // 2, shape[1] // 2)
+
+
+def _upsampled(half: np.ndarray, roi: tuple[slice, slice], shape: tuple[int, int]) -> np.ndarray:
+    """``cv2.resize(half, (W, H), INTER_LINEAR)[roi]`` for ``shape`` (H, W), computed on the ROI only:
+    resizing the crop of ``half`` under the ROI, one pixel wider each side, by 2 gives the very
+    same pixels (the pixel grids line up; the crop's edge pixels, where resize clamps, are cut off)."""
+    h, w = shape
+    if not _is_half(half, shape):
+        return cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR)[roi]
+    rows, cols = roi
+    r0, c0 = max(0, rows.start // 2 - 1), max(0, cols.start // 2 - 1)
+    r1, c1 = min(h // 2, rows.stop // 2 + 2), min(w // 2, cols.stop // 2 + 2)
+    big = cv2.resize(half[r0:r1, c0:c1], (2 * (c1 - c0), 2 * (r1 - r0)), interpolation=cv2.INTER_LINEAR)
+    return big[rows.start - 2 * r0:rows.stop - 2 * r0, cols.start - 2 * c0:cols.stop - 2 * c0]
+
+
+def _every_fourth(half: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """``cv2.resize(half, (W, H), INTER_LINEAR)[::4, ::4]`` for ``shape`` (H, W) without the full
+    image: full-resolution pixel 4i lies at 2i - 1/4 of the half-resolution grid (0 at the border)."""
+    h, w = shape
+    if not _is_half(half, shape):
+        return cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR)[::4, ::4]
+
+    def along(values: np.ndarray, axis: int) -> np.ndarray:
+        values = np.moveaxis(values, axis, 0)
+        out = values[::2] * np.float32(0.75)
+        out[1:] += values[1:-1:2][:out.shape[0] - 1] * np.float32(0.25)
+        out[0] = values[0]
+        return np.moveaxis(out, 0, axis)
+
+    return along(along(half, 1), 0)
 
 
 def _px_per_metre(frame: RGBDFrame, object_depths: np.ndarray) -> float:
@@ -305,8 +341,7 @@ def _surface_normals(frame: RGBDFrame, depth: np.ndarray) -> tuple[list[np.ndarr
     with np.errstate(divide="ignore", invalid="ignore"):
         inverse = np.divide(np.float32(1), length, out=length)
     has_normal = np.isfinite(inverse).view(np.uint8).astype(np.float32)
-    normals = []
     for c in (nx, ny, nz):
         c *= inverse
-        normals.append(np.nan_to_num(c, copy=False, nan=0.0))
-    return normals, has_normal
+        cv2.patchNaNs(c, 0)  # in place: c is a whole array, never a view
+    return [nx, ny, nz], has_normal
