@@ -130,8 +130,9 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
         noise_deficit = _noise_deficit([_every_fourth(m, depth.shape) for m in means], table[::4, ::4])
     clock.lap("flatness")
 
-    sx, sy, sz, count = (_upsampled(m, roi, depth.shape) for m in means)
     foreground = foreground[roi]
+    pixels = np.nonzero(foreground)  # the score is 0 elsewhere: computed on these only
+    sx, sy, sz, count = (_upsampled(m, roi, depth.shape)[pixels] for m in means)
     length = np.sqrt(sx * sx + sy * sy + sz * sz)
     up = world_up_in_camera(frame)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -141,8 +142,8 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
         cos_tilt = (up[0] * sx + up[1] * sy + up[2] * sz) / length
     cos_max = np.float32(np.cos(config.max_tilt))
     upright = (cos_tilt - cos_max) / (np.float32(1.0) - cos_max)
-    score = np.clip(_zero_nan(flatness), 0, 1) * np.clip(_zero_nan(upright), 0, 1)
-    score *= foreground
+    score = np.zeros(foreground.shape, np.float32)
+    score[pixels] = _unit(flatness) * _unit(upright)
     clock.lap("score")
     if config.smoothing > 0:
         shaped = score * _distance_inside(score > 0.5) if config.centre_faces else score
@@ -171,9 +172,9 @@ def _grown(box: tuple[int, int, int, int], margin: int, shape: tuple[int, int]) 
             slice(max(0, x - margin), min(shape[1], x + w + margin)))
 
 
-def _zero_nan(values: np.ndarray) -> np.ndarray:
-    """``values`` with NaN set to 0 (in place)."""
-    return np.nan_to_num(values, copy=False, nan=0.0)
+def _unit(values: np.ndarray) -> np.ndarray:
+    """``values`` clipped to [0, 1], NaN read as 0 (in place)."""
+    return np.minimum(np.fmax(values, 0, out=values), 1, out=values)
 
 
 class _StageClock:
@@ -214,20 +215,36 @@ def _distance_inside(mask: np.ndarray) -> np.ndarray:
 BLOB_FLOOR = 0.01
 
 
+#: Up to this many blobs :func:`_restore_peaks` scales each in its own bounding box (a blob is a
+#: face or two; a cluttered scene has a dozen), beyond it all at once.
+_BLOBS_ONE_BY_ONE = 64
+
+
 def _restore_peaks(blurred: np.ndarray, sharp: np.ndarray) -> np.ndarray:
     """``blurred`` with each of its blobs (8-connected, above ``BLOB_FLOOR``) scaled so that its
-    maximum equals the maximum of ``sharp`` inside the blob."""
-    count, labels = cv2.connectedComponents((blurred > BLOB_FLOOR).astype(np.uint8), connectivity=8)
+    maximum equals the maximum of ``sharp`` inside the blob (``sharp`` >= 0)."""
+    count, labels, stats, _ = cv2.connectedComponentsWithStats((blurred > BLOB_FLOOR).view(np.uint8),
+                                                               connectivity=8)
     if count <= 1:
         return blurred
-    flat = labels.ravel()
-    blurred_max = np.zeros(count, np.float32)
-    sharp_max = np.zeros(count, np.float32)
-    np.maximum.at(blurred_max, flat, blurred.ravel())
-    np.maximum.at(sharp_max, flat, sharp.ravel())
-    gain = np.divide(sharp_max, blurred_max, out=np.zeros(count, np.float32), where=blurred_max > 0)
-    gain[0] = 1.0  # below the floor: left as it is
-    return blurred * gain[labels]
+    if count > _BLOBS_ONE_BY_ONE:
+        flat = labels.ravel()
+        blurred_max = np.zeros(count, np.float32)
+        sharp_max = np.zeros(count, np.float32)
+        np.maximum.at(blurred_max, flat, blurred.ravel())
+        np.maximum.at(sharp_max, flat, sharp.ravel())
+        gain = np.divide(sharp_max, blurred_max, out=np.zeros(count, np.float32), where=blurred_max > 0)
+        gain[0] = 1.0  # below the floor: left as it is
+        return blurred * gain[labels]
+    out = blurred.copy()
+    for blob in range(1, count):
+        x, y, w, h = stats[blob, :4]
+        box = np.s_[y:y + h, x:x + w]
+        inside = labels[box] == blob
+        blurred_max = np.float32(cv2.minMaxLoc(blurred[box], inside.view(np.uint8))[1])  # > BLOB_FLOOR
+        gain = np.float32(cv2.minMaxLoc(sharp[box], inside.view(np.uint8))[1]) / blurred_max
+        np.multiply(blurred[box], gain, out=out[box], where=inside)
+    return out
 
 
 def _disk_means(channels: list[np.ndarray], radius_px: float) -> list[np.ndarray]:

@@ -26,6 +26,7 @@ floor of the raw depth, m), ``filtered_noise_m`` (of the filtered depth) and ``p
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import cv2
@@ -115,8 +116,8 @@ def prepared(frame: RGBDFrame, config: DepthFilterConfig = DEFAULT_FILTER) -> RG
 
 
 def _prepare(frame: RGBDFrame, config: DepthFilterConfig) -> RGBDFrame:
-    depth = np.asarray(frame.depth, dtype=np.float32).copy()
-    depth[~(depth > 0) | ~(depth < np.inf)] = 0  # NaN, inf and 0: no reading
+    depth = np.asarray(frame.depth, dtype=np.float32)
+    depth = np.where((depth > 0) & (depth < np.inf), depth, np.float32(0))  # NaN, inf and 0: no reading
     if config.remove_flying:
         depth = remove_flying_pixels(depth, config.edge_jump_m, config.flying_tolerance_m)
     if config.fill_holes:
@@ -125,9 +126,10 @@ def _prepare(frame: RGBDFrame, config: DepthFilterConfig) -> RGBDFrame:
     noise, plane = 0.0, None
     if config.fit_table:
         raw = RGBDFrame(frame.rgb, depth, frame.intrinsics, frame.world_T_camera)
-        plane = fit_table_plane(raw, config)
+        points = _world_points(raw, config.plane_samples)
+        plane = _fit_plane(points, config)
         if plane is not None:
-            noise = plane_noise(raw, plane, config)
+            noise = _noise_about(points, plane)
             meta |= {"table_plane": plane, "depth_noise_m": noise}
     if config.smooth:
         eps = max(config.smooth_eps_min_m, config.smooth_eps_sigmas * noise)
@@ -214,10 +216,9 @@ def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float) -> np.ndarray
         return depth
     h, w = depth.shape
     centre = np.float32(np.median(depth[::8, ::8][valid[::8, ::8]])) if valid[::8, ::8].any() else np.float32(0)
-    missing = ~valid
+    weight = valid.view(np.uint8).astype(np.float32)
     i = depth - centre  # centred: float32 keeps the variance
-    i[missing] = 0
-    weight = valid.astype(np.float32)
+    i *= weight  # 0 (or -0) where there is no reading
     half = (max(1, w // 2), max(1, h // 2))
     i_s, w_s = (cv2.resize(x, half, interpolation=cv2.INTER_AREA) for x in (i, weight))
     r = max(1, int(round(radius_px / 2)))
@@ -238,7 +239,7 @@ def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float) -> np.ndarray
     out = a_full * i
     out += b_full
     out += centre
-    out[missing] = 0
+    out *= weight  # missing readings stay 0
     return out
 
 
@@ -259,11 +260,14 @@ def fit_table_plane(frame: RGBDFrame, config: DepthFilterConfig = DEFAULT_FILTER
     """The table top: the near-horizontal plane with the most cloud points within
     ``plane_inlier_m`` (RANSAC over ``plane_samples`` points), refined by least squares on its
     inliers; None when the frame has too few readings."""
-    points = _world_points(frame, config.plane_samples)
+    return _fit_plane(_world_points(frame, config.plane_samples), config)
+
+
+def _fit_plane(points: np.ndarray, config: DepthFilterConfig) -> TablePlane | None:
+    """:func:`fit_table_plane` of the world points (N, 3)."""
     if len(points) < 50:
         return None
-    rng = np.random.default_rng(config.seed)
-    triples = points[rng.integers(0, len(points), (config.plane_hypotheses, 3))]
+    triples = points[_hypothesis_draws(config.seed, len(points), config.plane_hypotheses)]
     normals = np.cross(triples[:, 1] - triples[:, 0], triples[:, 2] - triples[:, 0])
     lengths = np.linalg.norm(normals, axis=1)
     ok = lengths > 1e-9
@@ -290,6 +294,16 @@ def fit_table_plane(frame: RGBDFrame, config: DepthFilterConfig = DEFAULT_FILTER
     return TablePlane(normal, offset, share, threshold)
 
 
+@functools.lru_cache(maxsize=64)
+def _hypothesis_draws(seed: int, points: int, hypotheses: int) -> np.ndarray:
+    """(hypotheses, 3) indices into ``points`` cloud points: the RANSAC's draws, seeded.  The same
+    seed and sizes give the same draws, so they are kept (making a Generator costs more than the
+    fit's arithmetic); read-only."""
+    draws = np.random.default_rng(seed).integers(0, points, (hypotheses, 3))
+    draws.flags.writeable = False
+    return draws
+
+
 def _robust_sigma(values: np.ndarray) -> float:
     """1.4826 x the median absolute deviation (the standard deviation of Gaussian values), 0 if empty."""
     if values.size == 0:
@@ -300,6 +314,10 @@ def _robust_sigma(values: np.ndarray) -> float:
 def plane_noise(frame: RGBDFrame, plane: TablePlane, config: DepthFilterConfig = DEFAULT_FILTER) -> float:
     """Robust standard deviation (1.4826 x median absolute residual) of the table's points about
     ``plane``, m: the depth noise floor at the table's range."""
-    points = _world_points(frame, config.plane_samples)
+    return _noise_about(_world_points(frame, config.plane_samples), plane)
+
+
+def _noise_about(points: np.ndarray, plane: TablePlane) -> float:
+    """:func:`plane_noise` of the world points (N, 3)."""
     residual = plane.height(points)
     return _robust_sigma(residual[np.abs(residual) < plane.inlier_m])
