@@ -39,6 +39,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
+import cv2
 import numpy as np
 import torch
 
@@ -213,22 +214,39 @@ def preprocessing_timings(frames: list[RGBDFrame], repeats: int = 5) -> dict[str
     }
 
 
+def analytic_stages(frames: list[RGBDFrame], repeats: int = 5) -> dict[str, float]:
+    """Median ms per frame of each stage of the analytic map with the preprocessing, on fresh frames
+    (the ``stage_ms`` of :func:`analytic_affordance`)."""
+    analytic_affordance(_fresh(frames[0]))
+    laps: dict[str, list[float]] = {}
+    for frame in frames:
+        for _ in range(repeats):
+            stage_ms: dict[str, float] = {}
+            analytic_affordance(_fresh(frame), stage_ms=stage_ms)
+            for name, ms in stage_ms.items():
+                laps.setdefault(name, []).append(ms)
+    return {name: round(statistics.median(ms), 2) for name, ms in laps.items()}
+
+
 def timings(frames: list[RGBDFrame], maps: list[np.ndarray], repeats: int = 5) -> dict[str, float]:
-    """Median ms per frame of the analytic map (with and without the preprocessing) and the ConvNet
-    (one thread), per map of Φ, and of the preprocessing steps."""
-    threads = torch.get_num_threads()
+    """Median ms per frame of the analytic map (with and without the preprocessing, and per stage)
+    and the ConvNet, per map of Φ, and of the preprocessing steps; all on one CPU thread (torch's
+    and OpenCV's), so that the figures do not depend on the core count or on what else runs."""
+    threads, cv_threads = torch.get_num_threads(), cv2.getNumThreads()
     torch.set_num_threads(1)
+    cv2.setNumThreads(1)
     try:
-        convnet_ms = _median_ms(AffordanceConvNet().eval().predict, frames, repeats)
+        raw = AnalyticConfig(depth_filter=depth_filter.NO_FILTER)
+        return {
+            "phi_ms": _median_ms(evaluate_phi, maps, repeats),
+            "analytic_ms": _median_ms(lambda fr: analytic_affordance(_fresh(fr)), frames, repeats),
+            "analytic_raw_ms": _median_ms(lambda fr: analytic_affordance(fr, raw), frames, repeats),
+            "convnet_ms": _median_ms(AffordanceConvNet().eval().predict, frames, repeats),
+            "analytic_stage_ms": analytic_stages(frames, repeats),
+        } | preprocessing_timings(frames, repeats)
     finally:
         torch.set_num_threads(threads)
-    raw = AnalyticConfig(depth_filter=depth_filter.NO_FILTER)
-    return {
-        "phi_ms": _median_ms(evaluate_phi, maps, repeats),
-        "analytic_ms": _median_ms(lambda fr: analytic_affordance(_fresh(fr)), frames, repeats),
-        "analytic_raw_ms": _median_ms(lambda fr: analytic_affordance(fr, raw), frames, repeats),
-        "convnet_ms": convnet_ms,
-    } | preprocessing_timings(frames, repeats)
+        cv2.setNumThreads(cv_threads)
 
 
 #: The preprocessing variants :func:`sensor_steps` compares.

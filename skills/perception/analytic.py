@@ -124,10 +124,10 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     means = _disk_means([*normals, has_normal], cup_radius_px * config.window)
     noise_deficit = np.float32(0)
     if noise > 0:
-        table = valid & ~foreground
+        pick = np.s_[::4, ::4]
         with np.errstate(invalid="ignore"):
-            table &= height < min_height
-        noise_deficit = _noise_deficit([_every_fourth(m, depth.shape) for m in means], table[::4, ::4])
+            table = valid[pick] & ~foreground[pick] & (height[pick] < min_height)
+        noise_deficit = _noise_deficit([_every_fourth(m, depth.shape) for m in means], table)
     clock.lap("flatness")
 
     foreground = foreground[roi]
@@ -150,7 +150,8 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
         blurred = cv2.GaussianBlur(shaped, (0, 0), blur_sigma)
         score = _restore_peaks(blurred, score) if config.keep_peaks else blurred
     out = np.zeros(depth.shape, np.float32)
-    out[roi] = np.clip(score * foreground, 0, 1)
+    out[roi] = np.clip(score, 0, 1, out=score)
+    out[roi] *= foreground
     clock.lap("shape")
     return out
 
@@ -338,15 +339,17 @@ def _surface_normals(frame: RGBDFrame, depth: np.ndarray) -> tuple[list[np.ndarr
 
     The normal is the cross product of the point cloud's tangents dP/drow x dP/dcol.  With
     P = z * (a, b, 1), a = x/z of the column and b = y/z of the row, it is proportional to
-    (fx dz/dcol, fy dz/drow, -(z + a fx dz/dcol + b fy dz/drow)).  Missing depth is NaN through the
-    Sobel stencils, so a NaN length marks the pixels without a normal (where depth is known the
-    length is at least z > 0).
+    (fx dz/dcol, fy dz/drow, -(z + a fx dz/dcol + b fy dz/drow)).  The Sobel stencils reach the
+    3x3 neighbourhood, so a pixel has a normal where all of it has depth (``depth``: finite, 0 where
+    missing); there the length is at least z > 0.
     """
     k = frame.intrinsics
-    z = np.where(depth > 0, depth, np.float32(np.nan))
+    z = depth
     a, b = ray_slopes(k, z.shape)
     nx = cv2.Sobel(z, cv2.CV_32F, 1, 0, ksize=3, scale=np.float32(k.fx) / 8)
     ny = cv2.Sobel(z, cv2.CV_32F, 0, 1, ksize=3, scale=np.float32(k.fy) / 8)
+    # the stencils reach the 3x3 neighbourhood: a normal where all of it has depth
+    has_normal = cv2.erode((z > 0).view(np.uint8), np.ones((3, 3), np.uint8)).astype(np.float32)
     nz = a * nx
     nz += z
     nz += b * ny
@@ -355,10 +358,8 @@ def _surface_normals(frame: RGBDFrame, depth: np.ndarray) -> tuple[list[np.ndarr
     length += ny * ny
     length += nz * nz
     np.sqrt(length, out=length)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inverse = np.divide(np.float32(1), length, out=length)
-    has_normal = np.isfinite(inverse).view(np.uint8).astype(np.float32)
+    length += 1 - has_normal  # >= 1 where there is no normal, unchanged where there is
+    inverse = np.divide(has_normal, length, out=length)  # 0 where there is no normal
     for c in (nx, ny, nz):
         c *= inverse
-        cv2.patchNaNs(c, 0)  # in place: c is a whole array, never a view
     return [nx, ny, nz], has_normal
