@@ -90,9 +90,9 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     so a caller can sum over frames; the benchmark prints them.
 
     Cost: the stages that the table's noise floor needs (depth blur, normals, window means) run on
-    the whole frame; the score and its shaping only on the foreground's bounding box with a margin
-    wider than the blur's reach, which gives the same map as the whole frame would (the score is 0
-    off the foreground).
+    the whole frame; the score only at the foreground's pixels (it is 0 elsewhere), and its shaping
+    only on boxes around groups of foreground with a margin wider than the blur's reach
+    (:func:`_regions`), which gives the same map as the whole frame would.
     """
     clock = _StageClock(stage_ms)
     frame = prepared(frame, config.depth_filter)
@@ -107,14 +107,17 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     if noise > 0:
         speck = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
         foreground = cv2.morphologyEx(foreground.view(np.uint8), cv2.MORPH_OPEN, speck).view(bool)
-    box = cv2.boundingRect(foreground.view(np.uint8))
-    if box[2] == 0:
+    parts, _, stats, _ = cv2.connectedComponentsWithStats(foreground.view(np.uint8), connectivity=8)
+    if parts <= 1:
         return np.zeros(depth.shape, np.float32)
-    inner = np.s_[box[1]:box[1] + box[3], box[0]:box[0] + box[2]]
+    corners = np.concatenate([stats[1:, :2], stats[1:, :2] + stats[1:, 2:4]], axis=1)  # x0, y0, x1, y1
+    x0, y0 = corners[:, :2].min(axis=0)
+    x1, y1 = corners[:, 2:].max(axis=0)
+    inner = np.s_[y0:y1, x0:x1]
     px_per_metre = _px_per_metre(frame, depth[inner][foreground[inner]])  # the same readings, in the same order
     cup_radius_px = px_per_metre * config.cup_radius
     blur_sigma = config.smoothing * cup_radius_px
-    roi = _grown(box, _gaussian_reach(blur_sigma) + _CLOSE_REACH + 1, depth.shape)
+    regions = _regions(corners, _gaussian_reach(blur_sigma) + 2 * _CLOSE_REACH + 1, depth.shape)
     clock.lap("foreground")
 
     smooth = _smooth_depth(depth, valid, max(0.5, px_per_metre * config.depth_blur))
@@ -130,11 +133,29 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
         noise_deficit = _noise_deficit([_every_fourth(m, depth.shape) for m in means], table)
     clock.lap("flatness")
 
-    foreground = foreground[roi]
-    pixels = np.nonzero(foreground)  # the score is 0 elsewhere: computed on these only
-    sx, sy, sz, count = (_upsampled(m, roi, depth.shape)[pixels] for m in means)
-    length = np.sqrt(sx * sx + sy * sy + sz * sz)
     up = world_up_in_camera(frame)
+    out = np.zeros(depth.shape, np.float32)
+    for region in regions:
+        inside = foreground[region]
+        score = _face_score([_upsampled(m, region, depth.shape) for m in means], inside, noise_deficit, up, config)
+        clock.lap("score")
+        if config.smoothing > 0:
+            shaped = score * _distance_inside(score > 0.5) if config.centre_faces else score
+            blurred = cv2.GaussianBlur(shaped, (0, 0), blur_sigma)
+            score = _restore_peaks(blurred, score) if config.keep_peaks else blurred
+        out[region] = np.clip(score, 0, 1, out=score)
+        out[region] *= inside
+        clock.lap("shape")
+    return out
+
+
+def _face_score(means: list[np.ndarray], foreground: np.ndarray, noise_deficit: np.float32, up: np.ndarray,
+                config: AnalyticConfig) -> np.ndarray:
+    """Flatness times uprightness (steps 2-4 of the module docstring) from the window means (x, y, z,
+    count) over a region, at its ``foreground`` pixels; 0 elsewhere."""
+    pixels = np.nonzero(foreground)  # the score is 0 elsewhere: computed on these only
+    sx, sy, sz, count = (m[pixels] for m in means)
+    length = np.sqrt(sx * sx + sy * sy + sz * sz)
     with np.errstate(divide="ignore", invalid="ignore"):
         deficit = 1.0 - length / count
         deficit -= noise_deficit
@@ -144,16 +165,37 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     upright = (cos_tilt - cos_max) / (np.float32(1.0) - cos_max)
     score = np.zeros(foreground.shape, np.float32)
     score[pixels] = _unit(flatness) * _unit(upright)
-    clock.lap("score")
-    if config.smoothing > 0:
-        shaped = score * _distance_inside(score > 0.5) if config.centre_faces else score
-        blurred = cv2.GaussianBlur(shaped, (0, 0), blur_sigma)
-        score = _restore_peaks(blurred, score) if config.keep_peaks else blurred
-    out = np.zeros(depth.shape, np.float32)
-    out[roi] = np.clip(score, 0, 1, out=score)
-    out[roi] *= foreground
-    clock.lap("shape")
-    return out
+    return score
+
+
+#: More pieces of foreground than this and :func:`_regions` gives their joint box without sorting them.
+_MAX_REGIONS = 48
+
+
+def _regions(corners: np.ndarray, margin: int, shape: tuple[int, int]) -> list[tuple[slice, slice]]:
+    """Disjoint boxes (row and column slices within ``shape``) that hold every piece of foreground
+    (``corners``: x0, y0, x1, y1 of each, pixels, ends exclusive) with ``margin`` pixels around it.
+
+    Grown boxes that overlap are merged, until none does.  Pieces in boxes apart are then more than
+    two margins apart, so nothing of one (blur, blob, closing) reaches the other, and each box gives
+    what the whole frame would.
+    """
+    grown = np.concatenate([corners[:, :2] - margin, corners[:, 2:] + margin], axis=1)
+    grown = np.clip(grown, 0, [shape[1], shape[0], shape[1], shape[0]]).tolist()
+    if len(grown) > _MAX_REGIONS:
+        grown = [[min(b[0] for b in grown), min(b[1] for b in grown), max(b[2] for b in grown),
+                  max(b[3] for b in grown)]]
+    boxes: list[list[int]] = []
+    for box in grown:
+        while True:  # absorb every kept box this one overlaps, then keep it
+            hit = next((i for i, b in enumerate(boxes)
+                        if b[0] < box[2] and box[0] < b[2] and b[1] < box[3] and box[1] < b[3]), None)
+            if hit is None:
+                break
+            b = boxes.pop(hit)
+            box = [min(b[0], box[0]), min(b[1], box[1]), max(b[2], box[2]), max(b[3], box[3])]
+        boxes.append(box)
+    return [(slice(y0, y1), slice(x0, x1)) for x0, y0, x1, y1 in boxes]
 
 
 #: Reach, pixels, of the closing in :func:`_distance_inside` (its 5x5 disk).
@@ -164,13 +206,6 @@ def _gaussian_reach(sigma_px: float) -> int:
     """Half width, pixels, of the kernel ``cv2.GaussianBlur(..., (0, 0), sigma_px)`` uses on float32
     images (OpenCV's size rule: 2 * round(4 sigma) + 1, made odd)."""
     return (int(round(sigma_px * 4 * 2 + 1)) | 1) // 2
-
-
-def _grown(box: tuple[int, int, int, int], margin: int, shape: tuple[int, int]) -> tuple[slice, slice]:
-    """The slices of the (x, y, width, height) box ``box`` grown by ``margin`` pixels, within ``shape``."""
-    x, y, w, h = box
-    return (slice(max(0, y - margin), min(shape[0], y + h + margin)),
-            slice(max(0, x - margin), min(shape[1], x + w + margin)))
 
 
 def _unit(values: np.ndarray) -> np.ndarray:

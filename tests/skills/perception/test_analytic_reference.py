@@ -105,13 +105,19 @@ def reference_affordance(frame: RGBDFrame) -> np.ndarray:
 
 
 def scene(seed: int) -> RGBDFrame:
-    """Four to seven boxes of 40-80 mm on the table, some touching, some tilted, at random (seeded)."""
+    """Four to seven boxes of 40-80 mm on the table, some touching, some tilted, at random (seeded);
+    odd seeds put them in two groups far apart (near two corners of the image)."""
     rng = np.random.default_rng(seed)
     boxes = []
-    for _ in range(int(rng.integers(4, 8))):
+    for i in range(int(rng.integers(4, 8))):
         size = (rng.uniform(0.04, 0.08), rng.uniform(0.04, 0.08), rng.uniform(0.03, 0.07))
-        boxes.append(box_on_table(rng.uniform(0.35, 0.65), rng.uniform(-0.18, 0.18), size, yaw=rng.uniform(0, np.pi),
-                                  tilt=rng.choice([0.0, 0.0, rng.uniform(0.1, 0.5)]),
+        if seed % 2:
+            x, y = (0.38, -0.2) if i % 2 else (0.62, 0.2)
+            x, y = x + rng.uniform(-0.05, 0.05), y + rng.uniform(-0.04, 0.04)
+        else:
+            x, y = rng.uniform(0.35, 0.65), rng.uniform(-0.18, 0.18)
+        tilt = rng.choice([0.0, 0.0, rng.uniform(0.1, 0.5)])
+        boxes.append(box_on_table(x, y, size, yaw=rng.uniform(0, np.pi), tilt=tilt,
                                   color=tuple(int(c) for c in rng.integers(40, 255, 3))))
     return render_boxes(boxes, MOUNT, rng)
 
@@ -121,7 +127,7 @@ def seen_by(frame: RGBDFrame, model, seed: int) -> RGBDFrame:
     return RGBDFrame(rgb, depth, frame.intrinsics, frame.world_T_camera)
 
 
-FRAMES = [(sensor.name, seed) for sensor in (IDEAL, D435) for seed in range(5)]
+FRAMES = [(sensor.name, seed) for sensor in (IDEAL, D435) for seed in range(6)]
 
 
 @pytest.fixture(scope="module")
@@ -189,3 +195,25 @@ def test_blob_peaks_one_by_one_equal_all_at_once(monkeypatch):
     monkeypatch.setattr(analytic, "_BLOBS_ONE_BY_ONE", 0)
     np.testing.assert_array_equal(one_by_one, analytic._restore_peaks(blurred, sharp))
     assert one_by_one.max() == pytest.approx(sharp.max())
+
+
+def test_regions_are_disjoint_boxes_around_the_pieces():
+    # pieces (x0, y0, x1, y1): two close ones, a third apart, a fourth whose grown box overlaps both
+    # groups (it comes last, so the merge has to absorb two kept boxes), one far away at the border
+    corners = np.array([[10, 10, 20, 20], [24, 12, 30, 18], [60, 10, 70, 20], [30, 22, 58, 30], [200, 100, 218, 128]])
+    boxes = analytic._regions(corners, 6, (130, 220))
+    spans = sorted((cols.start, rows.start, cols.stop, rows.stop) for rows, cols in boxes)
+    assert spans == [(4, 4, 76, 36), (194, 94, 220, 130)]
+    apart = [(slice(4, 26), slice(4, 36)), (slice(4, 26), slice(54, 76))]
+    assert analytic._regions(corners[:3], 6, (130, 220)) == apart
+    many = np.array([[i, 0, i + 1, 1] for i in range(0, 600, 10)])  # more pieces than worth sorting
+    assert len(analytic._regions(many, 2, (480, 640))) == 1
+
+
+def test_the_scenes_have_groups_apart_so_that_the_regions_are_exercised(monkeypatch):
+    counted = []
+    original = analytic._regions
+    monkeypatch.setattr(analytic, "_regions", lambda *args: counted.append(original(*args)) or counted[-1])
+    for seed in (1, 3, 5):
+        analytic_affordance(seen_by(scene(seed), D435, seed))
+    assert min(len(boxes) for boxes in counted) >= 2
