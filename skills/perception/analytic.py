@@ -107,10 +107,9 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     if noise > 0:
         speck = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (3, 3))
         foreground = cv2.morphologyEx(foreground.view(np.uint8), cv2.MORPH_OPEN, speck).view(bool)
-    parts, _, stats, _ = cv2.connectedComponentsWithStats(foreground.view(np.uint8), connectivity=8)
-    if parts <= 1:
+    corners = _pieces(foreground)
+    if len(corners) == 0:
         return np.zeros(depth.shape, np.float32)
-    corners = np.concatenate([stats[1:, :2], stats[1:, :2] + stats[1:, 2:4]], axis=1)  # x0, y0, x1, y1
     x0, y0 = corners[:, :2].min(axis=0)
     x1, y1 = corners[:, 2:].max(axis=0)
     inner = np.s_[y0:y1, x0:x1]
@@ -166,6 +165,28 @@ def _face_score(means: list[np.ndarray], foreground: np.ndarray, noise_deficit: 
     score = np.zeros(foreground.shape, np.float32)
     score[pixels] = _unit(flatness) * _unit(upright)
     return score
+
+
+#: Side, pixels, of the cells :func:`_pieces` finds the foreground's pieces on.
+_PIECE_CELL = 4
+
+
+def _pieces(foreground: np.ndarray) -> np.ndarray:
+    """Boxes (N, 4: x0, y0, x1, y1, pixels, ends exclusive) that hold the pieces of ``foreground``
+    (bool HxW), each to the cell of :data:`_PIECE_CELL` pixels: the 8-connected components of the
+    cells that hold any foreground (a component's statistics cost 10x less on the cells)."""
+    cell = _PIECE_CELL
+    h, w = foreground.shape
+    mask = foreground.view(np.uint8)
+    if h % cell or w % cell:
+        mask = cv2.copyMakeBorder(mask, 0, -h % cell, 0, -w % cell, cv2.BORDER_CONSTANT, value=0)
+    # each cell's maximum: dilate toward the cell's corner, then take the corner's pixel
+    anyone = cv2.dilate(mask, np.ones((cell, cell), np.uint8), anchor=(0, 0), borderType=cv2.BORDER_CONSTANT,
+                        borderValue=0)
+    cells = cv2.resize(anyone, (mask.shape[1] // cell, mask.shape[0] // cell), interpolation=cv2.INTER_NEAREST)
+    count, _, stats, _ = cv2.connectedComponentsWithStats(cells, connectivity=8)
+    corners = np.concatenate([stats[1:, :2], stats[1:, :2] + stats[1:, 2:4]], axis=1) * cell
+    return np.minimum(corners, [w, h, w, h])
 
 
 #: More pieces of foreground than this and :func:`_regions` gives their joint box without sorting them.

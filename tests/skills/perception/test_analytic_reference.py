@@ -217,3 +217,21 @@ def test_the_scenes_have_groups_apart_so_that_the_regions_are_exercised(monkeypa
     for seed in (1, 3, 5):
         analytic_affordance(seen_by(scene(seed), D435, seed))
     assert min(len(boxes) for boxes in counted) >= 2
+
+
+@pytest.mark.parametrize("shape", [(480, 640), (121, 163)])
+def test_pieces_hold_each_connected_piece_of_foreground(shape):
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        foreground = np.zeros(shape, bool)
+        for _ in range(int(rng.integers(1, 6))):
+            r, c = int(rng.integers(0, shape[0])), int(rng.integers(0, shape[1]))
+            foreground[r:r + int(rng.integers(1, 30)), c:c + int(rng.integers(1, 30))] = True
+        corners = analytic._pieces(foreground)
+        assert ((corners[:, :2] < corners[:, 2:]) & (corners[:, 2:] <= [shape[1], shape[0]])).all()
+        count, labels = cv2.connectedComponents(foreground.view(np.uint8), connectivity=8)
+        for piece in range(1, count):
+            rows, cols = np.nonzero(labels == piece)
+            assert any(x0 <= cols.min() and cols.max() < x1 and y0 <= rows.min() and rows.max() < y1
+                       for x0, y0, x1, y1 in corners)
+    assert len(analytic._pieces(np.zeros(shape, bool))) == 0
