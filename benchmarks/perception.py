@@ -4,10 +4,17 @@ Run from the repository root: ``python benchmarks/perception.py [--scenes N] [--
 line printed is one JSON object:
 
 * ``phi_ms``, ``analytic_ms``, ``convnet_ms``: median milliseconds per 640x480 frame (or map) on
-  ray-cast synthetic scenes of boxes; the ConvNet (untrained weights: speed does not depend on them)
-  runs on one CPU thread, pre-processing and upsampling included.  ``analytic_ms`` includes the depth
-  preprocessing (:mod:`skills.perception.depth_filter`, timed on a fresh frame each call, as in the
-  cell); ``analytic_raw_ms`` is the map alone (``NO_FILTER``).
+  ray-cast synthetic scenes of boxes, every timing on one CPU thread (torch's and OpenCV's, so that
+  the figures do not depend on the core count or on what else runs); the ConvNet (untrained
+  weights: speed does not depend on them) pre-processing and upsampling included.  ``analytic_ms``
+  includes the depth preprocessing (:mod:`skills.perception.depth_filter`, timed on a fresh frame
+  each call, as in the cell); ``analytic_raw_ms`` is the map alone (``NO_FILTER``).  Target:
+  ``analytic_ms`` <= 30 ms at 640x480 (measured 12-13 ms on a quiet 2-core machine, 20-25 ms with
+  it loaded by parallel jobs; 33 ms before the map was reorganised, docstring of
+  :func:`skills.perception.analytic.analytic_affordance`).
+* ``analytic_stage_ms``: median milliseconds of each stage of ``analytic_ms`` (``preprocess``,
+  ``foreground``, ``smooth``, ``normals``, ``flatness`` (the window means and the noise floor),
+  ``score``, ``shape``), from the ``stage_ms`` of :func:`analytic_affordance`.
 * ``preprocess_ms`` and per step ``flying_ms``, ``fill_ms``, ``plane_ms`` (RANSAC fit and noise
   floor), ``smooth_ms``: what the preprocessing costs per 640x480 frame.
 * ``sensor_steps``: what each step buys under ``--sensor`` (default d435), on ``--sensor-scenes``

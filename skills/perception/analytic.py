@@ -219,7 +219,8 @@ def _regions(corners: np.ndarray, margin: int, shape: tuple[int, int]) -> list[t
     return [(slice(y0, y1), slice(x0, x1)) for x0, y0, x1, y1 in boxes]
 
 
-#: Reach, pixels, of the closing in :func:`_distance_inside` (its 5x5 disk).
+#: Reach, pixels, of each of the two steps (dilation, erosion) of the closing in :func:`_distance_inside`
+#: (its 5x5 disk).
 _CLOSE_REACH = 2
 
 
