@@ -98,7 +98,8 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     frame = prepared(frame, config.depth_filter)
     clock.lap("preprocess")
     depth = np.asarray(frame.depth, dtype=np.float32)
-    valid = valid_depth(depth)
+    clean = bool(frame.meta.get("prepared"))  # prepared depth is finite and >= 0 (0: no reading)
+    valid = depth > 0 if clean else valid_depth(depth)
     height = height_above_table(frame, config.table_height)
     noise = frame.meta.get("depth_noise_m", 0.0)
     min_height = max(config.min_height, config.noise_margin * noise)
@@ -119,7 +120,8 @@ def analytic_affordance(frame: RGBDFrame, config: AnalyticConfig = AnalyticConfi
     regions = _regions(corners, _gaussian_reach(blur_sigma) + 2 * _CLOSE_REACH + 1, depth.shape)
     clock.lap("foreground")
 
-    smooth = _smooth_depth(depth, valid, max(0.5, px_per_metre * config.depth_blur))
+    smooth = _smooth_depth(depth if clean else np.where(valid, depth, np.float32(0)), valid,
+                           max(0.5, px_per_metre * config.depth_blur))
     clock.lap("smooth")
     normals, has_normal = _surface_normals(frame, smooth)
     clock.lap("normals")
@@ -378,10 +380,10 @@ def _px_per_metre(frame: RGBDFrame, object_depths: np.ndarray) -> float:
 
 
 def _smooth_depth(depth: np.ndarray, valid: np.ndarray, sigma_px: float) -> np.ndarray:
-    """``depth`` blurred by a Gaussian of ``sigma_px`` over its readings only (normalised convolution),
-    which also fills holes narrower than the blur; 0 where no reading is near."""
-    known = np.where(valid, depth, np.float32(0))
-    total = cv2.GaussianBlur(known, (0, 0), sigma_px)
+    """``depth`` (0 where ``valid`` is not) blurred by a Gaussian of ``sigma_px`` over its readings
+    only (normalised convolution), which also fills holes narrower than the blur; 0 where no reading
+    is near."""
+    total = cv2.GaussianBlur(depth, (0, 0), sigma_px)
     weight = cv2.GaussianBlur(valid.view(np.uint8).astype(np.float32), (0, 0), sigma_px)
     out = np.zeros_like(total)
     with np.errstate(divide="ignore", invalid="ignore"):
