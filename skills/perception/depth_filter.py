@@ -117,10 +117,10 @@ def prepared(frame: RGBDFrame, config: DepthFilterConfig = DEFAULT_FILTER) -> RG
 
 def _prepare(frame: RGBDFrame, config: DepthFilterConfig) -> RGBDFrame:
     depth = _readings(np.asarray(frame.depth, dtype=np.float32))
-    if config.remove_flying:
-        depth = remove_flying_pixels(depth, config.edge_jump_m, config.flying_tolerance_m)
+    if config.remove_flying:  # in place: depth is this function's own copy (each copy costs a pass)
+        remove_flying_pixels(depth, config.edge_jump_m, config.flying_tolerance_m, in_place=True)
     if config.fill_holes:
-        depth = fill_holes(depth, config.edge_jump_m, config.max_hole_px)
+        fill_holes(depth, config.edge_jump_m, config.max_hole_px, in_place=True)
     meta: dict = {"prepared": True, "sensor": frame.meta.get("sensor")}
     noise, plane = 0.0, None
     if config.fit_table:
@@ -148,9 +148,10 @@ def _readings(depth: np.ndarray) -> np.ndarray:
     return out
 
 
-def remove_flying_pixels(depth: np.ndarray, edge_jump_m: float, tolerance_m: float) -> np.ndarray:
+def remove_flying_pixels(depth: np.ndarray, edge_jump_m: float, tolerance_m: float, *,
+                         in_place: bool = False) -> np.ndarray:
     """``depth`` (float32 HxW, m, 0 = none) with the readings that lie between the two sides of a
-    depth edge set to 0 (step 1 of the module docstring)."""
+    depth edge set to 0 (step 1 of the module docstring); ``in_place``: ``depth`` itself, changed."""
     kernel = np.ones((3, 3), np.uint8)
     far = cv2.dilate(depth, kernel)
     near = cv2.erode(np.where(depth > 0, depth, np.float32(np.inf)), kernel)
@@ -158,17 +159,18 @@ def remove_flying_pixels(depth: np.ndarray, edge_jump_m: float, tolerance_m: flo
     z, lo, hi = depth.ravel()[edge], near.ravel()[edge], far.ravel()[edge]
     tolerance = np.maximum(np.float32(tolerance_m), np.float32(0.25) * (hi - lo))
     flying = edge[(z > 0) & (z - lo > tolerance) & (hi - z > tolerance)]
-    out = depth.copy()
+    out = depth if in_place else depth.copy()
     out.ravel()[flying] = 0
     return out
 
 
-def fill_holes(depth: np.ndarray, edge_jump_m: float, max_width_px: int) -> np.ndarray:
+def fill_holes(depth: np.ndarray, edge_jump_m: float, max_width_px: int, *, in_place: bool = False) -> np.ndarray:
     """``depth`` with its missing readings (0) filled along the image rows -- the baseline's direction,
     along which the projector's shadows run (step 2): a gap between two readings of one surface
     (closer than ``edge_jump_m``) is interpolated between them, a gap at a depth edge takes the
-    farther reading (the shadow lies on the background).  Gaps wider than ``max_width_px`` stay 0."""
-    out = depth.astype(np.float32, copy=True)
+    farther reading (the shadow lies on the background).  Gaps wider than ``max_width_px`` stay 0.
+    ``in_place``: ``depth`` (float32) itself, filled."""
+    out = depth if in_place else depth.astype(np.float32, copy=True)
     valid = out > 0
     w = out.shape[1]
     holes = np.flatnonzero(~valid)

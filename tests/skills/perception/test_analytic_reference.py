@@ -235,3 +235,12 @@ def test_pieces_hold_each_connected_piece_of_foreground(shape):
             assert any(x0 <= cols.min() and cols.max() < x1 and y0 <= rows.min() and rows.max() < y1
                        for x0, y0, x1, y1 in corners)
     assert len(analytic._pieces(np.zeros(shape, bool))) == 0
+
+
+def test_the_preprocessing_leaves_the_raw_frame_as_it_was():
+    frame = seen_by(scene(1), D435, 1)
+    frame.depth[5:9, 5:9] = np.nan  # no reading, as some cameras report it
+    raw = frame.depth.copy()
+    out = prepared(frame)
+    assert np.array_equal(frame.depth, raw, equal_nan=True)
+    assert np.isfinite(out.depth).all() and (out.depth >= 0).all() and out.depth is not frame.depth
