@@ -132,7 +132,7 @@ def _prepare(frame: RGBDFrame, config: DepthFilterConfig) -> RGBDFrame:
             meta |= {"table_plane": plane, "depth_noise_m": noise}
     if config.smooth:
         eps = max(config.smooth_eps_min_m, config.smooth_eps_sigmas * noise)
-        depth = guided_smooth(depth, config.smooth_radius_px, eps)
+        depth = guided_smooth(depth, config.smooth_radius_px, eps, in_place=True)
     out = RGBDFrame(frame.rgb, depth, frame.intrinsics, frame.world_T_camera, frame.t, meta)
     if plane is not None:
         meta["filtered_noise_m"] = plane_noise(out, plane, config) if config.smooth else noise
@@ -214,9 +214,10 @@ def _nearest_reading(valid: np.ndarray, rows: np.ndarray, cols: np.ndarray, dire
     return found
 
 
-def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float) -> np.ndarray:
+def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float, *, in_place: bool = False) -> np.ndarray:
     """Self-guided filter of ``depth`` (float32 HxW, m, 0 = none; step 4): edge-preserving, O(1) per
-    pixel (box filters).  Missing readings stay 0 and do not pull their neighbours.
+    pixel (box filters).  Missing readings stay 0 and do not pull their neighbours.  ``in_place``:
+    ``depth`` is used up as scratch (the result is a new array either way).
 
     The filter's coefficients are computed at half resolution and interpolated back (He & Sun's
     "fast guided filter", 2015): the box windows are smooth, so little is lost, at a quarter of the cost.
@@ -227,7 +228,8 @@ def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float) -> np.ndarray
     h, w = depth.shape
     centre = np.float32(np.median(depth[::8, ::8][valid[::8, ::8]])) if valid[::8, ::8].any() else np.float32(0)
     weight = valid.view(np.uint8).astype(np.float32)
-    i = depth - centre  # centred: float32 keeps the variance
+    i = depth if in_place else depth.copy()
+    i -= centre  # centred: float32 keeps the variance
     i *= weight  # 0 (or -0) where there is no reading
     half = (max(1, w // 2), max(1, h // 2))
     i_s, w_s = (cv2.resize(x, half, interpolation=cv2.INTER_AREA) for x in (i, weight))
@@ -244,10 +246,9 @@ def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float) -> np.ndarray
     var = np.maximum(box(i_n * i_n * w_s) / count - mean * mean, 0)
     a = var / (var + np.float32(eps_m * eps_m))
     b = mean - a * mean
-    a_full = cv2.resize(box(a), (w, h), interpolation=cv2.INTER_LINEAR)
-    b_full = cv2.resize(box(b), (w, h), interpolation=cv2.INTER_LINEAR)
-    out = a_full * i
-    out += b_full
+    out = cv2.resize(box(a), (w, h), interpolation=cv2.INTER_LINEAR)
+    out *= i
+    out += cv2.resize(box(b), (w, h), interpolation=cv2.INTER_LINEAR)
     out += centre
     out *= weight  # missing readings stay 0
     return out
