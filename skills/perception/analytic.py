@@ -359,19 +359,15 @@ def _upsampled(half: np.ndarray, roi: tuple[slice, slice], shape: tuple[int, int
 
 def _every_fourth(half: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """``cv2.resize(half, (W, H), INTER_LINEAR)[::4, ::4]`` for ``shape`` (H, W) without the full
-    image: full-resolution pixel 4i lies at 2i - 1/4 of the half-resolution grid (0 at the border)."""
+    image: full-resolution pixel 4i lies at 2i - 1/4 of a half-resolution grid (clamped at 0), which
+    ``cv2.remap`` interpolates to the same values (a quarter of a pixel is exact in its weights)."""
     h, w = shape
     if not _is_half(half, shape):
         return cv2.resize(half, (w, h), interpolation=cv2.INTER_LINEAR)[::4, ::4]
-
-    def along(values: np.ndarray, axis: int) -> np.ndarray:
-        values = np.moveaxis(values, axis, 0)
-        out = values[::2] * np.float32(0.75)
-        out[1:] += values[1:-1:2][:out.shape[0] - 1] * np.float32(0.25)
-        out[0] = values[0]
-        return np.moveaxis(out, 0, axis)
-
-    return along(along(half, 1), 0)
+    cols = np.maximum(np.arange(0, w, 4, dtype=np.float32) / 2 - np.float32(0.25), 0)
+    rows = np.maximum(np.arange(0, h, 4, dtype=np.float32) / 2 - np.float32(0.25), 0)
+    map_x, map_y = np.meshgrid(cols, rows)
+    return cv2.remap(half, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
 
 def _px_per_metre(frame: RGBDFrame, object_depths: np.ndarray) -> float:

@@ -177,7 +177,7 @@ def test_the_roi_readback_is_the_full_resize():
         r0, c0 = int(rng.integers(0, 480)), int(rng.integers(0, 640))
         roi = np.s_[r0:int(rng.integers(r0 + 1, 481)), c0:int(rng.integers(c0 + 1, 641))]
         assert np.array_equal(analytic._upsampled(half, roi, (480, 640)), full[roi])
-    np.testing.assert_allclose(analytic._every_fourth(half, (480, 640)), full[::4, ::4], atol=1e-6)
+    assert np.array_equal(analytic._every_fourth(half, (480, 640)), full[::4, ::4])
     odd = rng.random((60, 81), dtype=np.float32)  # not a 2x grid: the plain resize
     roi = np.s_[3:40, 10:70]
     assert np.array_equal(analytic._upsampled(odd, roi, (121, 163)),
