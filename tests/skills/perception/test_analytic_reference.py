@@ -244,3 +244,14 @@ def test_the_preprocessing_leaves_the_raw_frame_as_it_was():
     out = prepared(frame)
     assert np.array_equal(frame.depth, raw, equal_nan=True)
     assert np.isfinite(out.depth).all() and (out.depth >= 0).all() and out.depth is not frame.depth
+
+
+@pytest.mark.parametrize("size", [(320, 240), (321, 243)])
+def test_other_image_sizes_give_the_whole_frame_map_too(size):
+    mount = CameraMount(width=size[0], height_px=size[1])
+    clean = render_boxes([box_on_table(0.45, 0.05, (0.06, 0.06, 0.05)), box_on_table(0.58, -0.08, (0.05, 0.07, 0.04))],
+                         mount, 0)
+    frame = seen_by(clean, D435, 0)
+    plain = reference_affordance(RGBDFrame(frame.rgb, frame.depth, frame.intrinsics, frame.world_T_camera))
+    assert plain.max() > 0.5
+    np.testing.assert_allclose(analytic_affordance(frame), plain, atol=1e-4)
