@@ -9,10 +9,11 @@ line printed is one JSON object:
   weights: speed does not depend on them) pre-processing and upsampling included.  ``analytic_ms``
   includes the depth preprocessing (:mod:`skills.perception.depth_filter`, timed on a fresh frame
   each call, as in the cell); ``analytic_raw_ms`` is the map alone (``NO_FILTER``).  Target:
-  ``analytic_ms`` <= 30 ms at 640x480: measured 17-21 ms on the 2-core development machine with a
-  load average of ~3 (``convnet_ms`` 21-26 ms), 24-36 ms at a load of 4-6; before the map's cost
-  was cut (the docstring of :func:`skills.perception.analytic.analytic_affordance` says how) it took
-  33 ms with the machine quiet and 34-69 ms at a load of ~3.
+  ``analytic_ms`` <= 30 ms at 640x480: measured 15-17 ms on the 2-core development machine at a load
+  average of ~1, 17-21 ms at ~3, 24-36 ms at 4-6 (``convnet_ms`` tells the load: ~20 ms quiet);
+  before the map's cost was cut (the docstring of
+  :func:`skills.perception.analytic.analytic_affordance` says how) it took 33 ms at a load of ~1
+  and 34-69 ms at ~3.
 * ``analytic_stage_ms``: median milliseconds of each stage of ``analytic_ms`` (``preprocess``,
   ``foreground``, ``smooth``, ``normals``, ``flatness`` (the window means and the noise floor),
   ``score``, ``shape``), from the ``stage_ms`` of :func:`analytic_affordance`.
