@@ -4,10 +4,19 @@ Run from the repository root: ``python benchmarks/perception.py [--scenes N] [--
 line printed is one JSON object:
 
 * ``phi_ms``, ``analytic_ms``, ``convnet_ms``: median milliseconds per 640x480 frame (or map) on
-  ray-cast synthetic scenes of boxes; the ConvNet (untrained weights: speed does not depend on them)
-  runs on one CPU thread, pre-processing and upsampling included.  ``analytic_ms`` includes the depth
-  preprocessing (:mod:`skills.perception.depth_filter`, timed on a fresh frame each call, as in the
-  cell); ``analytic_raw_ms`` is the map alone (``NO_FILTER``).
+  ray-cast synthetic scenes of boxes, every timing on one CPU thread (torch's and OpenCV's, so that
+  the figures do not depend on the core count or on what else runs); the ConvNet (untrained
+  weights: speed does not depend on them) pre-processing and upsampling included.  ``analytic_ms``
+  includes the depth preprocessing (:mod:`skills.perception.depth_filter`, timed on a fresh frame
+  each call, as in the cell); ``analytic_raw_ms`` is the map alone (``NO_FILTER``).  Target:
+  ``analytic_ms`` <= 30 ms at 640x480: measured 15-17 ms on the 2-core development machine at a load
+  average of ~1, 17-21 ms at ~3, 24-36 ms at 4-6 (``convnet_ms`` tells the load: ~20 ms quiet);
+  before the map's cost was cut (the docstring of
+  :func:`skills.perception.analytic.analytic_affordance` says how) it took 33 ms at a load of ~1
+  and 34-69 ms at ~3.
+* ``analytic_stage_ms``: median milliseconds of each stage of ``analytic_ms`` (``preprocess``,
+  ``foreground``, ``smooth``, ``normals``, ``flatness`` (the window means and the noise floor),
+  ``score``, ``shape``), from the ``stage_ms`` of :func:`analytic_affordance`.
 * ``preprocess_ms`` and per step ``flying_ms``, ``fill_ms``, ``plane_ms`` (RANSAC fit and noise
   floor), ``smooth_ms``: what the preprocessing costs per 640x480 frame.
 * ``sensor_steps``: what each step buys under ``--sensor`` (default d435), on ``--sensor-scenes``
@@ -39,6 +48,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
+import cv2
 import numpy as np
 import torch
 
@@ -213,22 +223,39 @@ def preprocessing_timings(frames: list[RGBDFrame], repeats: int = 5) -> dict[str
     }
 
 
+def analytic_stages(frames: list[RGBDFrame], repeats: int = 5) -> dict[str, float]:
+    """Median ms per frame of each stage of the analytic map with the preprocessing, on fresh frames
+    (the ``stage_ms`` of :func:`analytic_affordance`)."""
+    analytic_affordance(_fresh(frames[0]))
+    laps: dict[str, list[float]] = {}
+    for frame in frames:
+        for _ in range(repeats):
+            stage_ms: dict[str, float] = {}
+            analytic_affordance(_fresh(frame), stage_ms=stage_ms)
+            for name, ms in stage_ms.items():
+                laps.setdefault(name, []).append(ms)
+    return {name: round(statistics.median(ms), 2) for name, ms in laps.items()}
+
+
 def timings(frames: list[RGBDFrame], maps: list[np.ndarray], repeats: int = 5) -> dict[str, float]:
-    """Median ms per frame of the analytic map (with and without the preprocessing) and the ConvNet
-    (one thread), per map of Φ, and of the preprocessing steps."""
-    threads = torch.get_num_threads()
+    """Median ms per frame of the analytic map (with and without the preprocessing, and per stage)
+    and the ConvNet, per map of Φ, and of the preprocessing steps; all on one CPU thread (torch's
+    and OpenCV's), so that the figures do not depend on the core count or on what else runs."""
+    threads, cv_threads = torch.get_num_threads(), cv2.getNumThreads()
     torch.set_num_threads(1)
+    cv2.setNumThreads(1)
     try:
-        convnet_ms = _median_ms(AffordanceConvNet().eval().predict, frames, repeats)
+        raw = AnalyticConfig(depth_filter=depth_filter.NO_FILTER)
+        return {
+            "phi_ms": _median_ms(evaluate_phi, maps, repeats),
+            "analytic_ms": _median_ms(lambda fr: analytic_affordance(_fresh(fr)), frames, repeats),
+            "analytic_raw_ms": _median_ms(lambda fr: analytic_affordance(fr, raw), frames, repeats),
+            "convnet_ms": _median_ms(AffordanceConvNet().eval().predict, frames, repeats),
+            "analytic_stage_ms": analytic_stages(frames, repeats),
+        } | preprocessing_timings(frames, repeats)
     finally:
         torch.set_num_threads(threads)
-    raw = AnalyticConfig(depth_filter=depth_filter.NO_FILTER)
-    return {
-        "phi_ms": _median_ms(evaluate_phi, maps, repeats),
-        "analytic_ms": _median_ms(lambda fr: analytic_affordance(_fresh(fr)), frames, repeats),
-        "analytic_raw_ms": _median_ms(lambda fr: analytic_affordance(fr, raw), frames, repeats),
-        "convnet_ms": convnet_ms,
-    } | preprocessing_timings(frames, repeats)
+        cv2.setNumThreads(cv_threads)
 
 
 #: The preprocessing variants :func:`sensor_steps` compares.

@@ -26,6 +26,7 @@ floor of the raw depth, m), ``filtered_noise_m`` (of the filtered depth) and ``p
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import cv2
@@ -115,32 +116,42 @@ def prepared(frame: RGBDFrame, config: DepthFilterConfig = DEFAULT_FILTER) -> RG
 
 
 def _prepare(frame: RGBDFrame, config: DepthFilterConfig) -> RGBDFrame:
-    depth = np.asarray(frame.depth, dtype=np.float32).copy()
-    depth[~(depth > 0) | ~(depth < np.inf)] = 0  # NaN, inf and 0: no reading
-    if config.remove_flying:
-        depth = remove_flying_pixels(depth, config.edge_jump_m, config.flying_tolerance_m)
+    depth = _readings(np.asarray(frame.depth, dtype=np.float32))
+    if config.remove_flying:  # in place: depth is this function's own copy (each copy costs a pass)
+        remove_flying_pixels(depth, config.edge_jump_m, config.flying_tolerance_m, in_place=True)
     if config.fill_holes:
-        depth = fill_holes(depth, config.edge_jump_m, config.max_hole_px)
+        fill_holes(depth, config.edge_jump_m, config.max_hole_px, in_place=True)
     meta: dict = {"prepared": True, "sensor": frame.meta.get("sensor")}
     noise, plane = 0.0, None
     if config.fit_table:
         raw = RGBDFrame(frame.rgb, depth, frame.intrinsics, frame.world_T_camera)
-        plane = fit_table_plane(raw, config)
+        points = _world_points(raw, config.plane_samples)
+        plane = _fit_plane(points, config)
         if plane is not None:
-            noise = plane_noise(raw, plane, config)
+            noise = _noise_about(points, plane)
             meta |= {"table_plane": plane, "depth_noise_m": noise}
     if config.smooth:
         eps = max(config.smooth_eps_min_m, config.smooth_eps_sigmas * noise)
-        depth = guided_smooth(depth, config.smooth_radius_px, eps)
+        depth = guided_smooth(depth, config.smooth_radius_px, eps, in_place=True)
     out = RGBDFrame(frame.rgb, depth, frame.intrinsics, frame.world_T_camera, frame.t, meta)
     if plane is not None:
         meta["filtered_noise_m"] = plane_noise(out, plane, config) if config.smooth else noise
     return out
 
 
-def remove_flying_pixels(depth: np.ndarray, edge_jump_m: float, tolerance_m: float) -> np.ndarray:
+def _readings(depth: np.ndarray) -> np.ndarray:
+    """A copy of ``depth`` (float32 HxW, m) with NaN, inf and values <= 0 set to 0 (no reading):
+    ``np.where((depth > 0) & (depth < inf), depth, 0)`` in three OpenCV passes (a fifth of the cost)."""
+    out = cv2.threshold(depth, 0, 0, cv2.THRESH_TOZERO)[1]  # <= 0 -> 0 (NaN stays)
+    cv2.threshold(out, float(np.finfo(np.float32).max), 0, cv2.THRESH_TOZERO_INV, dst=out)  # inf -> 0
+    cv2.patchNaNs(out, 0)
+    return out
+
+
+def remove_flying_pixels(depth: np.ndarray, edge_jump_m: float, tolerance_m: float, *,
+                         in_place: bool = False) -> np.ndarray:
     """``depth`` (float32 HxW, m, 0 = none) with the readings that lie between the two sides of a
-    depth edge set to 0 (step 1 of the module docstring)."""
+    depth edge set to 0 (step 1 of the module docstring); ``in_place``: ``depth`` itself, changed."""
     kernel = np.ones((3, 3), np.uint8)
     far = cv2.dilate(depth, kernel)
     near = cv2.erode(np.where(depth > 0, depth, np.float32(np.inf)), kernel)
@@ -148,17 +159,18 @@ def remove_flying_pixels(depth: np.ndarray, edge_jump_m: float, tolerance_m: flo
     z, lo, hi = depth.ravel()[edge], near.ravel()[edge], far.ravel()[edge]
     tolerance = np.maximum(np.float32(tolerance_m), np.float32(0.25) * (hi - lo))
     flying = edge[(z > 0) & (z - lo > tolerance) & (hi - z > tolerance)]
-    out = depth.copy()
+    out = depth if in_place else depth.copy()
     out.ravel()[flying] = 0
     return out
 
 
-def fill_holes(depth: np.ndarray, edge_jump_m: float, max_width_px: int) -> np.ndarray:
+def fill_holes(depth: np.ndarray, edge_jump_m: float, max_width_px: int, *, in_place: bool = False) -> np.ndarray:
     """``depth`` with its missing readings (0) filled along the image rows -- the baseline's direction,
     along which the projector's shadows run (step 2): a gap between two readings of one surface
     (closer than ``edge_jump_m``) is interpolated between them, a gap at a depth edge takes the
-    farther reading (the shadow lies on the background).  Gaps wider than ``max_width_px`` stay 0."""
-    out = depth.astype(np.float32, copy=True)
+    farther reading (the shadow lies on the background).  Gaps wider than ``max_width_px`` stay 0.
+    ``in_place``: ``depth`` (float32) itself, filled."""
+    out = depth if in_place else depth.astype(np.float32, copy=True)
     valid = out > 0
     w = out.shape[1]
     holes = np.flatnonzero(~valid)
@@ -202,9 +214,10 @@ def _nearest_reading(valid: np.ndarray, rows: np.ndarray, cols: np.ndarray, dire
     return found
 
 
-def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float) -> np.ndarray:
+def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float, *, in_place: bool = False) -> np.ndarray:
     """Self-guided filter of ``depth`` (float32 HxW, m, 0 = none; step 4): edge-preserving, O(1) per
-    pixel (box filters).  Missing readings stay 0 and do not pull their neighbours.
+    pixel (box filters).  Missing readings stay 0 and do not pull their neighbours.  ``in_place``:
+    ``depth`` is used up as scratch (the result is a new array either way).
 
     The filter's coefficients are computed at half resolution and interpolated back (He & Sun's
     "fast guided filter", 2015): the box windows are smooth, so little is lost, at a quarter of the cost.
@@ -214,10 +227,10 @@ def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float) -> np.ndarray
         return depth
     h, w = depth.shape
     centre = np.float32(np.median(depth[::8, ::8][valid[::8, ::8]])) if valid[::8, ::8].any() else np.float32(0)
-    missing = ~valid
-    i = depth - centre  # centred: float32 keeps the variance
-    i[missing] = 0
-    weight = valid.astype(np.float32)
+    weight = valid.view(np.uint8).astype(np.float32)
+    i = depth if in_place else depth.copy()
+    i -= centre  # centred: float32 keeps the variance
+    i *= weight  # 0 (or -0) where there is no reading
     half = (max(1, w // 2), max(1, h // 2))
     i_s, w_s = (cv2.resize(x, half, interpolation=cv2.INTER_AREA) for x in (i, weight))
     r = max(1, int(round(radius_px / 2)))
@@ -233,12 +246,11 @@ def guided_smooth(depth: np.ndarray, radius_px: int, eps_m: float) -> np.ndarray
     var = np.maximum(box(i_n * i_n * w_s) / count - mean * mean, 0)
     a = var / (var + np.float32(eps_m * eps_m))
     b = mean - a * mean
-    a_full = cv2.resize(box(a), (w, h), interpolation=cv2.INTER_LINEAR)
-    b_full = cv2.resize(box(b), (w, h), interpolation=cv2.INTER_LINEAR)
-    out = a_full * i
-    out += b_full
+    out = cv2.resize(box(a), (w, h), interpolation=cv2.INTER_LINEAR)
+    out *= i
+    out += cv2.resize(box(b), (w, h), interpolation=cv2.INTER_LINEAR)
     out += centre
-    out[missing] = 0
+    out *= weight  # missing readings stay 0
     return out
 
 
@@ -259,11 +271,14 @@ def fit_table_plane(frame: RGBDFrame, config: DepthFilterConfig = DEFAULT_FILTER
     """The table top: the near-horizontal plane with the most cloud points within
     ``plane_inlier_m`` (RANSAC over ``plane_samples`` points), refined by least squares on its
     inliers; None when the frame has too few readings."""
-    points = _world_points(frame, config.plane_samples)
+    return _fit_plane(_world_points(frame, config.plane_samples), config)
+
+
+def _fit_plane(points: np.ndarray, config: DepthFilterConfig) -> TablePlane | None:
+    """:func:`fit_table_plane` of the world points (N, 3)."""
     if len(points) < 50:
         return None
-    rng = np.random.default_rng(config.seed)
-    triples = points[rng.integers(0, len(points), (config.plane_hypotheses, 3))]
+    triples = points[_hypothesis_draws(config.seed, len(points), config.plane_hypotheses)]
     normals = np.cross(triples[:, 1] - triples[:, 0], triples[:, 2] - triples[:, 0])
     lengths = np.linalg.norm(normals, axis=1)
     ok = lengths > 1e-9
@@ -290,6 +305,16 @@ def fit_table_plane(frame: RGBDFrame, config: DepthFilterConfig = DEFAULT_FILTER
     return TablePlane(normal, offset, share, threshold)
 
 
+@functools.lru_cache(maxsize=64)
+def _hypothesis_draws(seed: int, points: int, hypotheses: int) -> np.ndarray:
+    """(hypotheses, 3) indices into ``points`` cloud points: the RANSAC's draws, seeded.  The same
+    seed and sizes give the same draws, so they are kept (making a Generator costs more than the
+    fit's arithmetic); read-only."""
+    draws = np.random.default_rng(seed).integers(0, points, (hypotheses, 3))
+    draws.flags.writeable = False
+    return draws
+
+
 def _robust_sigma(values: np.ndarray) -> float:
     """1.4826 x the median absolute deviation (the standard deviation of Gaussian values), 0 if empty."""
     if values.size == 0:
@@ -300,6 +325,10 @@ def _robust_sigma(values: np.ndarray) -> float:
 def plane_noise(frame: RGBDFrame, plane: TablePlane, config: DepthFilterConfig = DEFAULT_FILTER) -> float:
     """Robust standard deviation (1.4826 x median absolute residual) of the table's points about
     ``plane``, m: the depth noise floor at the table's range."""
-    points = _world_points(frame, config.plane_samples)
+    return _noise_about(_world_points(frame, config.plane_samples), plane)
+
+
+def _noise_about(points: np.ndarray, plane: TablePlane) -> float:
+    """:func:`plane_noise` of the world points (N, 3)."""
     residual = plane.height(points)
     return _robust_sigma(residual[np.abs(residual) < plane.inlier_m])
