@@ -145,7 +145,7 @@ class ExecutePush(StepBehaviour):
         frame, action = self.read(FRAME), self.read(PUSH_ACTION)
         self.write(PUSHES_SINCE_LIFT, self.read(PUSHES_SINCE_LIFT) + 1)
         start = table_point(frame, action.image_rc)
-        distance = push_distance_m(frame, action.image_rc)
+        distance = push_distance_m(action)
         services.emit("push", direction=int(action.direction), start=start[:2].round(4).tolist(),
                       distance=round(distance, 4))
         try:

@@ -166,6 +166,14 @@ def colour_edges(rgb: np.ndarray) -> np.ndarray:
     return edge
 
 
+def sample_stride(frame: RGBDFrame, cell: float = CELL) -> int:
+    """Every how many pixels the height map samples the frame: the most whose step on the table
+    (camera height over fx) stays within one ``cell`` -- 2 at 640 x 480 (2.4 mm < 3 mm), 1 at
+    320 x 240 -- so that every cell is sampled at any camera resolution."""
+    pixel_m = abs(float(frame.world_T_camera[2, 3])) / float(frame.intrinsics.fx)
+    return max(1, int(cell / pixel_m))
+
+
 def top_view(frame: RGBDFrame, lo: np.ndarray, hi: np.ndarray, cell: float = CELL) -> tuple[np.ndarray, np.ndarray]:
     """Top-down height map and colour-edge map over the world rectangle ``lo``..``hi`` ((x, y), m).
 
@@ -176,8 +184,9 @@ def top_view(frame: RGBDFrame, lo: np.ndarray, hi: np.ndarray, cell: float = CEL
     """
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     shape = tuple(int(np.ceil(v)) for v in (hi - lo) / cell)
-    points = frame.point_cloud()[::2, ::2].reshape(-1, 3)  # 2 px ~ 2.4 mm < one cell on the table
-    edges = colour_edges(frame.rgb[::2, ::2]).ravel()  # between the sampled pixels
+    stride = sample_stride(frame, cell)
+    points = frame.point_cloud()[::stride, ::stride].reshape(-1, 3)
+    edges = colour_edges(frame.rgb[::stride, ::stride]).ravel()  # between the sampled pixels
     ij = np.floor((points[:, :2] - lo) / cell)
     keep = np.isfinite(points[:, 2]) & np.all(ij >= 0, axis=1) & (ij[:, 0] < shape[0]) & (ij[:, 1] < shape[1])
     ij, z, edges = ij[keep].astype(np.int64), points[keep, 2].astype(np.float32), edges[keep]

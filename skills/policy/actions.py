@@ -1,8 +1,9 @@
 """The push action space: 8 directions x 32 x 32 start cells of the local patch.
 
 Paper, "Paralleled tiny U-Net": the robot pushes from one of 8 directions O_i = i * 45 deg
-(i = 0..7) over a fixed distance, half the local patch (64 image pixels, ~0.077 m on the table of
-the cell).  The network scores every (direction, cell) pair; a flat action index is
+(i = 0..7) over a fixed distance, half the local patch: ``PUSH_DISTANCE_M`` (~0.077 m) on the table
+whatever the camera's resolution (64 image pixels of the default camera at 640 x 480, 32 at
+320 x 240).  The network scores every (direction, cell) pair; a flat action index is
 
     a = direction * cells**2 + row * cells + col        (cells = 32, so 0 <= a < 8192)
 
@@ -25,14 +26,12 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from robots.camera_geometry import ray_plane_depth
-from robots.interface import RGBDFrame
-
-from .patch import HEIGHT_UNIT_M, PATCH_CELLS, PATCH_PX, TABLE_Z_M, Patch
+from .patch import HEIGHT_UNIT_M, PATCH_CELLS, PATCH_SIDE_M, Patch
 
 __all__ = [
     "NUM_ACTIONS",
     "NUM_DIRECTIONS",
+    "PUSH_DISTANCE_M",
     "PushAction",
     "action_mask",
     "decode_action",
@@ -49,6 +48,8 @@ __all__ = [
 NUM_DIRECTIONS = 8
 #: Size of the action space of the paper's patch: 8 x 32 x 32.
 NUM_ACTIONS = NUM_DIRECTIONS * PATCH_CELLS * PATCH_CELLS
+#: The push length on the table, metres: half the patch side (0.0773 m).
+PUSH_DISTANCE_M = PATCH_SIDE_M / 2
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,9 @@ class PushAction:
         image_rc: the push start pixel (row, col) in the full image (centre of the cell); may lie
             outside the image when the patch does (see :func:`action_mask`).
         angle_rad: world angle of the push in the table plane, from +x toward +y, radians.
-        distance_px: push length, image pixels (half the patch); metres via :func:`push_distance_m`.
+        distance_px: push length, image pixels (half the patch's side in pixels: depends on the
+            camera's resolution).
+        distance_m: push length on the table, metres (half the patch's side: does not).
     """
 
     index: int
@@ -71,6 +74,7 @@ class PushAction:
     image_rc: tuple[int, int]
     angle_rad: float
     distance_px: int
+    distance_m: float = PUSH_DISTANCE_M
 
 
 def encode_action(direction: int, row: int, col: int, cells: int = PATCH_CELLS) -> int:
@@ -97,6 +101,7 @@ def decode_action(index: int, patch: Patch) -> PushAction:
         image_rc=(image_row, image_col),
         angle_rad=push_angle_rad(direction),
         distance_px=patch.size_px // 2,
+        distance_m=patch.side_m / 2,
     )
 
 
@@ -107,7 +112,7 @@ def action_mask(patch: Patch) -> np.ndarray:
 
 #: Height above the table (m) from which a patch cell counts as occupied by an object (sensor noise is below it).
 OCCUPIED_HEIGHT_M = 0.01
-#: Cells (4.8 mm each in the cell's patch) the closed fingers reach to either side of the push line.
+#: Cells (4.8 mm each: the patch is in metres) the closed fingers reach to either side of the push line.
 FINGER_REACH_CELLS = 2
 
 
@@ -115,8 +120,8 @@ def push_touch_mask(patch: Patch, world_T_camera: np.ndarray, min_height_m: floa
                     reach_cells: int = FINGER_REACH_CELLS) -> np.ndarray:
     """bool (8 * cells**2,): True for the pushes that can touch something the patch shows.
 
-    A push sweeps the closed fingers from its start cell over half the patch (``size_px / 2`` image
-    pixels, ``cells / 2`` cells) along :func:`push_vector_image`; it can touch something when a cell
+    A push sweeps the closed fingers from its start cell over half the patch (``cells / 2`` cells)
+    along :func:`push_vector_image`; it can touch something when a cell
     within ``reach_cells`` of that path stands more than ``min_height_m`` above the table (the patch's
     height channel, in units of ``HEIGHT_UNIT_M``).  Path cells outside the patch count as empty (the
     patch is all the observation shows).  ``world_T_camera``: the pose of the camera the patch's
@@ -125,7 +130,7 @@ def push_touch_mask(patch: Patch, world_T_camera: np.ndarray, min_height_m: floa
     cells = patch.cells
     occupied = (patch.observation[3] * HEIGHT_UNIT_M > min_height_m).astype(np.uint8)
     occupied = cv2.dilate(occupied, np.ones((2 * reach_cells + 1,) * 2, np.uint8)).astype(bool)
-    steps = patch.size_px // 2 // patch.scale
+    steps = cells // 2
     rows, cols = np.mgrid[0:cells, 0:cells]
     masks = []
     for direction in range(NUM_DIRECTIONS):
@@ -167,16 +172,10 @@ def push_vector_image(direction: int, world_T_camera: np.ndarray) -> tuple[float
     return float(d_image[0] / norm), float(d_image[1] / norm)
 
 
-def push_distance_m(frame: RGBDFrame, start_rc: tuple[int, int], patch_px: int = PATCH_PX) -> float:
-    """The push length, half of ``patch_px`` image pixels, in metres on the table at ``start_rc``.
-
-    The scale is the one of the table plane under the start pixel (depth of the ray through
-    ``start_rc`` to the plane z = TABLE_Z_M, over fx), not of the object top seen there, so every
-    push travels the same distance on the table (0.077 m for the cell's camera).
-    """
-    row, col = start_rc
-    table_depth = float(ray_plane_depth(frame.intrinsics, frame.world_T_camera, row, col, TABLE_Z_M))
-    return (patch_px / 2) * table_depth / frame.intrinsics.fx
+def push_distance_m(action: PushAction) -> float:
+    """The push length of ``action`` on the table, metres: half its patch's side (``PUSH_DISTANCE_M``,
+    0.077 m, for every camera resolution and mount height)."""
+    return float(action.distance_m)
 
 
 def sample_action(allowed: np.ndarray, rng: np.random.Generator) -> int:

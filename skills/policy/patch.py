@@ -1,8 +1,13 @@
 """The local patch around the lift point p_M: the observation of the push Q-network.
 
 Paper, "Local patch": crop the RGB-D frame 128 x 128 px around p_M = argmax(I_aff) and resize it
-to 32 x 32 (a quarter of the resolution).  With the cell's camera (0.70 m over the table,
-fx ~ 579 px) the crop covers about 0.155 m of table, one cell 4 px ~ 4.8 mm.
+to 32 x 32 (a quarter of the resolution).  The cell keeps the patch in metres, not pixels: it is
+``PATCH_SIDE_M`` of table (the paper's 128 px seen by the default camera, 0.70 m over the table
+with fx ~ 579 px at 640 x 480: about 0.155 m, one cell ~ 4.8 mm), converted to image pixels with
+the frame's intrinsics and the depth of the table under p_M.  So a policy trained at one camera
+resolution (``cell.camera.width/height``) or mount height sees the same table area, in the same
+32 x 32 cells, at another: 128 px -> 4 px per cell at 640 x 480, 64 px -> 2 px per cell at
+320 x 240.  The crop's side is rounded to whole pixels (at most half a pixel off).
 
 The observation has ``NUM_CHANNELS`` = 5 float32 channels, in the order of ``CHANNELS``:
 
@@ -24,8 +29,9 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from robots.camera_geometry import world_height_of_depth
+from robots.camera_geometry import ray_plane_depth, world_height_of_depth
 from robots.interface import RGBDFrame
+from robots.layout import CameraMount
 
 __all__ = [
     "CHANNELS",
@@ -33,14 +39,16 @@ __all__ = [
     "NUM_CHANNELS",
     "PATCH_CELLS",
     "PATCH_PX",
+    "PATCH_SIDE_M",
     "TABLE_Z_M",
     "Patch",
     "extract_patch",
+    "patch_side_px",
 ]
 
 IntOrArray = int | np.ndarray
 
-#: Side of the crop around p_M, image pixels (paper: 128).
+#: Side of the paper's crop around p_M, image pixels of the default camera at 640 x 480 (paper: 128).
 PATCH_PX = 128
 #: Side of the observation, cells (paper: 32 = 128 / 4).
 PATCH_CELLS = 32
@@ -48,6 +56,10 @@ CHANNELS = ("red", "green", "blue", "height", "affordance")
 NUM_CHANNELS = len(CHANNELS)
 #: World z of the table top, metres (robots/layout.py: the world origin is on the table top).
 TABLE_Z_M = 0.0
+_PAPER_CAMERA = CameraMount()  # 640 x 480, fov_y 45 deg, 0.70 m over the table
+#: Side of the crop on the table, metres: ``PATCH_PX`` pixels of the default camera at the table's
+#: depth (0.1546 m); the committed Q-network was trained on this area.
+PATCH_SIDE_M = PATCH_PX * _PAPER_CAMERA.height / float(_PAPER_CAMERA.intrinsics_matrix()[0, 0])
 #: The height channel is the height above the table divided by this, metres.
 HEIGHT_UNIT_M = 0.1
 
@@ -60,16 +72,19 @@ class Patch:
         observation: float32 (NUM_CHANNELS, cells, cells), channels as in ``CHANNELS``.
         origin_rc: image pixel (row, col) of the crop's top-left corner; negative or beyond the
             image where the crop leaves it.
-        scale: image pixels per cell along each axis (``patch_px // out_px``, 4 in the paper).
+        scale: image pixels per cell along each axis (crop side / cells: 4.0 for the default camera
+            at 640 x 480, 2.0 at 320 x 240; not always whole).
         center_rc: image pixel (row, col) the crop is centred on (p_M).
         image_shape: (height, width) of the frame, pixels.
+        side_m: side of the crop on the table, metres (``PATCH_SIDE_M`` unless asked otherwise).
     """
 
     observation: np.ndarray
     origin_rc: tuple[int, int]
-    scale: int
+    scale: float
     center_rc: tuple[int, int]
     image_shape: tuple[int, int]
+    side_m: float = PATCH_SIDE_M
 
     @property
     def cells(self) -> int:
@@ -79,17 +94,23 @@ class Patch:
     @property
     def size_px(self) -> int:
         """Side of the crop, image pixels."""
-        return self.scale * self.cells
+        return int(round(self.scale * self.cells))
+
+    @property
+    def cell_m(self) -> float:
+        """Side of one cell on the table, metres (~4.8 mm for ``PATCH_SIDE_M``)."""
+        return self.side_m / self.cells
 
     def cell_center_rc(self, row: IntOrArray, col: IntOrArray) -> tuple[IntOrArray, IntOrArray]:
         """Image pixel (row, col) at the centre of cell (``row``, ``col``) (ints or int arrays).
 
-        The centre of a ``scale``-wide cell falls between pixels; this is the pixel just below and
-        right of it (half a pixel, ~0.6 mm, off).
+        The centre of a cell an even number of pixels wide falls between pixels; this is the pixel
+        just below and right of it (half a pixel, ~0.6 mm at 640 x 480, off).
         """
         r0, c0 = self.origin_rc
-        half = self.scale // 2
-        return r0 + row * self.scale + half, c0 + col * self.scale + half
+        r = np.floor(r0 + (np.asarray(row) + 0.5) * self.scale).astype(int)
+        c = np.floor(c0 + (np.asarray(col) + 0.5) * self.scale).astype(int)
+        return (int(r), int(c)) if r.ndim == 0 and c.ndim == 0 else (r, c)
 
     def valid_cells(self) -> np.ndarray:
         """bool (cells, cells): True where the cell's centre pixel lies inside the image."""
@@ -102,20 +123,21 @@ def extract_patch(
     frame: RGBDFrame,
     affordance: np.ndarray,
     center_rc: tuple[int, int],
-    patch_px: int = PATCH_PX,
+    side_m: float = PATCH_SIDE_M,
     out_px: int = PATCH_CELLS,
 ) -> Patch:
-    """Crop ``patch_px`` x ``patch_px`` image pixels around ``center_rc`` and resize to ``out_px``.
+    """Crop ``side_m`` x ``side_m`` metres of table around ``center_rc`` and resize to ``out_px`` cells.
 
     Args:
         frame: the capture (rgb uint8 HxWx3, depth float32 HxW metres).
         affordance: float HxW in [0, 1], the affordance map of ``frame``.
         center_rc: image pixel (row, col) of p_M; must lie inside the image.
-        patch_px: side of the crop, pixels; a multiple of ``out_px``.
+        side_m: side of the crop on the table plane, metres; :func:`patch_side_px` converts it.
         out_px: side of the observation, cells.
 
     Returns:
-        The :class:`Patch`; the resize averages each ``scale`` x ``scale`` block (cv2.INTER_AREA).
+        The :class:`Patch`; the resize averages the pixels of each cell (cv2.INTER_AREA: exactly
+        each ``scale`` x ``scale`` block where the crop is a whole multiple of ``out_px``).
     """
     h, w = frame.shape
     if affordance.shape != (h, w):
@@ -123,8 +145,7 @@ def extract_patch(
     row, col = int(center_rc[0]), int(center_rc[1])
     if not (0 <= row < h and 0 <= col < w):
         raise ValueError(f"patch centre (row, col) = {(row, col)} lies outside the {h}x{w} image")
-    if patch_px % out_px:
-        raise ValueError(f"patch_px ({patch_px}) must be a multiple of out_px ({out_px})")
+    patch_px = patch_side_px(frame, (row, col), side_m)
 
     r0, c0 = row - patch_px // 2, col - patch_px // 2
     rows = slice(max(r0, 0), min(r0 + patch_px, h))
@@ -136,14 +157,31 @@ def extract_patch(
     crop[inside + (3,)] = _filled_height(frame, rows, cols) / HEIGHT_UNIT_M
     crop[inside + (4,)] = np.nan_to_num(affordance[rows, cols], nan=0.0)
 
-    small = cv2.resize(crop, (out_px, out_px), interpolation=cv2.INTER_AREA)
+    # cv2 resizes at most 4 channels at a non-whole ratio: colour and height + affordance apart
+    small = np.concatenate([cv2.resize(crop[..., part], (out_px, out_px), interpolation=cv2.INTER_AREA).reshape(
+        out_px, out_px, -1) for part in (slice(0, 3), slice(3, NUM_CHANNELS))], axis=-1)
     return Patch(
         observation=np.ascontiguousarray(small.transpose(2, 0, 1), dtype=np.float32),
         origin_rc=(r0, c0),
-        scale=patch_px // out_px,
+        scale=patch_px / out_px,
         center_rc=(row, col),
         image_shape=(h, w),
+        side_m=float(side_m),
     )
+
+
+def patch_side_px(frame: RGBDFrame, center_rc: tuple[int, int], side_m: float = PATCH_SIDE_M) -> int:
+    """Side (whole image pixels, >= 1) of ``side_m`` metres of table seen around ``center_rc``.
+
+    The scale is the table plane's under the pixel (depth of its ray to z = ``TABLE_Z_M`` over fx),
+    not the object top's seen there, so every patch covers the same table area: 128 px for the
+    default camera at 640 x 480, 64 px at 320 x 240.
+    """
+    if not side_m > 0:
+        raise ValueError(f"patch side must be > 0 m, got {side_m}")
+    row, col = center_rc
+    table_depth = float(ray_plane_depth(frame.intrinsics, frame.world_T_camera, row, col, TABLE_Z_M))
+    return max(1, int(round(side_m * frame.intrinsics.fx / table_depth)))
 
 
 def _filled_height(frame: RGBDFrame, rows: slice, cols: slice) -> np.ndarray:

@@ -62,9 +62,9 @@ def test_direction_convention_in_world_and_image(make_frame):
         np.testing.assert_allclose(moved, push_vector_world(direction), atol=1e-9)
 
 
-def test_push_distance_is_half_the_patch_on_the_table(make_frame):
+def test_push_distance_is_half_the_patch_on_the_table(make_frame, centred_patch):
     frame = make_frame()  # the box top under (240, 320) must not change the distance
-    distance = push_distance_m(frame, (240, 320))
+    distance = push_distance_m(decode_action(0, centred_patch))
     assert distance == pytest.approx(64 * 0.70 / frame.intrinsics.fx)
     assert distance == pytest.approx(0.0774, abs=5e-4)
     start = frame.deproject(240, 320, depth=0.70)

@@ -73,5 +73,5 @@ def test_bad_inputs_are_refused_with_a_reason(make_frame, affordance_at):
         extract_patch(frame, affordance_at((0, 0)), (480, 10))
     with pytest.raises(ValueError, match="affordance map"):
         extract_patch(frame, np.zeros((10, 10)), (240, 320))
-    with pytest.raises(ValueError, match="multiple"):
-        extract_patch(frame, affordance_at((0, 0)), (240, 320), patch_px=100)
+    with pytest.raises(ValueError, match="patch side"):
+        extract_patch(frame, affordance_at((0, 0)), (240, 320), side_m=0.0)

@@ -1,0 +1,163 @@
+"""Does the cell decide the same at a lower camera resolution?  640 x 480 against 320 x 240.
+
+Run from the repository root: ``python benchmarks/resolution.py [--maps N] [--seed S]``.  Each of N
+scenes is drawn from the procedural generators (``cell.envs.scenes``, source ``procedural``,
+seeded; never the shipped scenario files) and built twice, once per resolution
+(``cell.camera.width/height``; same scene, same seed, same camera pose).  The first capture of each
+goes through the decision of the paper's tree (the skills its behaviours call:
+``ScoreAffordance`` -> ``EvaluatePhi`` -> ``ChooseLiftPoint`` / ``ChoosePush``): the analytic
+affordance map inside the workspace, Φ and p_M, then the lift point (where Φ passes at 640 x 480)
+and the push of the committed DQN (where it does not).  Everything runs on one core
+(``torch.set_num_threads(1)``).
+
+The last line is one JSON object:
+
+- ``lift_point_agreement``: the fraction of maps whose lift points at both resolutions lie on the
+  same object (the simulator's ground truth: the body a short ray along the lift point's normal
+  hits) and within ``LIFT_TOLERANCE_M`` of each other; every map counts (a lift point is computed
+  at p_M whatever Φ says), a map without one at either resolution counts as a disagreement;
+- ``lift_same_object``: the fraction on the same object alone; ``lift_distance_mm_median``;
+- ``push_agreement``: among the maps where Φ is below the threshold at 640 x 480, the fraction
+  whose DQN push has the same direction at 320 x 240; ``push_start_agreement``: same direction and
+  start points within ``PUSH_TOLERANCE_M`` on the table; ``n_push_maps``;
+- ``phi_agreement``: the fraction of maps where both resolutions make the same lift-or-push call;
+- ``decision_ms_by_resolution``: the decision without the capture (map, Φ, lift point, patch,
+  Q-network), ms, median over the maps; ``capture_ms_by_resolution``: the capture, ms (median);
+- ``n_maps``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from cell.cell import Cell  # noqa: E402
+from cell.envs.scenes import procedural_source  # noqa: E402
+from cell.scenario import Scenario  # noqa: E402
+from skills.grasp import GraspError, lift_point_from_pixel  # noqa: E402
+from skills.perception.phi import evaluate_phi  # noqa: E402
+from skills.workspace import table_point, workspace_mask  # noqa: E402
+
+#: The cell's resolution and the decision resolution compared with it, (width, height) px.
+RESOLUTIONS = ((640, 480), (320, 240))
+#: Lift points closer than this (and on the same object) agree, m.
+LIFT_TOLERANCE_M = 0.01
+#: Push start points closer than this on the table (and of the same direction) agree, m.
+PUSH_TOLERANCE_M = 0.02
+
+
+def at_resolution(scenario: Scenario, width: int, height: int) -> Scenario:
+    """``scenario`` with its camera rendering width x height pixels (``cell.camera.width/height``)."""
+    return replace(scenario, cell=replace(scenario.cell, camera=replace(scenario.cell.camera, width=width,
+                                                                        height_px=height)))
+
+
+def body_under(cell: Cell, position: np.ndarray, normal: np.ndarray) -> str | None:
+    """Name of the object whose surface holds ``position`` (world, m): the first body a 2 cm ray along
+    ``-normal`` through it hits (simulator ground truth), None for the table, a bin or nothing."""
+    start, end = position + 0.01 * normal, position - 0.01 * normal
+    hit = pb.rayTest(start.tolist(), end.tolist(), physicsClientId=cell.sim.world.client)[0]
+    return cell.sim.object_at(hit[0]) if hit[0] >= 0 else None
+
+
+def decide(cell: Cell, frame, rng: np.random.Generator) -> dict:
+    """The tree's decision on ``frame``: map, Φ, lift point at p_M and, where Φ does not pass, the push."""
+    services, geometry = cell.services, cell.robot.hand.geometry
+    affordance = services.affordance(frame) * workspace_mask(frame, services.layout)  # ScoreAffordance
+    phi = evaluate_phi(affordance, services.phi, frame)  # EvaluatePhi
+    lift = None
+    if phi.p_max is not None:  # ChooseLiftPoint
+        try:
+            lift = lift_point_from_pixel(frame, phi.p_max, geometry.cup_radius, geometry.max_seal_angle)
+        except GraspError:
+            lift = None
+    push = None
+    if not phi.above_threshold and phi.p_max is not None:  # ChoosePush
+        push = services.policy.choose(frame, affordance, phi.p_max, rng)
+    return {"phi": phi, "lift": lift, "push": push}
+
+
+def compare_map(scenario: Scenario, seed: int) -> dict:
+    """Both resolutions' decisions on the first capture of ``scenario``, and their timings (ms)."""
+    decisions, decision_ms, capture_ms = [], [], []
+    for width, height in RESOLUTIONS:
+        with Cell(at_resolution(scenario, width, height), seed=seed, policy="dqn", protocol="paper-sim") as cell:
+            start = time.perf_counter()
+            frame = cell.robot.camera.capture()
+            capture_ms.append((time.perf_counter() - start) * 1e3)
+            if frame.shape != (height, width):
+                raise RuntimeError(f"the camera rendered {frame.shape}, not {(height, width)}")
+            start = time.perf_counter()
+            decision = decide(cell, frame, np.random.default_rng(seed))
+            decision_ms.append((time.perf_counter() - start) * 1e3)
+            lift = decision["lift"]
+            decision["object"] = body_under(cell, lift.position, lift.normal) if lift is not None else None
+            push = decision["push"]
+            decision["push_start"] = table_point(frame, push.image_rc)[:2] if push is not None else None
+            decisions.append(decision)
+    full, low = decisions
+    result = {"decision_ms": decision_ms, "capture_ms": capture_ms, "lift_agrees": False, "same_object": False,
+              "lift_distance_m": None, "same_call": full["phi"].above_threshold == low["phi"].above_threshold,
+              "push": None}
+    if full["lift"] is not None and low["lift"] is not None:
+        distance = float(np.linalg.norm(full["lift"].position - low["lift"].position))
+        same = full["object"] is not None and full["object"] == low["object"]
+        result.update(lift_distance_m=distance, same_object=same, lift_agrees=same and distance <= LIFT_TOLERANCE_M)
+    if full["push"] is not None:
+        same_direction = low["push"] is not None and low["push"].direction == full["push"].direction
+        start_m = float(np.linalg.norm(full["push_start"] - low["push_start"])) if low["push"] is not None else None
+        result["push"] = {"same_direction": same_direction,
+                          "same_start": same_direction and start_m is not None and start_m <= PUSH_TOLERANCE_M}
+    return result
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--maps", type=int, default=40, help="scenes compared (default 40)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first scene (default 0)")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    source = procedural_source("procedural")
+    results = []
+    for k in range(args.maps):
+        seed = args.seed + k
+        scenario = source.sample(np.random.default_rng(seed))
+        result = compare_map(scenario, seed)
+        results.append(result)
+        push = result["push"]
+        print(f"map {k:3d} {scenario.name:24s} lift {'same' if result['lift_agrees'] else 'DIFF'} "
+              f"({result['lift_distance_m'] * 1e3 if result['lift_distance_m'] is not None else float('nan'):5.1f} mm)"
+              f"  push {'-' if push is None else ('same' if push['same_direction'] else 'DIFF')}", flush=True)
+    n = len(results)
+    pushes = [r["push"] for r in results if r["push"] is not None]
+    distances = [r["lift_distance_m"] for r in results if r["lift_distance_m"] is not None]
+    out = {
+        "lift_point_agreement": round(sum(r["lift_agrees"] for r in results) / n, 3),
+        "lift_same_object": round(sum(r["same_object"] for r in results) / n, 3),
+        "lift_distance_mm_median": round(statistics.median(distances) * 1e3, 2) if distances else None,
+        "push_agreement": round(sum(p["same_direction"] for p in pushes) / len(pushes), 3) if pushes else None,
+        "push_start_agreement": round(sum(p["same_start"] for p in pushes) / len(pushes), 3) if pushes else None,
+        "n_push_maps": len(pushes),
+        "phi_agreement": round(sum(r["same_call"] for r in results) / n, 3),
+        "decision_ms_by_resolution": {f"{w}x{h}": round(statistics.median(r["decision_ms"][i] for r in results), 1)
+                                      for i, (w, h) in enumerate(RESOLUTIONS)},
+        "capture_ms_by_resolution": {f"{w}x{h}": round(statistics.median(r["capture_ms"][i] for r in results), 1)
+                                     for i, (w, h) in enumerate(RESOLUTIONS)},
+        "n_maps": n,
+    }
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
