@@ -13,10 +13,13 @@ and the push of the committed DQN (where it does not).  Everything runs on one c
 The last line is one JSON object:
 
 - ``lift_point_agreement``: the fraction of maps whose lift points at both resolutions lie on the
-  same object (the simulator's ground truth: the body a short ray along the lift point's normal
-  hits) and within ``LIFT_TOLERANCE_M`` of each other; every map counts (a lift point is computed
-  at p_M whatever Φ says), a map without one at either resolution counts as a disagreement;
-- ``lift_same_object``: the fraction on the same object alone; ``lift_distance_mm_median``;
+  same object (the simulator's ground truth, :func:`bodies_under`: the objects short rays along the
+  lift point's normal hit, through it and ``SEAM_RADIUS_M`` around it -- a point on the seam of two
+  touching objects lies on both) and within ``LIFT_TOLERANCE_M`` of each other; every map counts (a
+  lift point is computed at p_M whatever Φ says), a map without one at either resolution counts as
+  a disagreement;
+- ``lift_same_object``: the fraction on the same object alone; ``lift_same_body_strict``: the same
+  object by the one ray through the point; ``lift_distance_mm_median``;
 - ``push_agreement``: among the maps where Φ is below the threshold at 640 x 480, the fraction
   whose DQN push has the same direction at 320 x 240; ``push_start_agreement``: same direction and
   start points within ``PUSH_TOLERANCE_M`` on the table; ``n_push_maps``;
@@ -53,6 +56,8 @@ from skills.workspace import table_point, workspace_mask  # noqa: E402
 RESOLUTIONS = ((640, 480), (320, 240))
 #: Lift points closer than this (and on the same object) agree, m.
 LIFT_TOLERANCE_M = 0.01
+#: A lift point lies on every object within this distance of it on the surface (seams of touching objects), m.
+SEAM_RADIUS_M = 0.002
 #: Push start points closer than this on the table (and of the same direction) agree, m.
 PUSH_TOLERANCE_M = 0.02
 
@@ -63,11 +68,25 @@ def at_resolution(scenario: Scenario, width: int, height: int) -> Scenario:
                                                                         height_px=height)))
 
 
+def bodies_under(cell: Cell, position: np.ndarray, normal: np.ndarray, radius: float = SEAM_RADIUS_M) -> set[str]:
+    """Names of the objects whose surface holds ``position`` (world, m), the simulator's ground truth:
+    the bodies hit by 2 cm rays along ``-normal`` through it and through 8 points ``radius`` around
+    it (a point on the seam of two touching objects lies on both); the table and bins are left out."""
+    normal = np.asarray(normal, float)
+    u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    offsets = [np.zeros(3)] + [radius * (np.cos(a) * u + np.sin(a) * v) for a in np.linspace(0, 2 * np.pi, 8, False)]
+    starts = [(position + o + 0.01 * normal).tolist() for o in offsets]
+    ends = [(position + o - 0.01 * normal).tolist() for o in offsets]
+    hits = pb.rayTestBatch(starts, ends, physicsClientId=cell.sim.world.client)
+    return {name for name in (cell.sim.object_at(h[0]) for h in hits if h[0] >= 0) if name is not None}
+
+
 def body_under(cell: Cell, position: np.ndarray, normal: np.ndarray) -> str | None:
-    """Name of the object whose surface holds ``position`` (world, m): the first body a 2 cm ray along
-    ``-normal`` through it hits (simulator ground truth), None for the table, a bin or nothing."""
-    start, end = position + 0.01 * normal, position - 0.01 * normal
-    hit = pb.rayTest(start.tolist(), end.tolist(), physicsClientId=cell.sim.world.client)[0]
+    """The one object a 2 cm ray along ``-normal`` through ``position`` hits (None: table, bin, nothing)."""
+    hit = pb.rayTest((position + 0.01 * normal).tolist(), (position - 0.01 * normal).tolist(),
+                     physicsClientId=cell.sim.world.client)[0]
     return cell.sim.object_at(hit[0]) if hit[0] >= 0 else None
 
 
@@ -103,17 +122,19 @@ def compare_map(scenario: Scenario, seed: int) -> dict:
             decision_ms.append((time.perf_counter() - start) * 1e3)
             lift = decision["lift"]
             decision["object"] = body_under(cell, lift.position, lift.normal) if lift is not None else None
+            decision["objects"] = bodies_under(cell, lift.position, lift.normal) if lift is not None else set()
             push = decision["push"]
             decision["push_start"] = table_point(frame, push.image_rc)[:2] if push is not None else None
             decisions.append(decision)
     full, low = decisions
     result = {"decision_ms": decision_ms, "capture_ms": capture_ms, "lift_agrees": False, "same_object": False,
-              "lift_distance_m": None, "same_call": full["phi"].above_threshold == low["phi"].above_threshold,
-              "push": None}
+              "same_body_strict": False, "lift_distance_m": None, "push": None,
+              "same_call": full["phi"].above_threshold == low["phi"].above_threshold}
     if full["lift"] is not None and low["lift"] is not None:
         distance = float(np.linalg.norm(full["lift"].position - low["lift"].position))
-        same = full["object"] is not None and full["object"] == low["object"]
-        result.update(lift_distance_m=distance, same_object=same, lift_agrees=same and distance <= LIFT_TOLERANCE_M)
+        same = bool(full["objects"] & low["objects"])
+        result.update(lift_distance_m=distance, same_object=same, lift_agrees=same and distance <= LIFT_TOLERANCE_M,
+                      same_body_strict=full["object"] is not None and full["object"] == low["object"])
     if full["push"] is not None:
         same_direction = low["push"] is not None and low["push"].direction == full["push"].direction
         start_m = float(np.linalg.norm(full["push_start"] - low["push_start"])) if low["push"] is not None else None
@@ -145,6 +166,7 @@ def main(argv: list[str] | None = None) -> None:
     out = {
         "lift_point_agreement": round(sum(r["lift_agrees"] for r in results) / n, 3),
         "lift_same_object": round(sum(r["same_object"] for r in results) / n, 3),
+        "lift_same_body_strict": round(sum(r["same_body_strict"] for r in results) / n, 3),
         "lift_distance_mm_median": round(statistics.median(distances) * 1e3, 2) if distances else None,
         "push_agreement": round(sum(p["same_direction"] for p in pushes) / len(pushes), 3) if pushes else None,
         "push_start_agreement": round(sum(p["same_start"] for p in pushes) / len(pushes), 3) if pushes else None,
