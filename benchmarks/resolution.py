@@ -22,7 +22,9 @@ The last line is one JSON object:
   object by the one ray through the point; ``lift_distance_mm_median``;
 - ``push_agreement``: among the maps where Φ is below the threshold at 640 x 480, the fraction
   whose DQN push has the same direction at 320 x 240; ``push_start_agreement``: same direction and
-  start points within ``PUSH_TOLERANCE_M`` on the table; ``n_push_maps``;
+  start points within ``PUSH_TOLERANCE_M`` on the table; ``push_agreement_where_lift_agrees``: the
+  direction agreement where both patches are centred on the same lift point (the patch and the
+  network alone, without the map's choice of p_M); ``n_push_maps``;
 - ``phi_agreement``: the fraction of maps where both resolutions make the same lift-or-push call;
 - ``decision_ms_by_resolution``: the decision without the capture (map, Φ, lift point, patch,
   Q-network), ms, median over the maps; ``capture_ms_by_resolution``: the capture, ms (median);
@@ -162,6 +164,7 @@ def main(argv: list[str] | None = None) -> None:
               f"  push {'-' if push is None else ('same' if push['same_direction'] else 'DIFF')}", flush=True)
     n = len(results)
     pushes = [r["push"] for r in results if r["push"] is not None]
+    same = [r["push"]["same_direction"] for r in results if r["push"] is not None and r["lift_agrees"]]
     distances = [r["lift_distance_m"] for r in results if r["lift_distance_m"] is not None]
     out = {
         "lift_point_agreement": round(sum(r["lift_agrees"] for r in results) / n, 3),
@@ -170,6 +173,7 @@ def main(argv: list[str] | None = None) -> None:
         "lift_distance_mm_median": round(statistics.median(distances) * 1e3, 2) if distances else None,
         "push_agreement": round(sum(p["same_direction"] for p in pushes) / len(pushes), 3) if pushes else None,
         "push_start_agreement": round(sum(p["same_start"] for p in pushes) / len(pushes), 3) if pushes else None,
+        "push_agreement_where_lift_agrees": round(statistics.mean(same), 3) if same else None,
         "n_push_maps": len(pushes),
         "phi_agreement": round(sum(r["same_call"] for r in results) / n, 3),
         "decision_ms_by_resolution": {f"{w}x{h}": round(statistics.median(r["decision_ms"][i] for r in results), 1)
