@@ -75,3 +75,19 @@ def test_bad_inputs_are_refused_with_a_reason(make_frame, affordance_at):
         extract_patch(frame, np.zeros((10, 10)), (240, 320))
     with pytest.raises(ValueError, match="patch side"):
         extract_patch(frame, affordance_at((0, 0)), (240, 320), side_m=0.0)
+
+
+def test_the_patch_side_is_metres_on_the_table_for_any_resolution_and_mount(make_frame):
+    from robots.layout import CameraMount
+    from skills.policy.patch import PATCH_SIDE_M, patch_side_px
+
+    assert PATCH_SIDE_M == pytest.approx(0.1546, abs=1e-4)
+    for mount, side_px in ((CameraMount(), 128), (CameraMount(width=320, height_px=240), 64),
+                           (CameraMount(width=160, height_px=120), 32), (CameraMount(height=1.0), 90)):
+        frame = make_frame(boxes=(), mount=mount)
+        centre = (mount.height_px // 2, mount.width // 2)
+        assert patch_side_px(frame, centre) == side_px  # 0.1546 m * fx / table depth, rounded
+        patch = extract_patch(frame, np.zeros(frame.shape, np.float32), centre)
+        assert patch.observation.shape == (NUM_CHANNELS, 32, 32) and patch.size_px == side_px
+        corners = [frame.deproject(*patch.cell_center_rc(i, j), depth=mount.height) for i, j in ((0, 0), (31, 31))]
+        assert np.linalg.norm(corners[1] - corners[0]) / np.sqrt(2) == pytest.approx(31 / 32 * PATCH_SIDE_M, rel=0.03)
