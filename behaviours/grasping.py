@@ -65,23 +65,19 @@ class BeginLift(CellBehaviour):
         return Status.SUCCESS
 
 
-class OpenFingers(StepBehaviour):
-    def make_step(self) -> Step:
-        return self.services.grasp.prepare()
-
-
 class MoveToLiftPoint(StepBehaviour):
-    """Go above the lift point (rod retracted) and descend along the approach axis."""
+    """Open the fingers, go above the lift point and descend along the approach axis without
+    stopping in between, the rod extending during the descent to just short of the surface
+    (:meth:`skills.grasp.GraspSkill.approach`)."""
 
     reads = (LIFT_POINT,)
 
     def make_step(self) -> Step:
-        grasp, lift = self.services.grasp, self.read(LIFT_POINT)
-        return SequenceStep("move to the lift point", [grasp.move_above(lift), grasp.descend(lift)])
+        return self.services.grasp.approach(self.read(LIFT_POINT))
 
 
 class ExtendSuction(StepBehaviour):
-    """Extend the push rod until the cup touches the surface."""
+    """Extend the push rod the rest of the way until the cup touches the surface."""
 
     def make_step(self) -> Step:
         return self.services.grasp.extend_rod()
@@ -99,24 +95,15 @@ class CheckSeal(StepBehaviour):
         return self.services.grasp.check_seal()
 
 
-class RetractRod(StepBehaviour):
-    """Pull the sealed object up between the fingers."""
-
-    def make_step(self) -> Step:
-        return self.services.grasp.retract_rod()
-
-
-class CloseFingers(StepBehaviour):
-    def make_step(self) -> Step:
-        return self.services.grasp.close_fingers()
-
-
 class Lift(StepBehaviour):
-    """Raise the held object clear of the clutter and check it is still held."""
+    """Pull the sealed object up between the fingers while lifting it clear of the clutter, close
+    the fingers once it is between them, and check it is still held
+    (:meth:`skills.grasp.GraspSkill.lift_and_grip`); the arm passes the top of the lift at speed
+    into the carry (:class:`MoveToBin`)."""
 
     def make_step(self) -> Step:
         grasp = self.services.grasp
-        return SequenceStep("lift", [grasp.lift(), grasp.check_held()])
+        return SequenceStep("lift", [grasp.lift_and_grip(), grasp.check_held()])
 
 
 class LiftSucceeded(CellBehaviour):

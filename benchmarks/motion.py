@@ -8,11 +8,14 @@ Run from the repository root: ``python benchmarks/motion.py``.  The last line is
 - ``fk_err_mm``: largest Pinocchio-vs-PyBullet tool-frame error over random configurations, mm;
 - ``pick_sim_s``: simulated time of one steady-state pick-and-place cycle of an isolated box with
   a 0.5 m carry — from above a bin, pick, carry to the other bin, release — with the production
-  limits (``MotionLimits.fast()``), s (target <= 3.0);
-- ``time_optimal_ratio``: executed time of the arm segments over the sum of their Ruckig
-  time-optimal durations (target <= 1.15);
+  limits (``MotionLimits.fast()``), s (target <= 2.5); the arm passes its via points at speed and
+  the hand moves during the arm's motions where that is safe (``skills.grasp``, *Cycle time*);
+- ``picks_per_hour``: 3600 / ``pick_sim_s`` (target >= 1440);
+- ``time_optimal_ratio``: executed time of the arm segments (each to its via point or its end)
+  over the sum of their Ruckig time-optimal durations (target <= 1.15);
 - ``pick_wall_s``: wall time of that cycle, headless, s (target <= 0.25);
-- ``pick_steps``: the cycle's steps and their simulated durations, s.
+- ``pick_steps``: the cycle's steps and their simulated durations, s (a step that runs motions
+  together is one entry).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from robots.pybullet import ObjectSpec, build_sim_cell  # noqa: E402
 from skills.grasp import GraspSkill, lift_point_from_pixel  # noqa: E402
 from skills.kinematics import Kinematics  # noqa: E402
 from skills.motion import ArmMotions, pose  # noqa: E402
-from skills.steps import ArmMotionStep, run_steps  # noqa: E402
+from skills.steps import ArmMotionStep, ParallelStep, SequenceStep, Step, run_steps  # noqa: E402
 from skills.trajectory import MotionLimits  # noqa: E402
 
 
@@ -84,6 +87,17 @@ def fk_err_mm(kin: Kinematics, n: int = 100) -> float:
         pb.disconnect(client)
 
 
+def arm_motions(steps: list[Step]) -> list[ArmMotionStep]:
+    """The arm motion steps in ``steps``, inside sequences and parallel steps too."""
+    found: list[ArmMotionStep] = []
+    for step in steps:
+        if isinstance(step, ArmMotionStep):
+            found.append(step)
+        elif isinstance(step, SequenceStep | ParallelStep):
+            found.extend(arm_motions(list(step.steps)))
+    return found
+
+
 def pick_cycle(kin: Kinematics) -> dict:
     box = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.5, 0.0, None))
     cell = build_sim_cell(objects=[box])
@@ -107,11 +121,12 @@ def pick_cycle(kin: Kinematics) -> dict:
         (state,) = cell.ground_truth()
         if state.location != f"bin:{left.name}":
             raise RuntimeError(f"the benchmark box ended in {state.location}")
-        arm_steps = [(s, t) for s, (_, t) in zip(steps, report.step_times, strict=True) if isinstance(s, ArmMotionStep)]
-        executed = sum(t for _, t in arm_steps)
-        optimal = sum(s.planned_duration for s, _ in arm_steps)
+        arm_steps = arm_motions(steps)
+        executed = sum(s.executed_duration for s in arm_steps)
+        optimal = sum(s.planned_duration for s in arm_steps)
         return {
             "pick_sim_s": round(report.duration, 3),
+            "picks_per_hour": round(3600.0 / report.duration),
             "time_optimal_ratio": round(executed / optimal, 3),
             "pick_wall_s": round(wall, 3),
             "pick_steps": {name: round(t, 3) for name, t in report.step_times},

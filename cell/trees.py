@@ -50,17 +50,14 @@ from behaviours.grasping import (
     AbortLift,
     BeginLift,
     CheckSeal,
-    CloseFingers,
     ExtendSuction,
     Lift,
     LiftSucceeded,
     MoveToBin,
     MoveToLiftPoint,
     MoveToObservePose,
-    OpenFingers,
     Release,
     RemoveAtLiftPoint,
-    RetractRod,
     VacuumOn,
 )
 from behaviours.guards import EnoughObjects, GoalReached, LiftFailureGuard, OperationsBudget
@@ -116,12 +113,14 @@ def finished(goal_objects: int | None = None, done: Behaviour | None = None) -> 
 def pick_and_place() -> Behaviour:
     """The paper's grasp: suction lift, retract between the fingers, close, lift, carry, release.
 
-    A failure anywhere aborts the lift (vent, retract, open) and counts toward the same-object rule;
-    the operation itself then ends normally.
+    Without stops between segments (``skills.grasp``, *Cycle time*): the fingers open and the rod
+    extends during the approach, the rod retracts and the fingers close during the lift, and the arm
+    passes its via points at speed.  A failure anywhere aborts the lift (vent, retract, open) and
+    counts toward the same-object rule; the operation itself then ends normally.
     """
     attempt = Sequence("pick and place", memory=True, children=[
-        OpenFingers(), MoveToLiftPoint(), ExtendSuction(), VacuumOn(), CheckSeal(), RetractRod(),
-        CloseFingers(), Lift(), LiftSucceeded(), MoveToBin(), Release()])
+        MoveToLiftPoint(), ExtendSuction(), VacuumOn(), CheckSeal(), Lift(), LiftSucceeded(), MoveToBin(),
+        Release()])
     return Sequence("lift", memory=True, children=[
         ChooseLiftPoint(), Classify(), BeginLift(), Selector("lift or abort", memory=True, children=[
             attempt, AbortLift()])])

@@ -3,6 +3,14 @@
 ``lift_point_from_pixel`` turns the affordance map's best pixel into a 3D lift point with a surface
 normal estimated from the depth around it; ``GraspSkill`` builds the steps that pick the object
 there and put it in a bin.  Each step reports success or the reason it failed.
+
+**Cycle time.**  The arm does not stop between segments where nothing needs it still: it passes the
+pre-grasp pose at speed into the descent, the top of the lift at speed into the carry, and the point
+above the bin at speed into the lowering (via points, ``skills.trajectory``, *Blending*); it stops
+where the task needs it still -- at the lift point for the contact and the seal, and in the bin for
+the release.  The hand moves during the arm's motions where that is safe (see
+:meth:`GraspSkill.approach` and :meth:`GraspSkill.lift_and_grip`): the order of what touches the
+object is the paper's, only the waiting between motions is gone.
 """
 
 from __future__ import annotations
@@ -17,7 +25,7 @@ from robots.interface import MotionStatus, RGBDFrame, Robot
 from robots.layout import Bin
 from skills.motion import ArmMotions, pose
 from skills.perception.depth_filter import DEFAULT_FILTER, DepthFilterConfig, prepared
-from skills.steps import ConditionStep, HandMotionStep, SequenceStep, Step
+from skills.steps import ArmMotionStep, ConditionStep, DeferredStep, HandMotionStep, ParallelStep, SequenceStep, Step
 
 #: Clearance of the pre-grasp pose above the reach of the extended rod, m.
 APPROACH_CLEARANCE = 0.05
@@ -34,6 +42,15 @@ SEAL_TIMEOUT = 0.3  # s
 RELEASE_CLEARANCE = 0.03
 #: Spacing of the places in a bin, m (a bin of 18 cm has 2 x 2 places, one of 25 cm 3 x 3).
 SLOT_PITCH = 0.08
+#: Speeds at the via points, as fractions of the Cartesian speed limit: the cup passes the
+#: pre-grasp pose along the approach axis, the top of the lift straight up, and the point above the
+#: bin straight down at these (1 m/s under ``MotionLimits.fast()``).
+DESCENT_ENTRY_SPEED = 0.5
+LIFT_EXIT_SPEED = 0.5
+LOWER_ENTRY_SPEED = 0.5
+#: Gap the cup, extended during the descent, keeps to the estimated surface when the descent ends,
+#: m: the last part of the extension, to contact, is the rod's own step (the seal check follows it).
+PRE_CONTACT_GAP = 0.015
 
 
 def bin_slots(target: Bin) -> list[np.ndarray]:
@@ -191,13 +208,53 @@ class GraspSkill:
         return HandMotionStep("open fingers", lambda: hand.move_fingers(self.geometry.finger_max_width),
                               {MotionStatus.SUCCEEDED}, "the fingers did not open fully")
 
-    def move_above(self, lift: LiftPoint) -> Step:
+    def move_above(self, lift: LiftPoint, speed: float = 0.0) -> Step:
+        """To the pre-grasp pose, APPROACH_CLEARANCE above the extended rod's reach: at rest there, or
+        passing it at ``speed`` m/s along the approach axis into :meth:`descend` (should the descent
+        not take over, the arm stops no farther along the approach axis than the descent would take
+        it, the rod still retracted)."""
         g = self.geometry
         target = lift.cup_pose(g.rod_travel - OVERTRAVEL + APPROACH_CLEARANCE)
-        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True)
+        if speed <= 0.0:
+            return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True)
+        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True,
+                                    through_velocity=speed * lift.approach, stop_within=APPROACH_CLEARANCE)
 
-    def descend(self, lift: LiftPoint) -> Step:
-        return self.motions.line_by("descend to the lift point", APPROACH_CLEARANCE * lift.approach, CUP_TIP_FRAME)
+    def descend(self, lift: LiftPoint) -> ArmMotionStep:
+        """Straight along the approach axis to the lift point (the cup face, retracted, at the
+        extended rod's reach minus OVERTRAVEL from the surface), from wherever the arm is along it:
+        at rest above, or moving down it from :meth:`move_above`."""
+        end = lift.position - (self.geometry.rod_travel - OVERTRAVEL) * lift.approach
+        return self.motions.line_to_position("descend to the lift point", end, CUP_TIP_FRAME)
+
+    def approach(self, lift: LiftPoint) -> Step:
+        """Open the fingers, go above the lift point and descend to it, extending the rod on the way.
+
+        - The arm passes the pre-grasp pose (:meth:`move_above`'s) at DESCENT_ENTRY_SPEED along the
+          approach axis and goes on down the line of :meth:`descend` without stopping; it stops at
+          the end of the descent, still for the contact.
+        - The fingers open during the move (they were opened by the last release; opening them on
+          the way is never wider than the old order, which opened them before the move).
+        - The rod extends during the descent only, to PRE_CONTACT_GAP (plus what the cup's tilt to
+          the surface takes) short of the estimated surface: the cup then sweeps the same line above
+          the lift point the full extension would, never farther, and touches nothing on the way
+          if the estimate holds; if it does touch something, this step fails (abort).  The rest of
+          the way to contact, and the seal check there, are :meth:`extend_rod` and
+          :meth:`check_seal`, unchanged.
+        """
+        g = self.geometry
+        move_above = self.move_above(lift, DESCENT_ENTRY_SPEED * self.motions.limits.cartesian_speed)
+        tilt = float(np.arccos(np.clip(-lift.normal @ lift.approach, -1.0, 1.0)))
+        reach = g.rod_travel - OVERTRAVEL - PRE_CONTACT_GAP - g.cup_radius * np.tan(min(tilt, np.radians(60)))
+        hand = self.robot.hand
+        pre_extend = HandMotionStep("extend the rod toward the surface", lambda: hand.move_rod(max(0.0, reach)),
+                                    {MotionStatus.SUCCEEDED}, "the cup touched something before the lift point")
+        descent = self.descend(lift)
+        # the rod moves only while the arm follows the descent's line (not while it waits to start)
+        descend = ParallelStep("descend, extending the rod", [descent, DeferredStep(lambda: descent.following,
+                                                                                     pre_extend)])
+        return ParallelStep("move to the lift point", [
+            self.prepare(), SequenceStep("move above and descend", [move_above, descend])])
 
     def extend_rod(self) -> Step:
         hand = self.robot.hand
@@ -229,8 +286,27 @@ class GraspSkill:
         return HandMotionStep("close the fingers", lambda: hand.move_fingers(0.0, GRIP_FORCE),
                               {MotionStatus.BLOCKED}, "the fingers closed on nothing")
 
-    def lift(self) -> Step:
-        return self.motions.line_by("lift", np.array([0.0, 0.0, LIFT_DISTANCE]), CUP_TIP_FRAME)
+    def lift(self, end_speed: float = 0.0) -> Step:
+        """Straight up by LIFT_DISTANCE, to rest or passing the top at ``end_speed`` m/s into the carry."""
+        return self.motions.line_by("lift", np.array([0.0, 0.0, LIFT_DISTANCE]), CUP_TIP_FRAME, end_speed=end_speed)
+
+    def lift_and_grip(self) -> Step:
+        """Retract the rod and lift at once; close the fingers once the rod is in.
+
+        - Lifting while the rod retracts: both raise the sealed object, which the seal alone holds
+          during the retraction in the paper's order too; the arm moves straight up, away from the
+          clutter, and the seal sees only the lift's vertical acceleration (a few newtons on a held
+          object under the 48 N seal, ``MotionLimits``).
+        - The fingers close only after the rod is fully in, when the object is between them (as in
+          the paper), while the arm is still lifting or on its way into the carry.
+        - The arm passes the top of the lift at LIFT_EXIT_SPEED straight up (the object is clear of
+          its neighbours there) and the carry (:meth:`move_to_bin`) takes over from that motion; if
+          the fingers are still closing, the arm is already braking toward rest above the lift
+          point, and a failure (no seal, the fingers closing on nothing) stops everything (abort).
+        """
+        exit_speed = LIFT_EXIT_SPEED * self.motions.limits.cartesian_speed
+        return ParallelStep("lift and grip", [
+            self.lift(exit_speed), SequenceStep("pull in and grip", [self.retract_rod(), self.close_fingers()])])
 
     def check_held(self) -> Step:
         hand = self.robot.hand
@@ -245,13 +321,19 @@ class GraspSkill:
         table).  ``held_height``: how far the object hangs below the cup, m (its height)."""
         x, y = target.center if place_xy is None else place_xy
         above = pose(np.array([x, y, CARRY_HEIGHT]))
-        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
         finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
         floor = max(target.wall_height, stack_height)
         lower_by = CARRY_HEIGHT - (floor + max(held_height, finger_reach) + RELEASE_CLEARANCE)
         if lower_by <= 0.0:
-            return carry
-        lower = self.motions.line_by("lower into the bin", np.array([0.0, 0.0, -lower_by]), CUP_TIP_FRAME)
+            return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
+        # passing the point above the bin straight down into the lowering: the object is above the
+        # walls there and goes on down the same vertical line it would from rest
+        # (should the lowering not take over, the arm stops no lower than the lowering would take it)
+        down = np.array([0.0, 0.0, -LOWER_ENTRY_SPEED * self.motions.limits.cartesian_speed])
+        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True,
+                                     through_velocity=down, stop_within=lower_by)
+        lower = self.motions.line_to_position("lower into the bin", np.array([x, y, CARRY_HEIGHT - lower_by]),
+                                              CUP_TIP_FRAME)
         return SequenceStep(f"place in bin {target.name}", [carry, lower])
 
     def release(self) -> Step:
@@ -264,9 +346,11 @@ class GraspSkill:
         return HandMotionStep("release", open_and_vent, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
 
     def pick_steps(self, lift: LiftPoint) -> list[Step]:
-        """From the observation pose to the object held and lifted."""
-        return [self.prepare(), self.move_above(lift), self.descend(lift), self.extend_rod(), self.vacuum_on(),
-                self.check_seal(), self.retract_rod(), self.close_fingers(), self.lift(), self.check_held()]
+        """From the observation pose to the object held and lifted: approach (fingers opening, the
+        rod extending in the descent), the rest of the extension to contact, vacuum, seal check,
+        lift with the rod retracting and the fingers closing, hold check."""
+        return [self.approach(lift), self.extend_rod(), self.vacuum_on(), self.check_seal(), self.lift_and_grip(),
+                self.check_held()]
 
     def place_steps(self, target: Bin, place_xy: np.ndarray | None = None, held_height: float = 0.0,
                     stack_height: float = 0.0) -> list[Step]:

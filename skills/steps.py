@@ -30,7 +30,15 @@ import numpy as np
 
 from robots.interface import JointTrajectory, MotionHandle, MotionStatus, Robot
 from skills.executor import Executor, InlineExecutor, JobHandle
-from skills.trajectory import MotionLimits, MotionPlanningError, plan_joint_move, plan_stop
+from skills.trajectory import (
+    ArmState,
+    MotionLimits,
+    MotionPlanningError,
+    NeedsRest,
+    ThroughMotion,
+    plan_joint_move,
+    plan_stop,
+)
 
 
 class StepStatus(enum.Enum):
@@ -112,6 +120,36 @@ def brake(robot: Robot, limits: MotionLimits, acceleration: np.ndarray | None = 
 
 
 
+class ArmHandoff:
+    """The trajectory the arm follows now, shared by the :class:`ArmMotionStep` s of one arm, so
+    that a step starts from the commanded state of the motion before it (blending).
+
+    Each step records what it follows; the next one to start asks :meth:`state`: while the recorded
+    motion still runs (a :class:`skills.trajectory.ThroughMotion` past its via point, on its stop)
+    that is the trajectory's commanded state now; once it has ended, been replaced or cancelled, the
+    arm is at rest where it is measured.
+    """
+
+    def __init__(self) -> None:
+        self._trajectory: JointTrajectory | None = None
+        self._started_at = 0.0
+        self._motion: MotionHandle | None = None
+
+    def record(self, trajectory: JointTrajectory, started_at: float, motion: MotionHandle) -> None:
+        """The arm follows ``trajectory`` since clock time ``started_at`` (s) under ``motion``."""
+        self._trajectory, self._started_at, self._motion = trajectory, started_at, motion
+
+    def moving(self) -> bool:
+        """Whether the recorded motion still runs."""
+        return self._motion is not None and not self._motion.done()
+
+    def state(self, robot: Robot) -> ArmState:
+        """The state the next motion starts from (commanded while moving, measured at rest)."""
+        if self.moving():
+            return ArmState(*self._trajectory.state(robot.clock.now() - self._started_at))
+        return ArmState.rest(robot.arm.joint_positions())
+
+
 class ArmMotionStep(Step):
     """Follow a trajectory planned when the step starts, from the arm's state at that moment.
 
@@ -120,31 +158,52 @@ class ArmMotionStep(Step):
     then starts following it (the arm holds still meanwhile, so the plan's start is still where the
     arm is).  Cancelled or paused while planning, the plan is dropped (``resume`` plans again).
 
+    **Blending.**  With a ``handoff`` shared with the step before, the plan starts from that step's
+    commanded state: when it ended passing a via point at speed, from that moving state, so the arm
+    does not stop in between.  A plan that returns a :class:`~skills.trajectory.ThroughMotion`
+    makes this step succeed at its via point, leaving the arm on the motion's stop for the next
+    step to take over (or to come to rest, jerk-limited, if none does).  A moving start needs the
+    plan to be ready in the same control period (the inline executor): a plan that comes later is
+    made again from where the arm is by then, and once the stop has ended, from rest.  A plan that
+    cannot start from the motion (:class:`~skills.trajectory.NeedsRest`) waits for the stop to end.
+
     Args:
         name: what the motion is for (shown in failures).
         robot: the cell's devices.
-        plan: maps the current joints (rad) to the trajectory to follow; may raise
-            :class:`MotionPlanningError`, reported as the step's failure.
+        plan: maps the start state (:class:`~skills.trajectory.ArmState`) to the trajectory to
+            follow, or to a through motion; may raise :class:`MotionPlanningError`, reported as
+            the step's failure.
         limits: used to plan the smooth stop on cancel.
+        handoff: shared by the steps of one arm (default: a fresh one, i.e. start from rest).
+
+    Attributes:
+        planned_duration: Ruckig's duration of the motion followed, s (to the via point for a
+            through motion).
+        executed_duration: clock seconds from following the motion to the step's success.
     """
 
-    def __init__(self, name: str, robot: Robot, plan: Callable[[np.ndarray], JointTrajectory],
-                 limits: MotionLimits) -> None:
+    def __init__(self, name: str, robot: Robot, plan: Callable[[ArmState], JointTrajectory | ThroughMotion],
+                 limits: MotionLimits, handoff: ArmHandoff | None = None) -> None:
         self.name = name
         self._robot = robot
         self._plan = plan
         self._limits = limits
+        self._handoff = handoff or ArmHandoff()
         self._motion: MotionHandle | None = None
-        self._goal: np.ndarray | None = None  # the joints (rad) the motion ends at
+        self._goal: np.ndarray | None = None  # the joints (rad) the motion ends at (its via point)
         self._trajectory: JointTrajectory | None = None  # what is followed, and since when (clock s)
         self._started_at = 0.0
+        self._through: float | None = None  # s into the trajectory at which the step succeeds
         self._error = ""
         self._held = False  # paused: braking or holding, goal kept
         self._cancelled = False
         self._executor: Executor = InlineExecutor()
         self._job: JobHandle | None = None  # the plan under way
+        self._planned_at: float | None = None  # clock s of a plan from a moving state
+        self._await_rest = False  # the plan needs the arm at rest: plan again once it is
         self._replan = False  # paused while planning: plan again on resume
         self.planned_duration = 0.0
+        self.executed_duration = 0.0
 
     def use_executor(self, executor: Executor) -> None:
         self._executor = executor
@@ -153,8 +212,9 @@ class ArmMotionStep(Step):
         self._submit_plan()
 
     def _submit_plan(self) -> None:
-        q, plan = self._robot.arm.joint_positions(), self._plan
-        self._job = self._executor.submit(lambda: plan(q), name=f"plan {self.name}")
+        start, plan = self._handoff.state(self._robot), self._plan
+        self._planned_at = self._robot.clock.now() if start.moving else None
+        self._job = self._executor.submit(lambda: plan(start), name=f"plan {self.name}")
         self._take_plan()
 
     def _take_plan(self) -> None:
@@ -163,33 +223,58 @@ class ArmMotionStep(Step):
             return
         job, self._job = self._job, None
         try:
-            trajectory = job.result()
+            planned = job.result()
+        except NeedsRest:
+            self._await_rest = True
+            return
         except MotionPlanningError as exc:
             self._error = str(exc)
             return
-        self._follow(trajectory)
+        if self._planned_at is not None and self._robot.clock.now() != self._planned_at:
+            self._submit_plan()  # the arm has moved on along its stop since: plan from where it is
+            return
+        self._follow(planned)
 
-    def _follow(self, trajectory: JointTrajectory) -> None:
-        self.planned_duration = trajectory.duration
-        self._goal = trajectory.positions[-1].copy()
+    def _follow(self, planned: JointTrajectory | ThroughMotion) -> None:
+        through = isinstance(planned, ThroughMotion)
+        trajectory = planned.trajectory if through else planned
+        self._through = planned.through if through else None
+        self.planned_duration = planned.through if through else trajectory.duration
+        self._goal = trajectory.state(planned.through)[0] if through else trajectory.positions[-1].copy()
         self._trajectory, self._started_at = trajectory, self._robot.clock.now()
         self._motion = self._robot.arm.follow(trajectory)
+        self._handoff.record(trajectory, self._started_at, self._motion)
+
+    @property
+    def following(self) -> bool:
+        """Whether the arm has started following this step's motion."""
+        return self._motion is not None
 
     def poll(self) -> StepResult:
         if self._cancelled:
             return CANCELLED
         if self._held:
             return StepResult.running()
+        if self._await_rest:
+            if self._handoff.moving():
+                return StepResult.running()
+            self._await_rest = False
+            self._submit_plan()
         if self._job is not None:
             self._take_plan()
-            if self._job is not None:
+            if self._job is not None or self._await_rest:
                 return StepResult.running()
         if self._motion is None:
             return StepResult.failure(f"{self.name}: {self._error}")
         status = self._motion.status
+        elapsed = self._robot.clock.now() - self._started_at
         if status is MotionStatus.RUNNING:
+            if self._through is not None and elapsed >= self._through - 1e-9:
+                self.executed_duration = elapsed
+                return StepResult.success("passed the via point")
             return StepResult.running()
         if status is MotionStatus.SUCCEEDED:
+            self.executed_duration = elapsed if self._through is None else min(elapsed, self._through)
             return StepResult.success()
         return StepResult.failure(f"{self.name}: {self._motion.message or status.value}")
 
@@ -241,8 +326,7 @@ class ArmMotionStep(Step):
         except MotionPlanningError as exc:
             self._motion, self._error = None, f"resuming: {exc}"
             return
-        self._trajectory, self._started_at = trajectory, self._robot.clock.now()
-        self._motion = self._robot.arm.follow(trajectory)
+        self._follow(trajectory)  # to the via point, at rest there
 
 
 class HandMotionStep(Step):
@@ -394,6 +478,119 @@ class SequenceStep(Step):
     def use_executor(self, executor: Executor) -> None:
         for step in self._steps:
             step.use_executor(executor)
+
+    @property
+    def steps(self) -> tuple[Step, ...]:
+        """The steps in order."""
+        return tuple(self._steps)
+
+
+class ParallelStep(Step):
+    """Several steps run at the same time as one step: it succeeds once every one has succeeded,
+    and fails at the first failure, cancelling the others still running (an arm motion brakes, a
+    hand motion holds where it is).
+
+    For motions of different devices that are safe together (e.g. the fingers opening while the
+    arm approaches); what is safe is the skill's decision, written where it builds the step.
+    """
+
+    def __init__(self, name: str, steps: Sequence[Step]) -> None:
+        self.name = name
+        self._steps = list(steps)
+        self._done = [False] * len(self._steps)
+        self._cancelled = False
+
+    def start(self) -> None:
+        self._done = [False] * len(self._steps)
+        for step in self._steps:
+            step.start()
+
+    def poll(self) -> StepResult:
+        if self._cancelled:
+            return CANCELLED
+        for i, step in enumerate(self._steps):
+            if self._done[i]:
+                continue
+            result = step.poll()
+            if result.status is StepStatus.FAILURE:
+                self._done[i] = True
+                self._cancel_running()
+                return result
+            self._done[i] = result.status is StepStatus.SUCCESS
+        return StepResult.success() if all(self._done) else StepResult.running()
+
+    def _cancel_running(self) -> None:
+        for step, done in zip(self._steps, self._done, strict=True):
+            if not done:
+                step.cancel()
+
+    def cancel(self) -> None:
+        """Cancel the steps still running."""
+        self._cancelled = True
+        self._cancel_running()
+
+    def pause(self) -> None:
+        for step, done in zip(self._steps, self._done, strict=True):
+            if not done:
+                step.pause()
+
+    def resume(self) -> None:
+        for step, done in zip(self._steps, self._done, strict=True):
+            if not done:
+                step.resume()
+
+    def use_executor(self, executor: Executor) -> None:
+        for step in self._steps:
+            step.use_executor(executor)
+
+    @property
+    def steps(self) -> tuple[Step, ...]:
+        """The steps run together."""
+        return tuple(self._steps)
+
+
+class DeferredStep(Step):
+    """A step started only once ``ready()`` holds (polled every period), e.g. a hand motion that
+    must wait until an arm motion is under way; RUNNING until then.  Cancelled or paused before it
+    started, there is nothing to stop."""
+
+    def __init__(self, ready: Callable[[], bool], step: Step) -> None:
+        self.name = step.name
+        self._ready = ready
+        self._step = step
+        self._started = False
+        self._cancelled = False
+
+    def start(self) -> None:
+        self._started = False
+        self._start_if_ready()
+
+    def _start_if_ready(self) -> None:
+        if not self._started and self._ready():
+            self._started = True
+            self._step.start()
+
+    def poll(self) -> StepResult:
+        if self._cancelled:
+            return CANCELLED
+        self._start_if_ready()
+        return self._step.poll() if self._started else StepResult.running()
+
+    def cancel(self) -> None:
+        self._cancelled = True
+        if self._started:
+            self._step.cancel()
+
+    def pause(self) -> None:
+        if self._started:
+            self._step.pause()
+
+    def resume(self) -> None:
+        if self._started:
+            self._step.resume()
+
+    def use_executor(self, executor: Executor) -> None:
+        self._step.use_executor(executor)
 
 
 class RefusedStep(Step):

@@ -5,10 +5,19 @@ sample is the requested start state and whose last sample is the exact end of th
 ``trajectory.duration`` is Ruckig's time-optimal duration, not rounded up to a control period), with
 positions, velocities and accelerations at every sample:
 
-- :func:`plan_joint_move`: state to rest at a joint goal;
-- :func:`plan_cartesian_line`: a straight line of a hand frame, from rest to rest;
+- :func:`plan_joint_move`: state to rest at a joint goal, or through it at a given velocity;
+- :func:`plan_cartesian_line`: a straight line of a hand frame, from rest or from a motion already
+  along the line, to rest or through the goal at a given speed;
 - :func:`plan_stop`: from any state to a standstill (velocity control toward zero);
   :func:`plan_stop_during` brakes a trajectory being followed, from its commanded acceleration.
+
+**Blending.**  A motion planned *through* its goal (a non-zero goal velocity) is returned by
+:func:`through_then_stop` as a :class:`ThroughMotion`: the motion to the via point followed by the
+quickest jerk-limited stop from there.  The arm that follows it passes the via point at speed; the
+next motion, planned from the commanded state at that moment (:class:`ArmState`), replaces the stop,
+so the arm does not halt between segments; if no motion follows, the stop brings it to rest with the
+jerk limits kept.  Through motions last a whole number of control periods (Ruckig's minimum
+duration), so the via point is passed exactly at a control tick.
 
 Ruckig is used state to state only: its intermediate-waypoint feature needs a cloud service.
 """
@@ -25,8 +34,8 @@ from robots.description import ARM_JOINTS, ur5_velocity_limits
 from robots.interface import JointTrajectory
 from skills.kinematics import Kinematics
 
-__all__ = ["MotionLimits", "MotionPlanningError", "plan_cartesian_line", "plan_joint_move", "plan_stop",
-           "plan_stop_during"]
+__all__ = ["ArmState", "MotionLimits", "MotionPlanningError", "NeedsRest", "ThroughMotion", "plan_cartesian_line",
+           "plan_joint_move", "plan_stop", "plan_stop_during", "through_then_stop"]
 
 _DOF = len(ARM_JOINTS)
 #: A last control period shorter than this fraction of ``dt`` is merged into the one before, so
@@ -39,8 +48,48 @@ _START_ROTATION_TOLERANCE = np.radians(0.5)  # rad
 _STILL = 1e-9
 
 
+
 class MotionPlanningError(RuntimeError):
     """A motion cannot be planned within the limits (the message says where and why)."""
+
+
+class NeedsRest(MotionPlanningError):
+    """The motion cannot start from the arm's moving state (e.g. a straight line whose direction
+    the arm is not moving along): start it once the arm is at rest."""
+
+
+@dataclass(frozen=True)
+class ArmState:
+    """The arm's commanded state a motion starts from: positions (6,) rad, velocities (6,) rad/s,
+    accelerations (6,) rad/s^2."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+    @classmethod
+    def rest(cls, q: np.ndarray) -> ArmState:
+        """At rest at ``q`` (rad)."""
+        q = np.asarray(q, float)
+        return cls(q, np.zeros_like(q), np.zeros_like(q))
+
+    @property
+    def moving(self) -> bool:
+        """Whether any joint moves faster than 1e-6 rad/s."""
+        return bool(np.abs(self.v).max() > 1e-6)
+
+
+@dataclass(frozen=True)
+class ThroughMotion:
+    """A motion through a via point, then a jerk-limited stop (see the module's *Blending*).
+
+    Attributes:
+        trajectory: the motion to the via point followed by the stop, one trajectory.
+        through: seconds from the start at which the via point is passed (a sample time).
+    """
+
+    trajectory: JointTrajectory
+    through: float
 
 
 @dataclass(frozen=True)
@@ -113,8 +162,9 @@ def plan_joint_move(
     dt: float,
     v_start: np.ndarray | None = None,
     a_start: np.ndarray | None = None,
+    v_goal: np.ndarray | None = None,
 ) -> JointTrajectory:
-    """The time-optimal jerk-limited joint motion from a state to rest at ``q_goal``.
+    """The time-optimal jerk-limited joint motion from a state to rest at ``q_goal``, or through it.
 
     Args:
         q_start, q_goal: (6,) joint positions, rad.
@@ -122,13 +172,42 @@ def plan_joint_move(
         dt: control period, s: samples at 0, dt, 2 dt, ... and at the exact end.
         v_start: (6,) start velocity, rad/s (default rest).
         a_start: (6,) start acceleration, rad/s^2 (default zero).
+        v_goal: (6,) velocity at ``q_goal``, rad/s (default rest), with zero acceleration there:
+            the goal is a via point, and the motion lasts a whole number of control periods.
 
     Raises:
-        MotionPlanningError: Ruckig rejects the input (e.g. a NaN in a state).
+        MotionPlanningError: Ruckig rejects the input (e.g. a NaN in a state, a goal velocity
+            beyond the limits).
     """
     inp = _joint_input(q_start, v_start, a_start, limits)
     inp.target_position = np.asarray(q_goal, float)
-    return _sampled(_time_optimal(inp), dt)
+    if v_goal is None:
+        return _sampled(_time_optimal(inp), dt)
+    inp.target_velocity = np.asarray(v_goal, float)
+    return _sampled(_whole_periods(inp, dt), dt)
+
+
+def through_then_stop(trajectory: JointTrajectory, limits: MotionLimits, dt: float) -> ThroughMotion:
+    """``trajectory`` (ending at a via point, at speed, with zero acceleration) followed by one
+    control period at that constant joint velocity and the quickest stop from there
+    (:func:`plan_stop`), as one :class:`ThroughMotion`.
+
+    The coast keeps the commanded state on the via point's course until the next motion takes over
+    (the tick that sees the via point passed comes up to one period later), so a straight line
+    planned from it still starts along its direction."""
+    end = trajectory.times[-1]
+    q, v = trajectory.positions[-1], trajectory.velocities[-1]
+    coast_q = q + v * dt
+    stop = plan_stop(coast_q, v, np.zeros_like(v), limits, dt)
+    return ThroughMotion(
+        JointTrajectory(
+            np.r_[trajectory.times, end + dt + stop.times],
+            np.vstack((trajectory.positions, stop.positions)),
+            np.vstack((trajectory.velocities, stop.velocities)),
+            np.vstack((trajectory.accelerations, stop.accelerations)),
+        ),
+        float(end),
+    )
 
 
 def plan_stop(q: np.ndarray, v: np.ndarray, a: np.ndarray, limits: MotionLimits, dt: float) -> JointTrajectory:
@@ -166,13 +245,16 @@ def plan_cartesian_line(
     rod_extension: float,
     limits: MotionLimits,
     dt: float,
+    v_start: np.ndarray | None = None,
+    end_speed: float = 0.0,
 ) -> JointTrajectory:
-    """A straight-line motion of ``frame`` from ``start_T`` to ``goal_T`` (4x4 world poses), rest to rest.
+    """A straight-line motion of ``frame`` from ``start_T`` to ``goal_T`` (4x4 world poses).
 
     The position moves along the segment and the orientation turns about one fixed axis (slerp),
     both following one jerk-limited Ruckig profile of the path parameter, timed so that neither
     the Cartesian nor the angular limits are exceeded.  Each control sample is converted to
-    joints by IK warm-started from the sample before; joint velocities are finite differences.
+    joints by IK warm-started from the sample before; joint velocities are finite differences
+    inside, and at a moving end the Jacobian's (so that they meet the motion before or after).
 
     Args:
         kin: the kinematics of the arm.
@@ -182,15 +264,33 @@ def plan_cartesian_line(
         rod_extension: push-rod extension during the line, m.
         limits: Cartesian limits time the line; the joint velocity limits are checked.
         dt: control period, s.
+        v_start: (6,) joint velocities at the start, rad/s (default rest); the frame must be moving
+            along the line toward the goal.
+        end_speed: speed of the frame along the line at the goal, m/s (default 0: at rest); above
+            zero the goal is a via point (zero path acceleration there) and the line lasts a whole
+            number of control periods.
 
     Raises:
+        NeedsRest: ``v_start`` does not move the frame along the line toward the goal.
         MotionPlanningError: ``start_T`` is not the pose of ``q_start``, IK fails at a sample
             (named), or a joint would exceed its velocity limit (named with the sample).
     """
     q_start = np.asarray(q_start, float)
     _check_start_pose(kin, q_start, start_T, frame, rod_extension)
     line = _StraightLine(start_T, goal_T)
-    profile = _time_optimal(_path_input(line, limits))
+    inp = _path_input(line, limits)
+    extent = line.length if line.length > _STILL else line.angle
+    moving_start = v_start is not None and bool(np.abs(v_start).max() > 1e-9)
+    if moving_start:
+        inp.current_velocity = [_path_rate_along(kin, q_start, np.asarray(v_start, float), line, frame,
+                                                 rod_extension, limits.cartesian_acceleration * dt / 2)]
+    if end_speed > 0.0:
+        if extent <= _STILL:
+            raise MotionPlanningError(f"Cartesian line of {frame}: a line that does not move cannot end at speed")
+        inp.target_velocity = [min(end_speed / extent, inp.max_velocity[0])]
+        profile = _whole_periods(inp, dt)
+    else:
+        profile = _time_optimal(inp)
     times = _sample_times(profile.duration, dt)
     positions = np.empty((len(times), _DOF))
     positions[0] = q_start
@@ -204,8 +304,34 @@ def plan_cartesian_line(
             )
         positions[i] = result.q
     velocities = _rest_to_rest_velocities(times, positions)
+    if moving_start:
+        velocities[0] = v_start
+    if end_speed > 0.0 and len(times) > 1:
+        velocities[-1] = _joint_rates(kin, positions[-1], line.twist(inp.target_velocity[0]), frame, rod_extension)
     _check_joint_velocities(times, velocities, limits, f"Cartesian line of {frame}")
-    return JointTrajectory(times, positions, velocities, _rest_to_rest_velocities(times, velocities))
+    accelerations = _rest_to_rest_velocities(times, velocities)
+    return JointTrajectory(times, positions, velocities, accelerations)
+
+
+def _path_rate_along(kin: Kinematics, q: np.ndarray, v: np.ndarray, line: _StraightLine, frame: str,
+                     rod_extension: float, tolerance: float) -> float:
+    """The path-parameter rate (1/s) at which joint velocities ``v`` (rad/s) move ``frame`` along
+    ``line``; raises :class:`NeedsRest` when they move it away from the goal, or off the line faster
+    than ``tolerance`` m/s (the line's first control period takes that part out: with the tolerance
+    half the Cartesian acceleration limit times the period, it does so within that limit)."""
+    twist = kin.jacobian(q, frame, rod_extension) @ v
+    unit = line.twist(1.0)
+    rate = float(twist @ unit / (unit @ unit))
+    off = float(np.linalg.norm(twist[:3] - rate * unit[:3]))
+    if rate < 0.0 or off > tolerance:
+        raise NeedsRest(f"Cartesian line of {frame}: the arm is moving {off:.3f} m/s off the line "
+                        f"(path rate {rate:.2f} 1/s); start it from rest")
+    return rate
+
+
+def _joint_rates(kin: Kinematics, q: np.ndarray, twist: np.ndarray, frame: str, rod_extension: float) -> np.ndarray:
+    """Joint velocities (rad/s) giving ``frame`` the world-aligned twist (v m/s, w rad/s) at ``q``."""
+    return np.linalg.lstsq(kin.jacobian(q, frame, rod_extension), twist, rcond=None)[0]
 
 
 class _StraightLine:
@@ -220,6 +346,10 @@ class _StraightLine:
         self._rotation = pin.log3(start.rotation.T @ goal.rotation)
         self.length = float(np.linalg.norm(self._displacement))  # m
         self.angle = float(np.linalg.norm(self._rotation))  # rad
+
+    def twist(self, rate: float) -> np.ndarray:
+        """World-aligned twist (6,): (m/s, rad/s) of the frame moving at path rate ``rate`` (1/s)."""
+        return rate * np.r_[self._displacement, self._start_rotation @ self._rotation]
 
     def pose(self, s: float) -> np.ndarray:
         """4x4 pose at path parameter ``s`` (0: start, 1: goal)."""
@@ -270,6 +400,22 @@ def _time_optimal(inp: InputParameter) -> Trajectory:
     if result not in (Result.Working, Result.Finished):
         raise MotionPlanningError(f"Ruckig could not plan the motion: {result.name}")
     return trajectory
+
+
+def _whole_periods(inp: InputParameter, dt: float) -> Trajectory:
+    """As :func:`_time_optimal`, stretched to a whole number of control periods ``dt`` (s), so that
+    a via point at its end is passed at a control tick (falls back to the unstretched motion where
+    Ruckig cannot stretch it)."""
+    trajectory = _time_optimal(inp)
+    periods = np.ceil(trajectory.duration / dt - 1e-6)
+    if abs(periods * dt - trajectory.duration) < 1e-9:
+        return trajectory
+    inp.minimum_duration = float(periods * dt)
+    try:
+        stretched = _time_optimal(inp)
+    except MotionPlanningError:
+        return trajectory
+    return stretched if abs(stretched.duration - periods * dt) < 1e-6 else trajectory
 
 
 def _sample_times(duration: float, dt: float) -> np.ndarray:

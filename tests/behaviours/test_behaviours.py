@@ -22,16 +22,13 @@ from behaviours.grasping import (
     AbortLift,
     BeginLift,
     CheckSeal,
-    CloseFingers,
     ExtendSuction,
     Lift,
     LiftSucceeded,
     MoveToBin,
     MoveToLiftPoint,
     MoveToObservePose,
-    OpenFingers,
     Release,
-    RetractRod,
     VacuumOn,
 )
 from behaviours.guards import EnoughObjects, LiftFailureGuard, OperationsBudget
@@ -125,8 +122,8 @@ def test_grasp_behaviours_pick_and_place_a_box(cells):
     observe(cell)
     run(cell, ChooseLiftPoint())
     run(cell, Classify())
-    sequence = [BeginLift(), OpenFingers(), MoveToLiftPoint(), ExtendSuction(), VacuumOn(), CheckSeal(), RetractRod(),
-                CloseFingers(), Lift(), LiftSucceeded(), MoveToBin(), Release()]
+    sequence = [BeginLift(), MoveToLiftPoint(), ExtendSuction(), VacuumOn(), CheckSeal(), Lift(), LiftSucceeded(),
+                MoveToBin(), Release()]
     for behaviour in sequence:
         assert run(cell, behaviour) is Status.SUCCESS, f"{behaviour.name}: {behaviour.feedback_message}"
     cell.robot.clock.advance(1.0)
@@ -140,7 +137,7 @@ def test_check_seal_fails_with_the_reason_and_abort_counts_it(cells):
     cell = cells(PAIR)
     observe(cell)
     run(cell, ChooseLiftPoint())
-    for behaviour in (OpenFingers(), MoveToLiftPoint(), ExtendSuction(), VacuumOn()):
+    for behaviour in (MoveToLiftPoint(), ExtendSuction(), VacuumOn()):
         assert run(cell, behaviour) is Status.SUCCESS
     check = CheckSeal()
     assert run(cell, check) is Status.FAILURE

@@ -128,8 +128,7 @@ def sweep(objects) -> tuple[dict[str, int], list[str]]:
 def test_interrupting_a_pick_and_place_at_every_tick():
     interrupted, problems = sweep([BOX])
     assert not problems, "\n".join(problems)
-    for name in ("MoveToObservePose", "OpenFingers", "MoveToLiftPoint", "ExtendSuction", "RetractRod",
-                 "CloseFingers", "Lift", "MoveToBin", "Release"):
+    for name in ("MoveToObservePose", "MoveToLiftPoint", "ExtendSuction", "Lift", "MoveToBin", "Release"):
         assert interrupted.get(name, 0) >= 1, f"{name} was never interrupted: {interrupted}"
     assert sum(interrupted.values()) > 100
 
