@@ -39,7 +39,7 @@ from behaviours.base import (
     StepBehaviour,
 )
 from skills.grasp import bin_slots
-from skills.steps import SequenceStep, Step
+from skills.steps import ParallelStep, SequenceStep, Step
 
 
 class MoveToObservePose(StepBehaviour):
@@ -96,10 +96,10 @@ class CheckSeal(StepBehaviour):
 
 
 class Lift(StepBehaviour):
-    """Pull the sealed object up between the fingers while lifting it clear of the clutter, close
-    the fingers once it is between them, and check it is still held
+    """Pull the sealed object up between the fingers while lifting it clear of the clutter, start
+    closing the fingers once it is between them, and check it is still held
     (:meth:`skills.grasp.GraspSkill.lift_and_grip`); the arm passes the top of the lift at speed
-    into the carry (:class:`MoveToBin`)."""
+    into the carry (:class:`MoveToBin`), which waits for the fingers' grip."""
 
     def make_step(self) -> Step:
         grasp = self.services.grasp
@@ -132,7 +132,7 @@ def _mode(mode: str | None) -> dict:
 
 class MoveToBin(StepBehaviour):
     """Carry the held object to the least filled place of the bin its class sorts to and lower it
-    onto what is there.
+    onto what is there, the fingers closing on it meanwhile (:meth:`skills.grasp.GraspSkill.grip`).
 
     The cell keeps the height stacked at each place of each bin (blackboard ``bin_stacks``): the
     object's height is the lift point's height above the table (an upper bound), and a place is
@@ -159,7 +159,8 @@ class MoveToBin(StepBehaviour):
         heights[slot] += adds
         stacks[target.name] = heights
         self.write(BIN_STACKS, stacks)
-        return SequenceStep(f"carry to {target.name}", [carry, services.grasp.check_held()])
+        carry_and_grip = ParallelStep("carry, gripping", [carry, services.grasp.grip()])
+        return SequenceStep(f"carry to {target.name}", [carry_and_grip, services.grasp.check_held()])
 
 
 class Release(StepBehaviour):

@@ -21,7 +21,7 @@ import numpy as np
 
 from robots.camera_geometry import deproject_to_world
 from robots.description import CUP_TIP_FRAME
-from robots.interface import MotionStatus, RGBDFrame, Robot
+from robots.interface import MotionHandle, MotionStatus, RGBDFrame, Robot
 from robots.layout import Bin
 from skills.motion import ArmMotions, pose
 from skills.perception.depth_filter import DEFAULT_FILTER, DepthFilterConfig, prepared
@@ -200,12 +200,18 @@ class GraspSkill:
         self.robot = robot
         self.motions = motions
         self.geometry = robot.hand.geometry
+        #: The finger closure :meth:`lift_and_grip` started and :meth:`grip` waits for (None: none).
+        self._closing: MotionHandle | None = None
+
+    def _move_fingers(self, width: float, force: float = 40.0) -> MotionHandle:
+        """Command the fingers (m, N); any command but the lift's closure drops a closure pending."""
+        self._closing = None
+        return self.robot.hand.move_fingers(width, force)
 
     # -- the paper's grasp sequence ----------------------------------------------------------------
     def prepare(self) -> Step:
         """Fingers open (the rod is retracted by the steps before a pick)."""
-        hand = self.robot.hand
-        return HandMotionStep("open fingers", lambda: hand.move_fingers(self.geometry.finger_max_width),
+        return HandMotionStep("open fingers", lambda: self._move_fingers(self.geometry.finger_max_width),
                               {MotionStatus.SUCCEEDED}, "the fingers did not open fully")
 
     def move_above(self, lift: LiftPoint, speed: float = 0.0) -> Step:
@@ -282,8 +288,7 @@ class GraspSkill:
                               {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
 
     def close_fingers(self) -> Step:
-        hand = self.robot.hand
-        return HandMotionStep("close the fingers", lambda: hand.move_fingers(0.0, GRIP_FORCE),
+        return HandMotionStep("close the fingers", lambda: self._move_fingers(0.0, GRIP_FORCE),
                               {MotionStatus.BLOCKED}, "the fingers closed on nothing")
 
     def lift(self, end_speed: float = 0.0) -> Step:
@@ -291,22 +296,44 @@ class GraspSkill:
         return self.motions.line_by("lift", np.array([0.0, 0.0, LIFT_DISTANCE]), CUP_TIP_FRAME, end_speed=end_speed)
 
     def lift_and_grip(self) -> Step:
-        """Retract the rod and lift at once; close the fingers once the rod is in.
+        """Retract the rod and lift at once; start closing the fingers once the rod is in.
 
         - Lifting while the rod retracts: both raise the sealed object, which the seal alone holds
           during the retraction in the paper's order too; the arm moves straight up, away from the
           clutter, and the seal sees only the lift's vertical acceleration (a few newtons on a held
           object under the 48 N seal, ``MotionLimits``).
-        - The fingers close only after the rod is fully in, when the object is between them (as in
-          the paper), while the arm is still lifting or on its way into the carry.
+        - The fingers start closing only after the rod is fully in, when the object is between them
+          (as in the paper); the step does not wait for them: they close on the object while the arm
+          goes on up and into the carry, and :meth:`grip`, run alongside the carry, fails it if they
+          close on nothing.  The object is between the fingers and held by the seal all that time,
+          as it is during the retraction.
         - The arm passes the top of the lift at LIFT_EXIT_SPEED straight up (the object is clear of
-          its neighbours there) and the carry (:meth:`move_to_bin`) takes over from that motion; if
-          the fingers are still closing, the arm is already braking toward rest above the lift
-          point, and a failure (no seal, the fingers closing on nothing) stops everything (abort).
+          its neighbours there) and the carry (:meth:`move_to_bin`) takes over from that motion.
+        - A failure (the lift, the retraction) stops everything: the arm brakes, the rod holds.
         """
         exit_speed = LIFT_EXIT_SPEED * self.motions.limits.cartesian_speed
+        hand = self.robot.hand
+
+        def start_closing() -> None:
+            self._closing = hand.move_fingers(0.0, GRIP_FORCE)
+
+        start = ConditionStep("start closing the fingers", self.robot, lambda: True, 0.0, lambda: "",
+                              on_start=start_closing)
         return ParallelStep("lift and grip", [
-            self.lift(exit_speed), SequenceStep("pull in and grip", [self.retract_rod(), self.close_fingers()])])
+            self.lift(exit_speed), SequenceStep("pull in, start closing", [self.retract_rod(), start])])
+
+    def grip(self) -> Step:
+        """Wait until the fingers have closed on the object: the closure :meth:`lift_and_grip`
+        started, or, when none is pending (a finger pick, a resume after a pause), a new closure
+        with the grip force, which ends at once on an object already gripped.  Fails "the fingers
+        closed on nothing" when they close fully.  Run it alongside the carry."""
+        def closing() -> MotionHandle:
+            pending, self._closing = self._closing, None
+            if pending is not None and pending.status is not MotionStatus.CANCELLED:
+                return pending
+            return self._move_fingers(0.0, GRIP_FORCE)
+
+        return HandMotionStep("close the fingers", closing, {MotionStatus.BLOCKED}, "the fingers closed on nothing")
 
     def check_held(self) -> Step:
         hand = self.robot.hand
@@ -341,7 +368,7 @@ class GraspSkill:
 
         def open_and_vent():
             hand.set_vacuum(False)
-            return hand.move_fingers(self.geometry.finger_max_width)
+            return self._move_fingers(self.geometry.finger_max_width)
 
         return HandMotionStep("release", open_and_vent, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
 
@@ -354,8 +381,11 @@ class GraspSkill:
 
     def place_steps(self, target: Bin, place_xy: np.ndarray | None = None, held_height: float = 0.0,
                     stack_height: float = 0.0) -> list[Step]:
-        """Carry the held object to ``target`` and let it go (arguments as :meth:`move_to_bin`)."""
-        return [self.move_to_bin(target, place_xy, held_height, stack_height), self.check_held(), self.release()]
+        """Carry the held object to ``target``, the fingers closing on it meanwhile (:meth:`grip`), and
+        let it go (arguments as :meth:`move_to_bin`)."""
+        carry = ParallelStep("carry, gripping", [self.move_to_bin(target, place_xy, held_height, stack_height),
+                                                 self.grip()])
+        return [carry, self.check_held(), self.release()]
 
     def abort_steps(self) -> list[Step]:
         """After a failed lift: vacuum off, rod in, fingers open."""
