@@ -283,9 +283,15 @@ class GraspSkill:
                              self._no_seal_reason)
 
     def retract_rod(self) -> Step:
+        """Pull the rod in; when something stops it short (the object against the palm, or, during
+        :meth:`lift_and_grip`, the lift's load on the last millimetres), it then holds where it
+        stopped instead of creeping on, as a cancelled motion would."""
         hand = self.robot.hand
-        return HandMotionStep("retract the rod", lambda: hand.move_rod(0.0),
+        retract = HandMotionStep("retract the rod", lambda: hand.move_rod(0.0),
+                                 {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
+        hold = HandMotionStep("hold the rod where it stopped", lambda: hand.move_rod(hand.rod_extension()),
                               {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
+        return SequenceStep("retract the rod", [retract, hold])
 
     def close_fingers(self) -> Step:
         return HandMotionStep("close the fingers", lambda: self._move_fingers(0.0, GRIP_FORCE),
