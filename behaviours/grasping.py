@@ -67,8 +67,7 @@ class BeginLift(CellBehaviour):
 
 class MoveToLiftPoint(StepBehaviour):
     """Open the fingers, go above the lift point and descend along the approach axis without
-    stopping in between, the rod extending during the descent to just short of the surface
-    (:meth:`skills.grasp.GraspSkill.approach`)."""
+    stopping in between, the rod retracted (:meth:`skills.grasp.GraspSkill.approach`)."""
 
     reads = (LIFT_POINT,)
 
@@ -77,7 +76,7 @@ class MoveToLiftPoint(StepBehaviour):
 
 
 class ExtendSuction(StepBehaviour):
-    """Extend the push rod the rest of the way until the cup touches the surface."""
+    """Extend the push rod until the cup touches the surface."""
 
     def make_step(self) -> Step:
         return self.services.grasp.extend_rod()

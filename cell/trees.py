@@ -113,10 +113,10 @@ def finished(goal_objects: int | None = None, done: Behaviour | None = None) -> 
 def pick_and_place() -> Behaviour:
     """The paper's grasp: suction lift, retract between the fingers, close, lift, carry, release.
 
-    Without stops between segments (``skills.grasp``, *Cycle time*): the fingers open and the rod
-    extends during the approach, the rod retracts and the fingers close during the lift, and the arm
-    passes its via points at speed.  A failure anywhere aborts the lift (vent, retract, open) and
-    counts toward the same-object rule; the operation itself then ends normally.
+    Without stops between segments (``skills.grasp``, *Cycle time*): the fingers open during the
+    approach, the rod retracts during the lift and the fingers close during the lift and the carry,
+    and the arm passes its via points at speed.  A failure anywhere aborts the lift (vent, retract,
+    open) and counts toward the same-object rule; the operation itself then ends normally.
     """
     attempt = Sequence("pick and place", memory=True, children=[
         MoveToLiftPoint(), ExtendSuction(), VacuumOn(), CheckSeal(), Lift(), LiftSucceeded(), MoveToBin(),

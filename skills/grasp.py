@@ -7,10 +7,10 @@ there and put it in a bin.  Each step reports success or the reason it failed.
 **Cycle time.**  The arm does not stop between segments where nothing needs it still: it passes the
 pre-grasp pose at speed into the descent, the top of the lift at speed into the carry, and the point
 above the bin at speed into the lowering (via points, ``skills.trajectory``, *Blending*); it stops
-where the task needs it still -- at the lift point for the contact and the seal, and in the bin for
-the release.  The hand moves during the arm's motions where that is safe (see
-:meth:`GraspSkill.approach` and :meth:`GraspSkill.lift_and_grip`): the order of what touches the
-object is the paper's, only the waiting between motions is gone.
+where the task needs it still -- at the lift point for the rod's extension, the contact and the
+seal, and in the bin for the release.  The hand moves during the arm's motions where that is safe
+(see :meth:`GraspSkill.approach` and :meth:`GraspSkill.lift_and_grip`): the order of what touches
+the object is the paper's, only the waiting between motions is gone.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from robots.interface import MotionHandle, MotionStatus, RGBDFrame, Robot
 from robots.layout import Bin
 from skills.motion import ArmMotions, pose
 from skills.perception.depth_filter import DEFAULT_FILTER, DepthFilterConfig, prepared
-from skills.steps import ArmMotionStep, ConditionStep, DeferredStep, HandMotionStep, ParallelStep, SequenceStep, Step
+from skills.steps import ConditionStep, HandMotionStep, ParallelStep, SequenceStep, Step
 
 #: Clearance of the pre-grasp pose above the reach of the extended rod, m.
 APPROACH_CLEARANCE = 0.05
@@ -48,9 +48,10 @@ SLOT_PITCH = 0.08
 DESCENT_ENTRY_SPEED = 0.5
 LIFT_EXIT_SPEED = 0.5
 LOWER_ENTRY_SPEED = 0.5
-#: Gap the cup, extended during the descent, keeps to the estimated surface when the descent ends,
-#: m: the last part of the extension, to contact, is the rod's own step (the seal check follows it).
-PRE_CONTACT_GAP = 0.015
+#: How far above the finger tips the object's top (the cup face) must have come when the rod stops
+#: for the fingers to close on it, m; a rod stopped lower (an object wider than the opening, caught
+#: on the finger tips) fails the lift before the arm carries the object anywhere.
+GRIP_MIN_OVERLAP = 0.005
 
 
 def bin_slots(target: Bin) -> list[np.ndarray]:
@@ -226,7 +227,7 @@ class GraspSkill:
         return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True,
                                     through_velocity=speed * lift.approach, stop_within=APPROACH_CLEARANCE)
 
-    def descend(self, lift: LiftPoint) -> ArmMotionStep:
+    def descend(self, lift: LiftPoint) -> Step:
         """Straight along the approach axis to the lift point (the cup face, retracted, at the
         extended rod's reach minus OVERTRAVEL from the surface), from wherever the arm is along it:
         at rest above, or moving down it from :meth:`move_above`."""
@@ -234,33 +235,22 @@ class GraspSkill:
         return self.motions.line_to_position("descend to the lift point", end, CUP_TIP_FRAME)
 
     def approach(self, lift: LiftPoint) -> Step:
-        """Open the fingers, go above the lift point and descend to it, extending the rod on the way.
+        """Open the fingers, go above the lift point and descend to it without stopping in between.
 
         - The arm passes the pre-grasp pose (:meth:`move_above`'s) at DESCENT_ENTRY_SPEED along the
-          approach axis and goes on down the line of :meth:`descend` without stopping; it stops at
-          the end of the descent, still for the contact.
+          approach axis and goes on down the line of :meth:`descend`; it stops at the end of the
+          descent, still for the rod's extension, the contact and the seal check (:meth:`extend_rod`,
+          :meth:`check_seal`, unchanged).
         - The fingers open during the move (they were opened by the last release; opening them on
           the way is never wider than the old order, which opened them before the move).
-        - The rod extends during the descent only, to PRE_CONTACT_GAP (plus what the cup's tilt to
-          the surface takes) short of the estimated surface: the cup then sweeps the same line above
-          the lift point the full extension would, never farther, and touches nothing on the way
-          if the estimate holds; if it does touch something, this step fails (abort).  The rest of
-          the way to contact, and the seal check there, are :meth:`extend_rod` and
-          :meth:`check_seal`, unchanged.
+        - The rod stays in during the descent.  Extending it on the way (to 15 mm short of the
+          estimated surface) saved 0.1 s a pick but knocked more neighbours off the table in
+          clutter10 (4 objects lost in 24 tests against 2): a cup that meets the surface while the
+          arm still moves pushes the object.
         """
-        g = self.geometry
         move_above = self.move_above(lift, DESCENT_ENTRY_SPEED * self.motions.limits.cartesian_speed)
-        tilt = float(np.arccos(np.clip(-lift.normal @ lift.approach, -1.0, 1.0)))
-        reach = g.rod_travel - OVERTRAVEL - PRE_CONTACT_GAP - g.cup_radius * np.tan(min(tilt, np.radians(60)))
-        hand = self.robot.hand
-        pre_extend = HandMotionStep("extend the rod toward the surface", lambda: hand.move_rod(max(0.0, reach)),
-                                    {MotionStatus.SUCCEEDED}, "the cup touched something before the lift point")
-        descent = self.descend(lift)
-        # the rod moves only while the arm follows the descent's line (not while it waits to start)
-        descend = ParallelStep("descend, extending the rod", [descent, DeferredStep(lambda: descent.following,
-                                                                                     pre_extend)])
         return ParallelStep("move to the lift point", [
-            self.prepare(), SequenceStep("move above and descend", [move_above, descend])])
+            self.prepare(), SequenceStep("move above and descend", [move_above, self.descend(lift)])])
 
     def extend_rod(self) -> Step:
         hand = self.robot.hand
@@ -315,18 +305,28 @@ class GraspSkill:
           as it is during the retraction.
         - The arm passes the top of the lift at LIFT_EXIT_SPEED straight up (the object is clear of
           its neighbours there) and the carry (:meth:`move_to_bin`) takes over from that motion.
-        - A failure (the lift, the retraction) stops everything: the arm brakes, the rod holds.
+        - A failure stops everything (the arm brakes, the rod holds): the lift, the retraction, or the
+          rod stopped before the object's top came GRIP_MIN_OVERLAP above the finger tips (an object
+          wider than the opening caught on them: the fingers would close on nothing), which fails
+          here, while the arm is still low over the lift point, not during the carry.
         """
         exit_speed = LIFT_EXIT_SPEED * self.motions.limits.cartesian_speed
-        hand = self.robot.hand
+        hand, g = self.robot.hand, self.geometry
+        reach = g.finger_tip_z - g.cup_tip_z_retracted - GRIP_MIN_OVERLAP  # rod extension, m
 
         def start_closing() -> None:
             self._closing = hand.move_fingers(0.0, GRIP_FORCE)
 
-        start = ConditionStep("start closing the fingers", self.robot, lambda: True, 0.0, lambda: "",
+        def not_between() -> str:
+            stopped = hand.rod_extension() * 1e3
+            return f"the object did not come between the fingers (the rod stopped at {stopped:.0f} mm)"
+
+        between = ConditionStep("check the object is between the fingers", self.robot,
+                                lambda: hand.rod_extension() <= reach, 0.0, not_between)
+        close = ConditionStep("start closing the fingers", self.robot, lambda: True, 0.0, lambda: "",
                               on_start=start_closing)
         return ParallelStep("lift and grip", [
-            self.lift(exit_speed), SequenceStep("pull in, start closing", [self.retract_rod(), start])])
+            self.lift(exit_speed), SequenceStep("pull in, start closing", [self.retract_rod(), between, close])])
 
     def grip(self) -> Step:
         """Wait until the fingers have closed on the object: the closure :meth:`lift_and_grip`
@@ -379,9 +379,9 @@ class GraspSkill:
         return HandMotionStep("release", open_and_vent, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
 
     def pick_steps(self, lift: LiftPoint) -> list[Step]:
-        """From the observation pose to the object held and lifted: approach (fingers opening, the
-        rod extending in the descent), the rest of the extension to contact, vacuum, seal check,
-        lift with the rod retracting and the fingers closing, hold check."""
+        """From the observation pose to the object held and lifted: approach (the fingers opening on
+        the way), the rod's extension to contact, vacuum, seal check, lift with the rod retracting
+        and then the fingers starting to close (:meth:`grip` waits for them), hold check."""
         return [self.approach(lift), self.extend_rod(), self.vacuum_on(), self.check_seal(), self.lift_and_grip(),
                 self.check_held()]
 

@@ -4,7 +4,9 @@ A :class:`Step` is one primitive of a skill (an arm motion, a finger closure, a 
 is started once, polled every control period until it reports success or a failure with its
 reason, and cancelled if its owner is interrupted.  Skills are lists of steps; behaviours wrap one
 step each (``behaviours/``), and :func:`run_steps` executes a list directly for scripts, tests and
-benchmarks.
+benchmarks.  :class:`SequenceStep` runs steps one after the other as one step, :class:`ParallelStep`
+at the same time (motions of different devices that are safe together); arm motions hand the arm on
+to the next one without a stop through a shared :class:`ArmHandoff` (blending).
 
 Cancelling is final: the arm brakes along a jerk-limited stop (:func:`brake`), a finger or rod
 motion stops where it is and holds, a waiting condition stops waiting (and runs its ``on_cancel``),
@@ -244,11 +246,6 @@ class ArmMotionStep(Step):
         self._trajectory, self._started_at = trajectory, self._robot.clock.now()
         self._motion = self._robot.arm.follow(trajectory)
         self._handoff.record(trajectory, self._started_at, self._motion)
-
-    @property
-    def following(self) -> bool:
-        """Whether the arm has started following this step's motion."""
-        return self._motion is not None
 
     def poll(self) -> StepResult:
         if self._cancelled:
@@ -547,50 +544,6 @@ class ParallelStep(Step):
     def steps(self) -> tuple[Step, ...]:
         """The steps run together."""
         return tuple(self._steps)
-
-
-class DeferredStep(Step):
-    """A step started only once ``ready()`` holds (polled every period), e.g. a hand motion that
-    must wait until an arm motion is under way; RUNNING until then.  Cancelled or paused before it
-    started, there is nothing to stop."""
-
-    def __init__(self, ready: Callable[[], bool], step: Step) -> None:
-        self.name = step.name
-        self._ready = ready
-        self._step = step
-        self._started = False
-        self._cancelled = False
-
-    def start(self) -> None:
-        self._started = False
-        self._start_if_ready()
-
-    def _start_if_ready(self) -> None:
-        if not self._started and self._ready():
-            self._started = True
-            self._step.start()
-
-    def poll(self) -> StepResult:
-        if self._cancelled:
-            return CANCELLED
-        self._start_if_ready()
-        return self._step.poll() if self._started else StepResult.running()
-
-    def cancel(self) -> None:
-        self._cancelled = True
-        if self._started:
-            self._step.cancel()
-
-    def pause(self) -> None:
-        if self._started:
-            self._step.pause()
-
-    def resume(self) -> None:
-        if self._started:
-            self._step.resume()
-
-    def use_executor(self, executor: Executor) -> None:
-        self._step.use_executor(executor)
 
 
 class RefusedStep(Step):

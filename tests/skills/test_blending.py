@@ -1,4 +1,4 @@
-"""Blended arm motions (via points passed at speed) and steps run together (ParallelStep, DeferredStep)."""
+"""Blended arm motions (via points passed at speed) and steps run together (ParallelStep)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from robots.description import CUP_TIP_FRAME
 from skills.executor import ThreadExecutor
 from skills.kinematics import Kinematics
 from skills.motion import READY_JOINTS, ArmMotions, pose
-from skills.steps import ConditionStep, DeferredStep, ParallelStep, SequenceStep, StepStatus, run_steps
+from skills.steps import ConditionStep, ParallelStep, SequenceStep, StepStatus, run_steps
 from skills.trajectory import (
     MotionLimits,
     NeedsRest,
@@ -158,15 +158,11 @@ def test_a_parallel_step_fails_at_the_first_failure_and_brakes_the_arm(make_cell
     assert np.abs(robot.arm.joint_positions() - goal).max() > 0.3, "stopped on the way"
 
 
-def test_a_parallel_step_succeeds_when_all_have_and_a_deferred_one_waits(make_cell):
+def test_a_parallel_step_succeeds_once_every_member_has(make_cell):
     robot = make_cell().robot
     t0 = robot.clock.now()
     first = ConditionStep("first", robot, lambda: robot.clock.now() >= t0 + 0.3, 1.0, lambda: "late")
-    started = []
-    later = DeferredStep(lambda: robot.clock.now() >= t0 + 0.5,
-                         ConditionStep("later", robot, lambda: True, 0.0, lambda: "", on_start=lambda: started.append(
-                             robot.clock.now() - t0)))
-    report = run_steps(robot, [ParallelStep("together", [first, later])])
+    second = ConditionStep("second", robot, lambda: robot.clock.now() >= t0 + 0.5, 1.0, lambda: "late")
+    report = run_steps(robot, [ParallelStep("together", [first, second])])
     assert report.success
-    assert started and started[0] == pytest.approx(0.5, abs=0.03), "the deferred step started once ready"
-    assert report.duration == pytest.approx(0.5, abs=0.03)
+    assert report.duration == pytest.approx(0.5, abs=0.03), "as long as the longest, not the sum"
