@@ -298,11 +298,11 @@ class GraspSkill:
           during the retraction in the paper's order too; the arm moves straight up, away from the
           clutter, and the seal sees only the lift's vertical acceleration (a few newtons on a held
           object under the 48 N seal, ``MotionLimits``).
-        - The fingers start closing only after the rod is fully in, when the object is between them
-          (as in the paper); the step does not wait for them: they close on the object while the arm
-          goes on up and into the carry, and :meth:`grip`, run alongside the carry, fails it if they
-          close on nothing.  The object is between the fingers and held by the seal all that time,
-          as it is during the retraction.
+        - The fingers start closing only once the rod has stopped (in, or held where it was blocked)
+          with the object between them, as in the paper.  The step does not wait for them: they
+          close on the object while the arm goes on up and into the carry, and :meth:`grip`, run
+          alongside the carry, fails it if they close on nothing.  The object is between the
+          fingers and held by the seal all that time, as it is during the retraction.
         - The arm passes the top of the lift at LIFT_EXIT_SPEED straight up (the object is clear of
           its neighbours there) and the carry (:meth:`move_to_bin`) takes over from that motion.
         - A failure stops everything (the arm brakes, the rod holds): the lift, the retraction, or the
