@@ -39,7 +39,7 @@ from behaviours.base import (
     StepBehaviour,
 )
 from skills.grasp import bin_slots
-from skills.steps import SequenceStep, Step
+from skills.steps import ParallelStep, SequenceStep, Step
 
 
 class MoveToObservePose(StepBehaviour):
@@ -65,19 +65,14 @@ class BeginLift(CellBehaviour):
         return Status.SUCCESS
 
 
-class OpenFingers(StepBehaviour):
-    def make_step(self) -> Step:
-        return self.services.grasp.prepare()
-
-
 class MoveToLiftPoint(StepBehaviour):
-    """Go above the lift point (rod retracted) and descend along the approach axis."""
+    """Open the fingers, go above the lift point and descend along the approach axis without
+    stopping in between, the rod retracted (:meth:`skills.grasp.GraspSkill.approach`)."""
 
     reads = (LIFT_POINT,)
 
     def make_step(self) -> Step:
-        grasp, lift = self.services.grasp, self.read(LIFT_POINT)
-        return SequenceStep("move to the lift point", [grasp.move_above(lift), grasp.descend(lift)])
+        return self.services.grasp.approach(self.read(LIFT_POINT))
 
 
 class ExtendSuction(StepBehaviour):
@@ -99,24 +94,15 @@ class CheckSeal(StepBehaviour):
         return self.services.grasp.check_seal()
 
 
-class RetractRod(StepBehaviour):
-    """Pull the sealed object up between the fingers."""
-
-    def make_step(self) -> Step:
-        return self.services.grasp.retract_rod()
-
-
-class CloseFingers(StepBehaviour):
-    def make_step(self) -> Step:
-        return self.services.grasp.close_fingers()
-
-
 class Lift(StepBehaviour):
-    """Raise the held object clear of the clutter and check it is still held."""
+    """Pull the sealed object up between the fingers while lifting it clear of the clutter, start
+    closing the fingers once it is between them, and check it is still held
+    (:meth:`skills.grasp.GraspSkill.lift_and_grip`); the arm passes the top of the lift at speed
+    into the carry (:class:`MoveToBin`), which waits for the fingers' grip."""
 
     def make_step(self) -> Step:
         grasp = self.services.grasp
-        return SequenceStep("lift", [grasp.lift(), grasp.check_held()])
+        return SequenceStep("lift", [grasp.lift_and_grip(), grasp.check_held()])
 
 
 class LiftSucceeded(CellBehaviour):
@@ -145,7 +131,7 @@ def _mode(mode: str | None) -> dict:
 
 class MoveToBin(StepBehaviour):
     """Carry the held object to the least filled place of the bin its class sorts to and lower it
-    onto what is there.
+    onto what is there, the fingers closing on it meanwhile (:meth:`skills.grasp.GraspSkill.grip`).
 
     The cell keeps the height stacked at each place of each bin (blackboard ``bin_stacks``): the
     object's height is the lift point's height above the table (an upper bound), and a place is
@@ -172,7 +158,8 @@ class MoveToBin(StepBehaviour):
         heights[slot] += adds
         stacks[target.name] = heights
         self.write(BIN_STACKS, stacks)
-        return SequenceStep(f"carry to {target.name}", [carry, services.grasp.check_held()])
+        carry_and_grip = ParallelStep("carry, gripping", [carry, services.grasp.grip()])
+        return SequenceStep(f"carry to {target.name}", [carry_and_grip, services.grasp.check_held()])
 
 
 class Release(StepBehaviour):

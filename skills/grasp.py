@@ -3,6 +3,14 @@
 ``lift_point_from_pixel`` turns the affordance map's best pixel into a 3D lift point with a surface
 normal estimated from the depth around it; ``GraspSkill`` builds the steps that pick the object
 there and put it in a bin.  Each step reports success or the reason it failed.
+
+**Cycle time.**  The arm does not stop between segments where nothing needs it still: it passes the
+pre-grasp pose at speed into the descent, the top of the lift at speed into the carry, and the point
+above the bin at speed into the lowering (via points, ``skills.trajectory``, *Blending*); it stops
+where the task needs it still -- at the lift point for the rod's extension, the contact and the
+seal, and in the bin for the release.  The hand moves during the arm's motions where that is safe
+(see :meth:`GraspSkill.approach` and :meth:`GraspSkill.lift_and_grip`): the order of what touches
+the object is the paper's, only the waiting between motions is gone.
 """
 
 from __future__ import annotations
@@ -13,11 +21,11 @@ import numpy as np
 
 from robots.camera_geometry import deproject_to_world
 from robots.description import CUP_TIP_FRAME
-from robots.interface import MotionStatus, RGBDFrame, Robot
+from robots.interface import MotionHandle, MotionStatus, RGBDFrame, Robot
 from robots.layout import Bin
 from skills.motion import ArmMotions, pose
 from skills.perception.depth_filter import DEFAULT_FILTER, DepthFilterConfig, prepared
-from skills.steps import ConditionStep, HandMotionStep, SequenceStep, Step
+from skills.steps import ConditionStep, HandMotionStep, ParallelStep, SequenceStep, Step
 
 #: Clearance of the pre-grasp pose above the reach of the extended rod, m.
 APPROACH_CLEARANCE = 0.05
@@ -34,6 +42,16 @@ SEAL_TIMEOUT = 0.3  # s
 RELEASE_CLEARANCE = 0.03
 #: Spacing of the places in a bin, m (a bin of 18 cm has 2 x 2 places, one of 25 cm 3 x 3).
 SLOT_PITCH = 0.08
+#: Speeds at the via points, as fractions of the Cartesian speed limit: the cup passes the
+#: pre-grasp pose along the approach axis, the top of the lift straight up, and the point above the
+#: bin straight down at these (1 m/s under ``MotionLimits.fast()``).
+DESCENT_ENTRY_SPEED = 0.5
+LIFT_EXIT_SPEED = 0.5
+LOWER_ENTRY_SPEED = 0.5
+#: How far above the finger tips the object's top (the cup face) must have come when the rod stops
+#: for the fingers to close on it, m; a rod stopped lower (an object wider than the opening, caught
+#: on the finger tips) fails the lift before the arm carries the object anywhere.
+GRIP_MIN_OVERLAP = 0.005
 
 
 def bin_slots(target: Bin) -> list[np.ndarray]:
@@ -183,21 +201,56 @@ class GraspSkill:
         self.robot = robot
         self.motions = motions
         self.geometry = robot.hand.geometry
+        #: The finger closure :meth:`lift_and_grip` started and :meth:`grip` waits for (None: none).
+        self._closing: MotionHandle | None = None
+
+    def _move_fingers(self, width: float, force: float = 40.0) -> MotionHandle:
+        """Command the fingers (m, N); any command but the lift's closure drops a closure pending."""
+        self._closing = None
+        return self.robot.hand.move_fingers(width, force)
 
     # -- the paper's grasp sequence ----------------------------------------------------------------
     def prepare(self) -> Step:
         """Fingers open (the rod is retracted by the steps before a pick)."""
-        hand = self.robot.hand
-        return HandMotionStep("open fingers", lambda: hand.move_fingers(self.geometry.finger_max_width),
+        return HandMotionStep("open fingers", lambda: self._move_fingers(self.geometry.finger_max_width),
                               {MotionStatus.SUCCEEDED}, "the fingers did not open fully")
 
-    def move_above(self, lift: LiftPoint) -> Step:
+    def move_above(self, lift: LiftPoint, speed: float = 0.0) -> Step:
+        """To the pre-grasp pose, APPROACH_CLEARANCE above the extended rod's reach: at rest there, or
+        passing it at ``speed`` m/s along the approach axis into :meth:`descend` (should the descent
+        not take over, the arm stops no farther along the approach axis than the descent would take
+        it, the rod still retracted)."""
         g = self.geometry
         target = lift.cup_pose(g.rod_travel - OVERTRAVEL + APPROACH_CLEARANCE)
-        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True)
+        if speed <= 0.0:
+            return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True)
+        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True,
+                                    through_velocity=speed * lift.approach, stop_within=APPROACH_CLEARANCE)
 
     def descend(self, lift: LiftPoint) -> Step:
-        return self.motions.line_by("descend to the lift point", APPROACH_CLEARANCE * lift.approach, CUP_TIP_FRAME)
+        """Straight along the approach axis to the lift point (the cup face, retracted, at the
+        extended rod's reach minus OVERTRAVEL from the surface), from wherever the arm is along it:
+        at rest above, or moving down it from :meth:`move_above`."""
+        end = lift.position - (self.geometry.rod_travel - OVERTRAVEL) * lift.approach
+        return self.motions.line_to_position("descend to the lift point", end, CUP_TIP_FRAME)
+
+    def approach(self, lift: LiftPoint) -> Step:
+        """Open the fingers, go above the lift point and descend to it without stopping in between.
+
+        - The arm passes the pre-grasp pose (:meth:`move_above`'s) at DESCENT_ENTRY_SPEED along the
+          approach axis and goes on down the line of :meth:`descend`; it stops at the end of the
+          descent, still for the rod's extension, the contact and the seal check (:meth:`extend_rod`,
+          :meth:`check_seal`, unchanged).
+        - The fingers open during the move (they were opened by the last release; opening them on
+          the way is never wider than the old order, which opened them before the move).
+        - The rod stays in during the descent.  Extending it on the way (to 15 mm short of the
+          estimated surface) saved 0.1 s a pick but knocked more neighbours off the table in
+          clutter10 (4 objects lost in 24 tests against 2): a cup that meets the surface while the
+          arm still moves pushes the object.
+        """
+        move_above = self.move_above(lift, DESCENT_ENTRY_SPEED * self.motions.limits.cartesian_speed)
+        return ParallelStep("move to the lift point", [
+            self.prepare(), SequenceStep("move above and descend", [move_above, self.descend(lift)])])
 
     def extend_rod(self) -> Step:
         hand = self.robot.hand
@@ -220,17 +273,73 @@ class GraspSkill:
                              self._no_seal_reason)
 
     def retract_rod(self) -> Step:
+        """Pull the rod in; when something stops it short (the object against the palm, or, during
+        :meth:`lift_and_grip`, the lift's load on the last millimetres), it then holds where it
+        stopped instead of creeping on, as a cancelled motion would."""
         hand = self.robot.hand
-        return HandMotionStep("retract the rod", lambda: hand.move_rod(0.0),
+        retract = HandMotionStep("retract the rod", lambda: hand.move_rod(0.0),
+                                 {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
+        hold = HandMotionStep("hold the rod where it stopped", lambda: hand.move_rod(hand.rod_extension()),
                               {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
+        return SequenceStep("retract the rod", [retract, hold])
 
     def close_fingers(self) -> Step:
-        hand = self.robot.hand
-        return HandMotionStep("close the fingers", lambda: hand.move_fingers(0.0, GRIP_FORCE),
+        return HandMotionStep("close the fingers", lambda: self._move_fingers(0.0, GRIP_FORCE),
                               {MotionStatus.BLOCKED}, "the fingers closed on nothing")
 
-    def lift(self) -> Step:
-        return self.motions.line_by("lift", np.array([0.0, 0.0, LIFT_DISTANCE]), CUP_TIP_FRAME)
+    def lift(self, end_speed: float = 0.0) -> Step:
+        """Straight up by LIFT_DISTANCE, to rest or passing the top at ``end_speed`` m/s into the carry."""
+        return self.motions.line_by("lift", np.array([0.0, 0.0, LIFT_DISTANCE]), CUP_TIP_FRAME, end_speed=end_speed)
+
+    def lift_and_grip(self) -> Step:
+        """Retract the rod and lift at once; start closing the fingers once the rod is in.
+
+        - Lifting while the rod retracts: both raise the sealed object, which the seal alone holds
+          during the retraction in the paper's order too; the arm moves straight up, away from the
+          clutter, and the seal sees only the lift's vertical acceleration (a few newtons on a held
+          object under the 48 N seal, ``MotionLimits``).
+        - The fingers start closing only once the rod has stopped (in, or held where it was blocked)
+          with the object between them, as in the paper.  The step does not wait for them: they
+          close on the object while the arm goes on up and into the carry, and :meth:`grip`, run
+          alongside the carry, fails it if they close on nothing.  The object is between the
+          fingers and held by the seal all that time, as it is during the retraction.
+        - The arm passes the top of the lift at LIFT_EXIT_SPEED straight up (the object is clear of
+          its neighbours there) and the carry (:meth:`move_to_bin`) takes over from that motion.
+        - A failure stops everything (the arm brakes, the rod holds): the lift, the retraction, or the
+          rod stopped before the object's top came GRIP_MIN_OVERLAP above the finger tips (an object
+          wider than the opening caught on them: the fingers would close on nothing), which fails
+          here, while the arm is still low over the lift point, not during the carry.
+        """
+        exit_speed = LIFT_EXIT_SPEED * self.motions.limits.cartesian_speed
+        hand, g = self.robot.hand, self.geometry
+        reach = g.finger_tip_z - g.cup_tip_z_retracted - GRIP_MIN_OVERLAP  # rod extension, m
+
+        def start_closing() -> None:
+            self._closing = hand.move_fingers(0.0, GRIP_FORCE)
+
+        def not_between() -> str:
+            stopped = hand.rod_extension() * 1e3
+            return f"the object did not come between the fingers (the rod stopped at {stopped:.0f} mm)"
+
+        between = ConditionStep("check the object is between the fingers", self.robot,
+                                lambda: hand.rod_extension() <= reach, 0.0, not_between)
+        close = ConditionStep("start closing the fingers", self.robot, lambda: True, 0.0, lambda: "",
+                              on_start=start_closing)
+        return ParallelStep("lift and grip", [
+            self.lift(exit_speed), SequenceStep("pull in, start closing", [self.retract_rod(), between, close])])
+
+    def grip(self) -> Step:
+        """Wait until the fingers have closed on the object: the closure :meth:`lift_and_grip`
+        started, or, when none is pending (a finger pick, a resume after a pause), a new closure
+        with the grip force, which ends at once on an object already gripped.  Fails "the fingers
+        closed on nothing" when they close fully.  Run it alongside the carry."""
+        def closing() -> MotionHandle:
+            pending, self._closing = self._closing, None
+            if pending is not None and pending.status is not MotionStatus.CANCELLED:
+                return pending
+            return self._move_fingers(0.0, GRIP_FORCE)
+
+        return HandMotionStep("close the fingers", closing, {MotionStatus.BLOCKED}, "the fingers closed on nothing")
 
     def check_held(self) -> Step:
         hand = self.robot.hand
@@ -245,13 +354,19 @@ class GraspSkill:
         table).  ``held_height``: how far the object hangs below the cup, m (its height)."""
         x, y = target.center if place_xy is None else place_xy
         above = pose(np.array([x, y, CARRY_HEIGHT]))
-        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
         finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
         floor = max(target.wall_height, stack_height)
         lower_by = CARRY_HEIGHT - (floor + max(held_height, finger_reach) + RELEASE_CLEARANCE)
         if lower_by <= 0.0:
-            return carry
-        lower = self.motions.line_by("lower into the bin", np.array([0.0, 0.0, -lower_by]), CUP_TIP_FRAME)
+            return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
+        # passing the point above the bin straight down into the lowering: the object is above the
+        # walls there and goes on down the same vertical line it would from rest
+        # (should the lowering not take over, the arm stops no lower than the lowering would take it)
+        down = np.array([0.0, 0.0, -LOWER_ENTRY_SPEED * self.motions.limits.cartesian_speed])
+        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True,
+                                     through_velocity=down, stop_within=lower_by)
+        lower = self.motions.line_to_position("lower into the bin", np.array([x, y, CARRY_HEIGHT - lower_by]),
+                                              CUP_TIP_FRAME)
         return SequenceStep(f"place in bin {target.name}", [carry, lower])
 
     def release(self) -> Step:
@@ -259,19 +374,24 @@ class GraspSkill:
 
         def open_and_vent():
             hand.set_vacuum(False)
-            return hand.move_fingers(self.geometry.finger_max_width)
+            return self._move_fingers(self.geometry.finger_max_width)
 
         return HandMotionStep("release", open_and_vent, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
 
     def pick_steps(self, lift: LiftPoint) -> list[Step]:
-        """From the observation pose to the object held and lifted."""
-        return [self.prepare(), self.move_above(lift), self.descend(lift), self.extend_rod(), self.vacuum_on(),
-                self.check_seal(), self.retract_rod(), self.close_fingers(), self.lift(), self.check_held()]
+        """From the observation pose to the object held and lifted: approach (the fingers opening on
+        the way), the rod's extension to contact, vacuum, seal check, lift with the rod retracting
+        and then the fingers starting to close (:meth:`grip` waits for them), hold check."""
+        return [self.approach(lift), self.extend_rod(), self.vacuum_on(), self.check_seal(), self.lift_and_grip(),
+                self.check_held()]
 
     def place_steps(self, target: Bin, place_xy: np.ndarray | None = None, held_height: float = 0.0,
                     stack_height: float = 0.0) -> list[Step]:
-        """Carry the held object to ``target`` and let it go (arguments as :meth:`move_to_bin`)."""
-        return [self.move_to_bin(target, place_xy, held_height, stack_height), self.check_held(), self.release()]
+        """Carry the held object to ``target``, the fingers closing on it meanwhile (:meth:`grip`), and
+        let it go (arguments as :meth:`move_to_bin`)."""
+        carry = ParallelStep("carry, gripping", [self.move_to_bin(target, place_xy, held_height, stack_height),
+                                                 self.grip()])
+        return [carry, self.check_held(), self.release()]
 
     def abort_steps(self) -> list[Step]:
         """After a failed lift: vacuum off, rod in, fingers open."""
