@@ -18,6 +18,10 @@ The last line is one JSON object:
   boundaries (largest, ms), its longest period's work (commands, health check, servoJ; ms) and
   the share of periods it started more than a period late;
 - ``servo_process_realtime``: whether it got ``SCHED_FIFO`` (root or ``CAP_SYS_NICE``);
+- ``emulator_loop_late_max_ms``: how late the emulated controller's own control loop (Python and
+  PyBullet physics in its process) ran at worst; ur-rtde's ``servoJ`` waits for the controller's
+  answer to the previous command, so a late emulator delays the client's next command too (a real
+  controller's loop is hard real-time; demo run only);
 - ``bare_loop_lateness_max_ms``: the largest wake-up lateness of a bare period loop at the same
   priority run beside the demo (the machine's own floor: on a loaded virtual machine the host can
   hold a vCPU for 10-20 ms, and nothing in the guest is more punctual than that; demo run only);
@@ -149,6 +153,7 @@ def demo_run(path: str) -> dict:
         "servo_gap_max_ms": round(1e3 * state["servo_gap_max"], 3),
         **client_figures(client),
         "bare_loop_lateness_max_ms": bare_ms,
+        "emulator_loop_late_max_ms": round(1e3 * state["max_late"], 3),
         "control_period_ms": round(period_ms, 3),
         "tick_overrun_frac": round(clock.overrun_fraction, 5),
         "servo_gap_ok": bool(1e3 * state["servo_gap_max"] <= 1.5 * period_ms),

@@ -223,8 +223,10 @@ class URControllerEmulator:
             }
 
     def reset_servo_stats(self) -> None:
+        """Forget the servo-command timing and the control loop's lateness (e.g. after start-up)."""
         with self.ctrl.lock:
             self.ctrl.reset_servo_stats()
+            self.max_late = 0.0
 
     def world_call(self, method: str, args: list[Any]) -> Any:
         """Call the world's ``rpc(method, *args)`` under the controller's lock (between two control
