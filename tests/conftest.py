@@ -35,3 +35,41 @@ def make_cell():
     yield factory
     for cell in cells:
         cell.close()
+
+
+@pytest.fixture
+def emulate_ur_until_asked(capsys):
+    """Run ``pickcell emulate-ur`` with these arguments in a thread, ask its dashboard for the robot
+    mode (it must answer RUNNING), stop it, and return what it printed (its exit status must be 0)."""
+    import re
+    import socket
+    import threading
+    import time
+
+    from cell.backends import emulate_command  # what the CLI runs
+    from cell.cli import build_parser
+
+    def serve(argv: list[str], start_limit: float = 5.0) -> str:
+        args = build_parser().parse_args(["emulate-ur", *argv])
+        stop = threading.Event()
+        result: list[int] = []
+        t = threading.Thread(target=lambda: result.append(emulate_command(args, stop)))
+        t.start()
+        try:
+            deadline, out = time.monotonic() + start_limit, ""
+            while "dashboard" not in out and time.monotonic() < deadline and t.is_alive():
+                time.sleep(0.05)
+                out += capsys.readouterr().out
+            port = int(re.search(r"dashboard (\d+)", out).group(1))
+            with socket.create_connection(("127.0.0.1", port), timeout=2.0) as s:
+                s.sendall(b"robotmode\n")
+                f = s.makefile("rb")
+                assert f.readline().startswith(b"Connected: Universal Robots Dashboard Server")
+                assert f.readline().strip() == b"Robotmode: RUNNING"
+        finally:
+            stop.set()
+            t.join(5.0)
+        assert result == [0]
+        return out
+
+    return serve

@@ -135,6 +135,7 @@ class _Stream:
         self.servo_call_max = 0.0  # longest servoJ call (ur-rtde waits for the controller's answer), s
         self.periods = 0
         self.overruns = 0
+        self.realtime = False  # whether the period loop got SCHED_FIFO
 
     # -- commands from the cell
     def handle(self, message: tuple) -> bool:
@@ -181,7 +182,7 @@ class _Stream:
                 "gap_p99": float(np.percentile(self.gaps, 99)) if self.gaps else None,
                 "lateness_max": self.lateness_max, "work_max": self.work_max,
                 "servo_call_max": self.servo_call_max, "periods": self.periods,
-                "overruns": self.overruns, "realtime": _REALTIME[0]}
+                "overruns": self.overruns, "realtime": self.realtime}
 
     # -- the period's work
     def tick(self) -> None:
@@ -260,9 +261,6 @@ class _Stream:
         release(self.receive, not stalled, f"{self.s.host} receive")
 
 
-_REALTIME = [False]
-
-
 def _serve(conn: Any, settings: StreamSettings, heartbeat: Any) -> None:
     """The child's main: connect, report ready, run the period loop until ``close`` or the pipe ends."""
     logging.basicConfig(level=logging.WARNING, format=f"servo[{settings.host}] %(levelname)s %(message)s")
@@ -276,10 +274,10 @@ def _serve(conn: Any, settings: StreamSettings, heartbeat: Any) -> None:
     if settings.rt_priority is not None and hasattr(os, "sched_setscheduler"):
         try:
             os.sched_setscheduler(threading.get_native_id(), os.SCHED_FIFO, os.sched_param(settings.rt_priority))
-            _REALTIME[0] = True
+            stream.realtime = True
         except (OSError, ValueError):
             pass
-    conn.send(("ready", _REALTIME[0]))
+    conn.send(("ready", stream.realtime))
     period, spin = settings.period, settings.spin
     boundary = time.perf_counter()
     running = True

@@ -219,34 +219,8 @@ def test_a_failed_cell_build_closes_the_emulator_it_started():
     probe.closer()
 
 
-def test_emulate_ur_with_a_scenario_serves_the_dashboard_over_its_simulated_cell(capsys):
-    import re
-    import socket
-    import threading
-
-    from cell.backends import emulate_command
-    from cell.cli import build_parser
-
-    args = build_parser().parse_args(["emulate-ur", "--scenario", "scenarios/demo.yaml", "--host", "127.0.0.1",
-                                      "--rtde-port", "0", "--dashboard-port", "0", "--script-port", "0",
-                                      "--secondary-port", "0", "--gripper-port", "0"])
-    stop = threading.Event()
-    result = []
-    t = threading.Thread(target=lambda: result.append(emulate_command(args, stop)))
-    t.start()
-    try:
-        deadline, out = time.monotonic() + 20.0, ""
-        while "dashboard" not in out and time.monotonic() < deadline and t.is_alive():
-            time.sleep(0.05)
-            out += capsys.readouterr().out
-        assert "world: the simulated cell of scenarios/demo.yaml (6 objects" in out, out
-        port = int(re.search(r"dashboard (\d+)", out).group(1))
-        with socket.create_connection(("127.0.0.1", port), timeout=2.0) as s:
-            s.sendall(b"robotmode\n")
-            f = s.makefile("rb")
-            assert f.readline().startswith(b"Connected: Universal Robots Dashboard Server")
-            assert f.readline().strip() == b"Robotmode: RUNNING"
-    finally:
-        stop.set()
-        t.join(5.0)
-    assert result == [0]
+def test_emulate_ur_with_a_scenario_serves_the_dashboard_over_its_simulated_cell(emulate_ur_until_asked):
+    out = emulate_ur_until_asked(["--scenario", "scenarios/demo.yaml", "--host", "127.0.0.1", "--rtde-port", "0",
+                                  "--dashboard-port", "0", "--script-port", "0", "--secondary-port", "0",
+                                  "--gripper-port", "0"], start_limit=20.0)
+    assert "world: the simulated cell of scenarios/demo.yaml (6 objects" in out, out

@@ -47,7 +47,7 @@ def pickcell(*args: str, watch: tuple[str, ...] = ("this",), pythonpath: str = "
     return json.loads(report), "\n".join(out), result.stderr
 
 
-def one_line_exit_2(report: dict, stderr: str, *expected: str) -> str:
+def assert_one_line_exit_2(report: dict, stderr: str, *expected: str) -> str:
     assert report["status"] == 2, (report, stderr)
     lines = stderr.splitlines()
     assert len(lines) == 1, stderr
@@ -64,7 +64,7 @@ def test_an_alias_bomb_is_refused_at_once(tmp_path):
     path = tmp_path / "bomb.yaml"
     path.write_text("\n".join(rows) + "\nname: *i\ntree: active_pick_and_sort\nsort: {red: left}\n")
     report, _, err = pickcell("check", str(path))
-    one_line_exit_2(report, err, f"{path}: line 1, column 4: invalid YAML: anchors (&a) are not allowed")
+    assert_one_line_exit_2(report, err, f"{path}: line 1, column 4: invalid YAML: anchors (&a) are not allowed")
     assert report["seconds"] < 1.0
 
 
@@ -85,7 +85,7 @@ def test_a_50_mb_file_is_refused_without_reading_it(tmp_path):
             stream.write(block)
     assert path.stat().st_size > 50e6
     report, _, err = pickcell("check", str(path))
-    one_line_exit_2(report, err, f"{path}: larger than 1000 kB")
+    assert_one_line_exit_2(report, err, f"{path}: larger than 1000 kB")
     assert report["seconds"] < 1.0
 
 
@@ -99,7 +99,7 @@ def test_other_hostile_yaml_gets_one_line(tmp_path, text, reason):
     path = tmp_path / "bad.yaml"
     path.write_bytes(text if isinstance(text, bytes) else text.encode())
     report, out, err = pickcell("check", str(path))
-    one_line_exit_2(report, err, f"{path}: ", reason)
+    assert_one_line_exit_2(report, err, f"{path}: ", reason)
     assert report["seconds"] < 1.0 and "hi" not in out
 
 
@@ -130,7 +130,7 @@ def test_check_imports_no_module_a_file_names(tmp_path, tree):
     path = tmp_path / "import.yaml"
     path.write_text(GOOD.format(tree=tree))
     report, out, err = pickcell("check", str(path), watch=("this",))
-    one_line_exit_2(report, err, f"{path}: tree: '{tree}' names a module to import, which runs its code; "
+    assert_one_line_exit_2(report, err, f"{path}: tree: '{tree}' names a module to import, which runs its code; "
                                  "pass --allow-import (or set PICKCELL_ALLOW_IMPORT=1)")
     assert report["imported"] == [] and "Beautiful is better than ugly" not in out + err
     assert report["seconds"] < 1.0
@@ -140,7 +140,7 @@ def test_run_refuses_a_module_tree_without_permission(tmp_path):
     path = tmp_path / "import.yaml"
     path.write_text(GOOD.format(tree="this:x"))
     report, out, err = pickcell("run", str(path), watch=("this", "pybullet"))
-    one_line_exit_2(report, err, "names a module to import")
+    assert_one_line_exit_2(report, err, "names a module to import")
     assert report["imported"] == [] and "Beautiful" not in out
 
 
@@ -173,13 +173,13 @@ def test_a_bad_factory_gives_one_line_at_check(tmp_path, case):
     body, reason = FACTORIES[case]
     path = scenario_with_module(tmp_path, body)
     report, _, err = pickcell("check", "--allow-import", str(path), watch=("mytrees",))
-    one_line_exit_2(report, err, f"{path}: {reason}")
+    assert_one_line_exit_2(report, err, f"{path}: {reason}")
 
 
 def test_a_bad_factory_gives_one_line_at_tree(tmp_path):
     path = scenario_with_module(tmp_path, FACTORIES["returns something else"][0])
     report, _, err = pickcell("tree", str(path), allow_env=True)
-    one_line_exit_2(report, err, "not a py_trees behaviour")
+    assert_one_line_exit_2(report, err, "not a py_trees behaviour")
 
 
 GOOD_FACTORY = """\
@@ -203,7 +203,7 @@ def test_a_module_nowhere_says_where_it_looked(tmp_path):
     path = tmp_path / "scene.yaml"
     path.write_text(GOOD.format(tree="nowhere_trees:make"))
     report, _, err = pickcell("check", "--allow-import", str(path))
-    one_line_exit_2(report, err, "no module 'nowhere_trees'", "put it beside the scenario file", "PYTHONPATH")
+    assert_one_line_exit_2(report, err, "no module 'nowhere_trees'", "put it beside the scenario file", "PYTHONPATH")
 
 
 def fake_package(tmp_path: Path) -> Path:
@@ -231,5 +231,5 @@ def test_listing_installed_trees_imports_none(tmp_path):
     path = tmp_path / "scene.yaml"
     path.write_text(GOOD.format(tree="shiped_tree"))
     report, _, err = pickcell("check", str(path), watch=("faketrees",), pythonpath=str(site))
-    one_line_exit_2(report, err, "tree: unknown tree 'shiped_tree' (did you mean 'shipped_tree'?)")
+    assert_one_line_exit_2(report, err, "tree: unknown tree 'shiped_tree' (did you mean 'shipped_tree'?)")
     assert report["imported"] == []
