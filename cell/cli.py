@@ -172,6 +172,9 @@ def build_parser() -> argparse.ArgumentParser:
     push.add_argument("--validation-every", type=_natural,
                       help="updates between validations on the procedural validation set (default 1000; 0: never)")
     push.add_argument("--validation-scenes", type=_positive, help="scenes of the validation set (default 6)")
+    push.add_argument("--sensors", type=_sensor_list, metavar="KIND[,KIND...]",
+                      help="depth-camera presets to draw one from for each training and validation scene "
+                           f"({', '.join(registry.CAMERA_SENSORS)}; default: the scenes' own, ideal)")
     affordance = trainers["train-affordance"]
     affordance.add_argument("--scenes", type=_positive, help="training scenes to simulate and label (default 400)")
     affordance.add_argument("--heldout-scenes", type=_positive,
@@ -255,6 +258,16 @@ def _natural(text: str) -> int:
 def _positive(text: str) -> int:
     """A whole number >= 1 (argparse type)."""
     return _whole(text, 1)
+
+
+def _sensor_list(text: str) -> tuple[str, ...]:
+    """Comma-separated depth-camera presets, each one of ``registry.CAMERA_SENSORS`` (argparse type)."""
+    kinds = tuple(kind.strip() for kind in text.split(","))
+    unknown = [kind for kind in kinds if kind not in registry.CAMERA_SENSORS]
+    if unknown or not kinds:
+        raise argparse.ArgumentTypeError(f"{', '.join(unknown) or repr(text)}: not a sensor preset "
+                                         f"(choose from {', '.join(registry.CAMERA_SENSORS)})")
+    return kinds
 
 
 def _whole(text: str, least: int) -> int:

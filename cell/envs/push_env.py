@@ -12,7 +12,7 @@ action and ticks the cell until the tree asks for the next push or the test is o
 - Action: ``Discrete(8192)``, the flat push index (:mod:`skills.policy.actions`).  Every index is
   legal; a push starting outside the image is clipped or refused by the cell (still one operation).
   ``info["action_mask"]`` marks the pushes worth making: they start inside the image and can touch
-  something (:func:`~skills.policy.actions.push_touch_mask`: some cell near the push path stands
+  something (:func:`~skills.policy.actions.pushes_worth_making`: some cell near the push path stands
   above the table), so a push over empty table under its whole path is ruled out; when no push can
   touch anything it marks those starting inside the image.
 - Reward (paper, "Reward design"): +1 if the Φ after the push exceeds the Φ before it by more than
@@ -21,7 +21,7 @@ action and ticks the cell until the tree asks for the next push or the test is o
 - Episode (paper, "EXPERIMENT"): terminated when 5 objects are removed (a success); truncated when
   the 30 operations (pushes and removals) are spent or the cell stops for another reason.
 - ``info``: ``phi`` (Φ of the map the observation comes from), ``removed``, ``operations``,
-  ``pushes``, ``success``, ``action_mask``, ``scene``; after a step also ``phi_before`` and
+  ``pushes``, ``success``, ``action_mask``, ``scene``, ``sensor``; after a step also ``phi_before`` and
   ``phi_after``; after a reset ``skipped_scenes``.
 
 At the end of an episode the observation is the patch of its last decision.
@@ -36,17 +36,18 @@ live in one process, e.g. under ``gymnasium.vector.SyncVectorEnv``.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
+from typing import Any, Sequence
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from cell.cell import Cell
+from cell.registry import CAMERA_SENSORS
 from cell.envs.scenes import DEFAULT_JITTER, PAPER_SIM_OPERATIONS, SceneJitter, SceneSource, make_scene_source
 from cell.scenario import Scenario
 from skills.perception.phi import push_reward
-from skills.policy.actions import NUM_ACTIONS, push_touch_mask
+from skills.policy.actions import NUM_ACTIONS, pushes_worth_making
 from skills.policy.patch import HEIGHT_UNIT_M, NUM_CHANNELS, PATCH_CELLS
 from skills.policy.policies import ExternalPushPolicy
 
@@ -74,15 +75,22 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
         jitter: the rigid move of each draw of a shipped scene (None: exactly as written); ignored
             when ``scenes`` is a SceneSource.
         max_operations: the operations budget of every test (the paper's 30).
+        sensors: depth-camera presets (:data:`cell.registry.CAMERA_SENSORS`) to draw one from for each
+            scene, uniformly (None: each scene's own, ``ideal`` for the procedural ones); the draw
+            comes from ``self.np_random`` after the scene's.  ``info["sensor"]`` names the scene's.
 
     Give ``scenes`` by name or paths when the environment is made with ``gymnasium.make``: its
     spec keeps the arguments and copies them to make more environments.
     """
 
     def __init__(self, scenes: SceneSource | str | list[str] = "mixed", jitter: SceneJitter | None = DEFAULT_JITTER,
-                 max_operations: int = PAPER_SIM_OPERATIONS) -> None:
+                 max_operations: int = PAPER_SIM_OPERATIONS, sensors: Sequence[str] | None = None) -> None:
         self.scenes = make_scene_source(scenes, jitter) if isinstance(scenes, (str, list)) else scenes
         self.max_operations = max_operations
+        unknown = sorted(set(sensors or ()) - set(CAMERA_SENSORS))
+        if unknown or (sensors is not None and not sensors):
+            raise ValueError(f"sensors {list(sensors)}: give one or more of {', '.join(CAMERA_SENSORS)}")
+        self.sensors = None if sensors is None else tuple(sensors)
         self.observation_space = patch_space()
         self.action_space = spaces.Discrete(NUM_ACTIONS)
         self.cell: Cell | None = None
@@ -94,7 +102,8 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
         super().reset(seed=seed)
         for skipped in range(MAX_SKIPPED_SCENES):
             scenario = self.scenes.sample(self.np_random)
-            self._start_cell(scenario, int(self.np_random.integers(2**31 - 1)))
+            sensor = None if self.sensors is None else self.sensors[int(self.np_random.integers(len(self.sensors)))]
+            self._start_cell(scenario, int(self.np_random.integers(2**31 - 1)), sensor)
             if self._run_to_decision() and self.cell.record.operations == 0:
                 return self._observation(), self._info(skipped_scenes=skipped)
         raise RuntimeError(f"{MAX_SKIPPED_SCENES} scenes in a row did not start with a push decision; "
@@ -120,11 +129,12 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
             self.cell = None
 
     # -- driving the cell ------------------------------------------------------------------------------
-    def _start_cell(self, scenario: Scenario, seed: int) -> None:
+    def _start_cell(self, scenario: Scenario, seed: int, sensor: str | None = None) -> None:
         self.close()
         scenario = replace(scenario, limits=replace(scenario.limits, max_operations=self.max_operations))
         self.policy = ExternalPushPolicy()
-        self.cell = Cell(scenario, seed=seed, policy=self.policy, protocol="paper-sim")  # the agent decides
+        self.cell = Cell(scenario, seed=seed, policy=self.policy, protocol="paper-sim",  # the agent decides
+                         sensor=sensor)
 
     def _run_to_decision(self) -> bool:
         """Tick until the tree waits for a push (True) or the test is over (False)."""
@@ -142,9 +152,7 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
     def _action_mask(self) -> np.ndarray:
         """The pushes that start inside the image and can touch something (module docstring)."""
         request = self.policy.request
-        inside = request.action_mask
-        touching = inside & push_touch_mask(request.patch, request.frame.world_T_camera)
-        return touching if touching.any() else inside
+        return pushes_worth_making(request.patch, request.frame.world_T_camera)
 
     def _info(self, **extra: Any) -> dict[str, Any]:
         record = self.cell.record
@@ -156,5 +164,6 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
             "success": record.finished,
             "action_mask": self._action_mask(),
             "scene": self.cell.scenario.name,
+            "sensor": self.cell.scenario.cell.camera.sensor,
             **extra,
         }

@@ -251,7 +251,8 @@ class CollectorSettings:
 
 def default_env_factory(config: PushTrainingConfig) -> Callable[[], PushToPickEnv]:
     """The environment the one-environment trainer makes for ``config``, as a picklable factory."""
-    return functools.partial(PushToPickEnv, config.scenes if isinstance(config.scenes, str) else list(config.scenes))
+    return functools.partial(PushToPickEnv, config.scenes if isinstance(config.scenes, str) else list(config.scenes),
+                             sensors=config.sensors)
 
 
 class ParallelPushTrainer(PushTrainer):

@@ -92,6 +92,8 @@ class PushTrainingConfig:
         batch_size, learning_starts, target_sync_every: as in :class:`~skills.policy.dqn.DQNConfig`.
         validation_every: gradient updates between validations (0: no validation, no best.pt).
         validation_scenes: scenes of each validation.
+        sensors: depth-camera presets drawn one per scene, for training and validation alike (None:
+            the scenes' own, ``ideal``); see :class:`~cell.envs.push_env.PushToPickEnv`.
     """
 
     steps: int = 5000
@@ -106,6 +108,7 @@ class PushTrainingConfig:
     target_sync_every: int = 250
     validation_every: int = 1000
     validation_scenes: int = 6
+    sensors: tuple[str, ...] | None = None
 
     def dqn(self) -> DQNConfig:
         """The learner's hyper-parameters: the paper's, with the decays sized to ``steps``.
@@ -234,7 +237,7 @@ class PushTrainer:
             check_training_scenes(config.scenes)
         self.config = config
         self.out = out
-        self.env = env if env is not None else PushToPickEnv(_scene_spec(config.scenes))
+        self.env = env if env is not None else PushToPickEnv(_scene_spec(config.scenes), sensors=config.sensors)
         self._validation_env = validation_env
         self.command: str | None = None  # the command line, for the sidecars (set by the command)
         self.agent = DQNAgent(config.dqn(), seed=config.seed)
@@ -273,7 +276,9 @@ class PushTrainer:
         state = load_torch_file(path, "push training checkpoint")
         if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
             raise PolicyFileError(path, f"not a {CHECKPOINT_FORMAT} checkpoint")
-        config = PushTrainingConfig(**{**state["config"], "scenes": _scene_spec(state["config"]["scenes"])})
+        saved = state["config"]
+        config = PushTrainingConfig(**{**saved, "scenes": _scene_spec(saved["scenes"]),
+                                       "sensors": None if saved.get("sensors") is None else tuple(saved["sensors"])})
         if steps is not None and steps != config.steps:
             raise UserError(f"{path}: the run was sized for --steps {config.steps} (its decays and replay follow it); "
                             "resume it without --steps or start a new run in another --out")
@@ -340,7 +345,7 @@ class PushTrainer:
     @property
     def validation_env(self) -> PushToPickEnv:
         if self._validation_env is None:
-            self._validation_env = PushToPickEnv(_scene_spec(self.config.scenes))
+            self._validation_env = PushToPickEnv(_scene_spec(self.config.scenes), sensors=self.config.sensors)
         return self._validation_env
 
     def validate(self) -> dict:
@@ -374,7 +379,8 @@ class PushTrainer:
 
     def _validation_set(self) -> dict:
         seeds = validation_seeds(self.config.validation_scenes)
-        return {"validation_seeds": [seeds.start, seeds.stop], "validation_scenes": _scene_spec(self.config.scenes)}
+        return {"validation_seeds": [seeds.start, seeds.stop], "validation_scenes": _scene_spec(self.config.scenes),
+                "sensors": None if self.config.sensors is None else list(self.config.sensors)}
 
     def _episode(self, log: csv.writer, bar) -> None:
         """Play one episode (or its part that fits in ``config.steps``), learning after every push."""
@@ -503,6 +509,7 @@ def _scene_spec(scenes: str | list[str] | tuple[str, ...]) -> str | list[str]:
 def _config_state(config: PushTrainingConfig) -> dict:
     state = dataclasses.asdict(config)
     state["scenes"] = config.scenes if isinstance(config.scenes, str) else list(config.scenes)
+    state["sensors"] = None if config.sensors is None else list(config.sensors)
     return state
 
 
@@ -618,7 +625,8 @@ def train_push_command(args: argparse.Namespace) -> int:
                 steps=args.steps or PushTrainingConfig.steps,
                 scenes=tuple(args.scenarios) if args.scenarios else PushTrainingConfig.scenes, seed=args.seed,
                 validation_every=_option(args, "validation_every", PushTrainingConfig.validation_every),
-                validation_scenes=_option(args, "validation_scenes", PushTrainingConfig.validation_scenes))
+                validation_scenes=_option(args, "validation_scenes", PushTrainingConfig.validation_scenes),
+                sensors=getattr(args, "sensors", None))
             trainer = trainer_type(config, out)
             out.mkdir(parents=True, exist_ok=True)
     except PolicyFileError as exc:

@@ -39,6 +39,7 @@ __all__ = [
     "epsilon_greedy",
     "push_angle_rad",
     "push_touch_mask",
+    "pushes_worth_making",
     "push_distance_m",
     "push_vector_image",
     "push_vector_world",
@@ -142,6 +143,18 @@ def push_touch_mask(patch: Patch, world_T_camera: np.ndarray, min_height_m: floa
             touches[inside] |= occupied[r[inside], c[inside]]
         masks.append(touches.ravel())
     return np.concatenate(masks)
+
+
+def pushes_worth_making(patch: Patch, world_T_camera: np.ndarray) -> np.ndarray:
+    """bool (8 * cells**2,): the pushes a learned policy chooses among, in training and in the cell.
+
+    Those that start inside the image (:func:`action_mask`) and can touch something
+    (:func:`push_touch_mask`); when none can touch anything, all those starting inside the image.
+    The Q-network is trained only on these, so its values elsewhere mean nothing.
+    """
+    inside = action_mask(patch)
+    touching = inside & push_touch_mask(patch, world_T_camera)
+    return touching if touching.any() else inside
 
 
 def push_angle_rad(direction: int) -> float:

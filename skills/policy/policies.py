@@ -1,8 +1,10 @@
 """Push policies: given a frame, its affordance map and p_M, choose the push to make.
 
 Every policy looks at the same local patch around p_M (:func:`~.patch.extract_patch`) and chooses
-in the same 8 x 32 x 32 action space.  The random and DQN policies never start a push from a cell
-whose centre lies outside the image; the external policy makes whatever push its host asks for.
+in the same 8 x 32 x 32 action space.  The random policy (the paper's baseline) never starts a push
+from a cell whose centre lies outside the image; the DQN chooses among the pushes it was trained on,
+those that also can touch something (:func:`~.actions.pushes_worth_making`); the external policy
+makes whatever push its host asks for.
 All randomness comes from the ``rng`` passed to :meth:`PushPolicy.choose`.
 """
 
@@ -15,7 +17,8 @@ import numpy as np
 
 from robots.interface import RGBDFrame
 
-from .actions import NUM_ACTIONS, NUM_DIRECTIONS, PushAction, action_mask, decode_action, epsilon_greedy, sample_action
+from .actions import (NUM_ACTIONS, NUM_DIRECTIONS, PushAction, action_mask, decode_action, epsilon_greedy,
+                      pushes_worth_making, sample_action)
 from .patch import PATCH_CELLS, Patch, extract_patch
 from .qnet import PushQNetwork
 
@@ -58,7 +61,8 @@ class RandomPushPolicy:
 
 
 class DQNPushPolicy:
-    """The push of highest Q-value, or with probability ``epsilon`` a random one.
+    """The push of highest Q-value, or with probability ``epsilon`` a random one, among the pushes
+    worth making (:func:`~.actions.pushes_worth_making`: the set the trainer chooses from).
 
     A greedy Q-network sees the same patch after a push that changed nothing and would make the same
     push again until the budget runs out.  So, while the patch stays the same (mean absolute change
@@ -95,7 +99,7 @@ class DQNPushPolicy:
         last = self._last_observation
         if last is None or float(np.abs(observation - last).mean()) >= self.UNCHANGED:
             self._ruled_out[:] = False
-        allowed = action_mask(patch)
+        allowed = pushes_worth_making(patch, frame.world_T_camera)
         if (allowed & ~self._ruled_out).any():
             allowed &= ~self._ruled_out
         index = epsilon_greedy(self.model.q_values(observation), self.epsilon, rng, allowed)

@@ -53,6 +53,18 @@ def test_step_rewards_phi_and_ends_at_the_operations_budget():
         env.close()
 
 
+def test_sensor_presets_are_drawn_per_scene_and_checked():
+    env = cell.envs.PushToPickEnv(ShippedScenes.from_paths([STAIRCASE]), max_operations=1, sensors=("ideal", "d435"))
+    try:
+        drawn = {env.reset(seed=seed)[1]["sensor"] for seed in range(6)}
+        assert drawn == {"ideal", "d435"}
+        assert env.cell.scenario.cell.camera.sensor == env._info()["sensor"]
+    finally:
+        env.close()
+    with pytest.raises(ValueError, match="d999"):
+        cell.envs.PushToPickEnv("packed", sensors=("d999",))
+
+
 def test_choose_push_waits_for_the_host_without_an_action():
     policy = ExternalPushPolicy()
     cell = Cell(load_scenario(STAIRCASE), seed=0, policy="none", protocol="paper-sim")

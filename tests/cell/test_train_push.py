@@ -4,6 +4,7 @@ exact resume."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -111,3 +112,13 @@ def test_source_revision_names_the_commit_and_unknown_outside_git(tmp_path):
     revision = source_revision()
     assert revision is None or revision.split("+")[0].isalnum()
     assert source_revision(tmp_path) is None
+
+
+def test_the_sensor_presets_of_a_run_survive_its_checkpoint(tmp_path: Path):
+    config = dataclasses.replace(tiny_config(), sensors=("ideal", "d435"))
+    trainer = PushTrainer(config, tmp_path, quick_env(), quick_env())
+    trainer.save_checkpoint()
+    trainer.close()
+    resumed = PushTrainer.resume(tmp_path, env=quick_env(), validation_env=quick_env())
+    assert resumed.config == config and resumed.config.sensors == ("ideal", "d435")
+    resumed.close()

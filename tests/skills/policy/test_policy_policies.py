@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from skills.policy.actions import decode_action
+from skills.policy.actions import action_mask, decode_action, pushes_worth_making
 from skills.policy.patch import extract_patch
 from skills.policy.policies import DQNPushPolicy, PushPolicy, RandomPushPolicy
 from skills.policy.qnet import PushQNetwork
@@ -50,9 +50,35 @@ def test_random_policy_starts_inside_the_image_at_the_border(make_frame, afforda
 def test_dqn_policy_is_greedy_on_the_q_values(scene, dqn_policy):
     frame, affordance, p_m = scene
     patch = extract_patch(frame, affordance, p_m)
-    q = dqn_policy.model(torch.from_numpy(patch.observation)[None]).detach()
-    expected = decode_action(int(q.argmax()), patch)
+    q = dqn_policy.model(torch.from_numpy(patch.observation)[None]).detach().numpy().ravel()
+    allowed = pushes_worth_making(patch, frame.world_T_camera)
+    expected = decode_action(int(np.argmax(np.where(allowed, q, -np.inf))), patch)
     assert dqn_policy.choose(*scene, np.random.default_rng(0)) == expected
+
+
+class _PrefersEmptyTable(PushQNetwork):
+    """A Q-network whose highest value is a push over empty table (the values a trained network has
+    for actions it never learned about can be anything)."""
+
+    def __init__(self, best: int) -> None:
+        super().__init__(base_channels=4)
+        self.best = best
+
+    def q_values(self, observation: np.ndarray) -> np.ndarray:
+        q = np.zeros(8192, np.float32)
+        q[self.best] = 10.0
+        return q
+
+
+def test_dqn_policy_chooses_only_among_the_pushes_it_was_trained_on(make_frame, affordance_at):
+    frame, p_m = make_frame(), (240, 320)
+    affordance = affordance_at(p_m)
+    patch = extract_patch(frame, affordance, p_m)
+    worth = pushes_worth_making(patch, frame.world_T_camera)
+    idle = np.flatnonzero(action_mask(patch) & ~worth)  # inside the image, touching nothing
+    assert worth.any() and idle.size
+    push = DQNPushPolicy(_PrefersEmptyTable(int(idle[0]))).choose(frame, affordance, p_m, np.random.default_rng(0))
+    assert worth[push.index]
 
 
 def test_dqn_policy_explores_with_epsilon(scene, dqn_policy):
