@@ -24,6 +24,12 @@ PUSH_HEIGHT = 0.012
 TRAVEL_HEIGHT = 0.14
 #: The fingers land this far behind the start point (half a closed finger pair plus margin), m.
 LANDING_OFFSET = 0.02
+#: What stands within this distance of the landing point lifts the sweep over it, m.
+LANDING_RADIUS = 0.02
+#: Clearance of the sweep over the tallest thing under the landing point, m.
+LANDING_CLEARANCE = 0.005
+#: Highest sweep (landing on a tall object), m.
+MAX_SWEEP_HEIGHT = 0.10
 #: Margin kept from the workspace edge for the fingers' centre at the start of a push, m.
 EDGE_MARGIN = 0.015
 #: Margin kept at the end of a push, m: room for the object pushed ahead of the fingers (up to
@@ -102,18 +108,25 @@ def landing_point(plan: PushPlan) -> np.ndarray:
     return plan.start - LANDING_OFFSET * np.array([np.cos(plan.angle), np.sin(plan.angle)])
 
 
-def push_height_over(frame: RGBDFrame, xy: np.ndarray, radius: float = 0.02) -> float:
+def push_height_over(frame: RGBDFrame, xy: np.ndarray, radius: float = LANDING_RADIUS) -> float:
     """Sweep height (m) that clears whatever stands where the fingers land: normally PUSH_HEIGHT.
 
     If an object stands under the landing point (tallest point within ``radius`` m), the fingers
-    land on top of it plus 5 mm instead of crashing into it; capped at 0.10 m.
+    land on top of it plus LANDING_CLEARANCE instead of crashing into it (:func:`sweep_height`).
     """
     points = frame.point_cloud()
     near = np.linalg.norm(points[..., :2] - np.asarray(xy)[:2], axis=-1) < radius
     heights = points[..., 2][near]
     heights = heights[np.isfinite(heights)]
-    tallest = float(heights.max()) if heights.size else 0.0
-    return float(np.clip(max(PUSH_HEIGHT, tallest + 0.005), PUSH_HEIGHT, 0.10))
+    return float(sweep_height(heights.max() if heights.size else 0.0))
+
+
+def sweep_height(tallest_at_landing: float | np.ndarray) -> float | np.ndarray:
+    """Height of the sweep (m) when the tallest thing within LANDING_RADIUS of the landing point
+    stands ``tallest_at_landing`` m above the table: PUSH_HEIGHT, or that plus LANDING_CLEARANCE,
+    at most MAX_SWEEP_HEIGHT.  A push that lands on a packed mass sweeps over it."""
+    return np.clip(np.maximum(PUSH_HEIGHT, np.asarray(tallest_at_landing) + LANDING_CLEARANCE),
+                   PUSH_HEIGHT, MAX_SWEEP_HEIGHT)
 
 
 def _segment_near_box(a: np.ndarray, b: np.ndarray, centre: np.ndarray, half: np.ndarray) -> bool:

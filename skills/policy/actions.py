@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from skills.push import LANDING_OFFSET, LANDING_RADIUS, sweep_height
+
 from .patch import HEIGHT_UNIT_M, PATCH_CELLS, PATCH_SIDE_M, Patch
 
 __all__ = [
@@ -121,27 +123,38 @@ def push_touch_mask(patch: Patch, world_T_camera: np.ndarray, min_height_m: floa
                     reach_cells: int = FINGER_REACH_CELLS) -> np.ndarray:
     """bool (8 * cells**2,): True for the pushes that can touch something the patch shows.
 
-    A push sweeps the closed fingers from its start cell over half the patch (``cells / 2`` cells)
-    along :func:`push_vector_image`; it can touch something when a cell
-    within ``reach_cells`` of that path stands more than ``min_height_m`` above the table (the patch's
-    height channel, in units of ``HEIGHT_UNIT_M``).  Path cells outside the patch count as empty (the
-    patch is all the observation shows).  ``world_T_camera``: the pose of the camera the patch's
-    frame came from.
+    A push (:mod:`skills.push`) lands the closed fingers ``LANDING_OFFSET`` behind its start cell,
+    at :func:`~skills.push.sweep_height` over whatever stands within ``LANDING_RADIUS`` of that
+    point, and sweeps them from the start over half the patch (``cells / 2`` cells) along
+    :func:`push_vector_image`.  It can touch something when a cell within ``reach_cells`` of that path
+    stands higher than both the sweep and ``min_height_m`` above the table (the patch's height
+    channel, in units of ``HEIGHT_UNIT_M``): a push that lands on top of a packed mass passes over it.
+    Cells outside the patch count as empty table (the patch is all the observation shows).
+    ``world_T_camera``: the pose of the camera the patch's frame came from.
     """
     cells = patch.cells
-    occupied = (patch.observation[3] * HEIGHT_UNIT_M > min_height_m).astype(np.uint8)
-    occupied = cv2.dilate(occupied, np.ones((2 * reach_cells + 1,) * 2, np.uint8)).astype(bool)
+    height = np.maximum(patch.observation[3] * HEIGHT_UNIT_M, 0.0).astype(np.float32)
+    side = 2 * reach_cells + 1
+    reached = cv2.dilate(height, np.ones((side, side), np.uint8))  # tallest within the fingers' reach
+    radius = max(1, int(round(LANDING_RADIUS / patch.cell_m)))
+    disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1,) * 2)
+    under_landing = cv2.dilate(height, disk)  # tallest within LANDING_RADIUS of each cell
+    behind = LANDING_OFFSET / patch.cell_m
     steps = cells // 2
     rows, cols = np.mgrid[0:cells, 0:cells]
     masks = []
     for direction in range(NUM_DIRECTIONS):
         d_row, d_col = push_vector_image(direction, world_T_camera)
-        touches = np.zeros((cells, cells), bool)
+        land_r, land_c = np.rint(rows - behind * d_row).astype(int), np.rint(cols - behind * d_col).astype(int)
+        inside = (land_r >= 0) & (land_r < cells) & (land_c >= 0) & (land_c < cells)
+        landing = np.zeros((cells, cells), np.float32)
+        landing[inside] = under_landing[land_r[inside], land_c[inside]]
+        tallest_on_path = np.zeros((cells, cells), np.float32)
         for t in range(steps + 1):
             r, c = np.rint(rows + t * d_row).astype(int), np.rint(cols + t * d_col).astype(int)
             inside = (r >= 0) & (r < cells) & (c >= 0) & (c < cells)
-            touches[inside] |= occupied[r[inside], c[inside]]
-        masks.append(touches.ravel())
+            tallest_on_path[inside] = np.maximum(tallest_on_path[inside], reached[r[inside], c[inside]])
+        masks.append((tallest_on_path > np.maximum(min_height_m, sweep_height(landing))).ravel())
     return np.concatenate(masks)
 
 

@@ -59,8 +59,20 @@ def test_the_touch_mask_rules_out_pushes_over_empty_table():
     assert mask[encode_action(6, 16, 2)]  # toward the image right from its left
     assert not mask[encode_action(0, 5, 16)]  # above the block, away from it: empty all the way
     assert not mask[encode_action(4, 30, 16)]  # below it, toward the bottom: empty
-    assert not mask[encode_action(2, 2, 2)] and all(mask[encode_action(d, 16, 16)] for d in range(NUM_DIRECTIONS))
+    assert not mask[encode_action(2, 2, 2)]
+    # landing on the block lifts the sweep over it: nothing of its height stands in the way
+    assert not any(mask[encode_action(d, 16, 16)] for d in range(NUM_DIRECTIONS))
     assert 0 < mask.sum() < mask.size / 2
+
+
+def test_a_push_landing_on_a_packed_mass_passes_over_it_unless_something_taller_stands_ahead():
+    patch = block_patch()
+    patch.observation[3, 14:19, 4:30] = 0.05 / HEIGHT_UNIT_M  # a wide mass of one height
+    mask = push_touch_mask(patch, LOOKING_DOWN)
+    assert mask[encode_action(6, 16, 0)]  # from the table at its left edge, into it
+    assert not mask[encode_action(6, 16, 10)]  # lands on it: sweeps over its top
+    patch.observation[3, 14:19, 20:24] = 0.09 / HEIGHT_UNIT_M  # a taller block on the path
+    assert push_touch_mask(patch, LOOKING_DOWN)[encode_action(6, 16, 10)]
 
 
 def test_the_environment_mask_keeps_pushes_on_the_objects_only():
@@ -72,7 +84,6 @@ def test_the_environment_mask_keeps_pushes_on_the_objects_only():
         assert not (mask & ~inside).any(), "a push starting outside the image is never marked"
         assert mask.sum() < inside.sum(), "some pushes inside the image cannot touch anything"
         assert np.array_equal(mask, inside & push_touch_mask(request.patch, request.frame.world_T_camera))
-        centre = PATCH_CELLS // 2  # p_M, on an object
-        assert any(mask[encode_action(d, centre, centre)] for d in range(NUM_DIRECTIONS))
+        assert mask.any()
     finally:
         env.close()
