@@ -25,6 +25,7 @@ from behaviours.base import (
     StepBehaviour,
 )
 from skills.policy.actions import push_distance_m
+from skills.policy.patch import patch_centre_with_room
 from skills.push import PushRefused, landing_point, plan_push, push_height_over
 from skills.steps import RefusedStep, SequenceStep, Step
 from skills.workspace import occupied_mask, table_point
@@ -91,6 +92,9 @@ class PushesWithoutLiftPoint(CellBehaviour):
 class ChoosePush(JobBehaviour):
     """Ask the push policy (DQN, random, external) for a push around p_M; FAILURE when there is none (static).
 
+    The patch is centred on p_M, or moved toward the nearest free table when no push around p_M could
+    land on it (a mass wider than the patch: :func:`~skills.policy.patch.patch_centre_with_room`).
+
     The policy runs on the cell's executor (off the tick on hardware).  RUNNING ("waiting for the
     host's push") while the policy has no decision yet: an ``ExternalPushPolicy`` whose host has
     not called ``set_action``; the next tick asks again.
@@ -107,10 +111,11 @@ class ChoosePush(JobBehaviour):
         frame, affordance, p_max = self.read(FRAME), self.read(AFFORDANCE), self.read(PHI).p_max
 
         def job():
-            centre = p_max or _occupied_centre(frame, layout)
+            occupied = occupied_mask(frame, layout)
+            centre = p_max or _occupied_centre(occupied)
             if centre is None:
                 return "nothing to push"
-            return policy.choose(frame, affordance, centre, rng)
+            return policy.choose(frame, affordance, patch_centre_with_room(frame, occupied, centre), rng)
         return job
 
     def on_result(self, action) -> Status:
@@ -125,9 +130,10 @@ class ChoosePush(JobBehaviour):
         return Status.SUCCESS
 
 
-def _occupied_centre(frame, layout) -> tuple[int, int] | None:
-    """Pixel (row, col) at the centre of what occupies the workspace (where to push when the map is all zero)."""
-    rows, cols = np.nonzero(occupied_mask(frame, layout))
+def _occupied_centre(occupied: np.ndarray) -> tuple[int, int] | None:
+    """Pixel (row, col) at the centre of what occupies the workspace (``occupied``, HxW bool: where to
+    push when the map is all zero)."""
+    rows, cols = np.nonzero(occupied)
     if rows.size == 0:
         return None
     return int(np.median(rows)), int(np.median(cols))

@@ -35,16 +35,17 @@ live in one process, e.g. under ``gymnasium.vector.SyncVectorEnv``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any, Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from cell.cell import Cell
-from cell.registry import CAMERA_SENSORS
 from cell.envs.scenes import DEFAULT_JITTER, PAPER_SIM_OPERATIONS, SceneJitter, SceneSource, make_scene_source
+from cell.registry import CAMERA_SENSORS
 from cell.scenario import Scenario
 from skills.perception.phi import push_reward
 from skills.policy.actions import NUM_ACTIONS, pushes_worth_making

@@ -32,6 +32,7 @@ import numpy as np
 from robots.camera_geometry import ray_plane_depth, world_height_of_depth
 from robots.interface import RGBDFrame
 from robots.layout import CameraMount
+from skills.push import LANDING_OFFSET, LANDING_RADIUS
 
 __all__ = [
     "CHANNELS",
@@ -43,6 +44,7 @@ __all__ = [
     "TABLE_Z_M",
     "Patch",
     "extract_patch",
+    "patch_centre_with_room",
     "patch_side_px",
 ]
 
@@ -182,6 +184,45 @@ def patch_side_px(frame: RGBDFrame, center_rc: tuple[int, int], side_m: float = 
     row, col = center_rc
     table_depth = float(ray_plane_depth(frame.intrinsics, frame.world_T_camera, row, col, TABLE_Z_M))
     return max(1, int(round(side_m * frame.intrinsics.fx / table_depth)))
+
+
+def patch_centre_with_room(frame: RGBDFrame, occupied: np.ndarray, center_rc: tuple[int, int],
+                           side_m: float = PATCH_SIDE_M) -> tuple[int, int]:
+    """Where to centre the push patch: ``center_rc`` (p_M), unless no push of that patch can land on the table.
+
+    A push lands the fingers ``LANDING_OFFSET`` behind its start and needs ``LANDING_RADIUS`` of
+    free table there, or it sweeps over the top of what it lands on (:mod:`skills.push`).  Where a
+    mass of touching objects is wider than the patch (``side_m``, 0.155 m), every start of the patch
+    around p_M lands on the mass and no push can split it.  When the landing spots (free pixels at
+    least ``LANDING_RADIUS`` from anything ``occupied``) within reach of the patch's starts cover
+    less than LANDING_RADIUS x LANDING_RADIUS, the patch moves toward the nearest spot until that
+    spot lies on its border, where starts a little inside it land there and sweep into the mass.
+
+    Args:
+        frame: the capture the patch is cut from.
+        occupied: HxW bool, the pixels that see an object (``skills.workspace.occupied_mask``).
+        center_rc: image pixel (row, col) of p_M.
+        side_m: the patch's side on the table, m.
+
+    Returns:
+        Image pixel (row, col) of the patch's centre, inside the image.
+    """
+    h, w = occupied.shape
+    row, col = int(center_rc[0]), int(center_rc[1])
+    px_per_m = patch_side_px(frame, (row, col), 1.0)
+    free_reach = cv2.distanceTransform((~occupied).astype(np.uint8), cv2.DIST_L2, 5)
+    spots = free_reach >= LANDING_RADIUS * px_per_m
+    half = patch_side_px(frame, (row, col), side_m) / 2.0
+    reach = int(np.ceil(half + LANDING_OFFSET * px_per_m))
+    window = spots[max(0, row - reach):row + reach + 1, max(0, col - reach):col + reach + 1]
+    if window.sum() >= (LANDING_RADIUS * px_per_m) ** 2 or not spots.any():  # room: 2 x 2 cm of landing spots
+        return row, col
+    free_rows, free_cols = np.nonzero(spots)
+    nearest = int(np.argmin((free_rows - row) ** 2 + (free_cols - col) ** 2))
+    spot = np.array([free_rows[nearest], free_cols[nearest]], float)
+    toward_p_m = np.array([row, col], float) - spot
+    centre = spot + half * toward_p_m / np.linalg.norm(toward_p_m)
+    return int(np.clip(round(centre[0]), 0, h - 1)), int(np.clip(round(centre[1]), 0, w - 1))
 
 
 def _filled_height(frame: RGBDFrame, rows: slice, cols: slice) -> np.ndarray:

@@ -10,16 +10,26 @@ All randomness comes from the ``rng`` passed to :meth:`PushPolicy.choose`.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from robots.interface import RGBDFrame
+from skills.workspace import table_point
 
-from .actions import (NUM_ACTIONS, NUM_DIRECTIONS, PushAction, action_mask, decode_action, epsilon_greedy,
-                      pushes_worth_making, sample_action)
-from .patch import PATCH_CELLS, Patch, extract_patch
+from .actions import (
+    NUM_ACTIONS,
+    NUM_DIRECTIONS,
+    PushAction,
+    action_mask,
+    decode_action,
+    epsilon_greedy,
+    pushes_worth_making,
+    sample_action,
+)
+from .patch import Patch, extract_patch
 from .qnet import PushQNetwork
 
 __all__ = ["DQNPushPolicy", "ExternalPushPolicy", "PushPolicy", "PushRequest", "RandomPushPolicy"]
@@ -64,28 +74,29 @@ class DQNPushPolicy:
     """The push of highest Q-value, or with probability ``epsilon`` a random one, among the pushes
     worth making (:func:`~.actions.pushes_worth_making`: the set the trainer chooses from).
 
-    A greedy Q-network sees the same patch after a push that changed nothing and would make the same
-    push again until the budget runs out.  So, while the patch stays the same (mean absolute change
-    below ``UNCHANGED``), pushes near the ones already tried there — same direction, within
-    ``TRIED_RADIUS`` cells — are ruled out and the next best is taken.
+    A greedy Q-network sees nearly the same patch after a push that changed nothing and would make
+    the same push again until the budget runs out; on a real depth camera the patch is never
+    exactly the same twice (noise, p_M moving by a pixel), so the memory is kept on the table, not in
+    the image: a push in the same direction starting within ``TRIED_RADIUS`` cells (~1.5 cm) of one
+    of the last ``TRIED_MEMORY`` pushes is ruled out and the next best is taken (unless nothing
+    else is left).
 
     Inference runs under ``torch.inference_mode`` in the caller's thread settings; call
     ``torch.set_num_threads(1)`` in the process for a single-core cell (~4 ms per choice).
     """
 
     name = "dqn"
-    #: Mean absolute change of the patch (its channels are in about [0, 1]) below which it is "the same".
-    UNCHANGED = 0.005
-    #: Cells around a tried start cell (same direction) ruled out while the patch is unchanged.
+    #: Cells (4.8 mm each) around a recent push's start, in its direction, that are ruled out.
     TRIED_RADIUS = 3
+    #: How many recent pushes are remembered (one per direction).
+    TRIED_MEMORY = NUM_DIRECTIONS
 
     def __init__(self, model: PushQNetwork, epsilon: float = 0.0) -> None:
         if not 0.0 <= epsilon <= 1.0:
             raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
         self.model = model.eval()
         self.epsilon = epsilon
-        self._last_observation: np.ndarray | None = None
-        self._ruled_out = np.zeros(NUM_ACTIONS, bool)
+        self._tried: deque[tuple[np.ndarray, int]] = deque(maxlen=self.TRIED_MEMORY)  # (world x, y, z; direction)
 
     def choose(
         self,
@@ -95,25 +106,28 @@ class DQNPushPolicy:
         rng: np.random.Generator,
     ) -> PushAction:
         patch = extract_patch(frame, affordance, p_max_rc)
-        observation = patch.observation
-        last = self._last_observation
-        if last is None or float(np.abs(observation - last).mean()) >= self.UNCHANGED:
-            self._ruled_out[:] = False
         allowed = pushes_worth_making(patch, frame.world_T_camera)
-        if (allowed & ~self._ruled_out).any():
-            allowed &= ~self._ruled_out
-        index = epsilon_greedy(self.model.q_values(observation), self.epsilon, rng, allowed)
-        self._rule_out_near(index)
-        self._last_observation = observation
-        return decode_action(index, patch)
+        fresh = allowed & ~self._recently_tried(frame, patch)
+        if fresh.any():
+            allowed = fresh
+        index = epsilon_greedy(self.model.q_values(patch.observation), self.epsilon, rng, allowed)
+        action = decode_action(index, patch)
+        self._tried.append((table_point(frame, action.image_rc), action.direction))
+        return action
 
-    def _rule_out_near(self, index: int) -> None:
-        cells = PATCH_CELLS
-        direction, rest = divmod(index, cells * cells)
-        row, col = divmod(rest, cells)
-        r = self.TRIED_RADIUS
-        block = self._ruled_out.reshape(NUM_DIRECTIONS, cells, cells)
-        block[direction, max(0, row - r):row + r + 1, max(0, col - r):col + r + 1] = True
+    def _recently_tried(self, frame: RGBDFrame, patch: Patch) -> np.ndarray:
+        """bool (8192,): the pushes of ``patch`` near one of the remembered ones (same direction)."""
+        cells, r = patch.cells, self.TRIED_RADIUS
+        ruled_out = np.zeros((NUM_DIRECTIONS, cells, cells), bool)
+        (r0, c0), scale = patch.origin_rc, patch.scale
+        for start, direction in self._tried:
+            row, col = frame.project(start)
+            cell_row, cell_col = int(np.floor((row - r0) / scale)), int(np.floor((col - c0) / scale))
+            if -r <= cell_row < cells + r and -r <= cell_col < cells + r:
+                rows = slice(max(0, cell_row - r), cell_row + r + 1)
+                cols = slice(max(0, cell_col - r), cell_col + r + 1)
+                ruled_out[direction, rows, cols] = True
+        return ruled_out.ravel()
 
 
 @dataclass(frozen=True, eq=False)

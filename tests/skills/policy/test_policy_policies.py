@@ -96,6 +96,24 @@ def test_dqn_policy_does_not_repeat_a_push_that_changed_nothing(scene, dqn_polic
     assert second.index != first.index
     assert second.direction != first.direction or max(
         abs(a - b) for a, b in zip(second.patch_rc, first.patch_rc, strict=True)) > DQNPushPolicy.TRIED_RADIUS
-    moved = make_frame(), affordance_at((200, 300)), (200, 300)  # a changed scene: greedy again
+    # elsewhere on the table the pushes tried here rule out nothing
+    moved = make_frame(((120, 140, 20, 0.05),)), affordance_at((120, 140)), (120, 140)
     fresh = DQNPushPolicy(dqn_policy.model)
     assert dqn_policy.choose(*moved, rng) == fresh.choose(*moved, rng)
+
+
+def test_dqn_policy_does_not_repeat_itself_on_a_noisy_camera(dqn_policy, make_frame, affordance_at):
+    """Every frame of a real depth camera differs (2 mm noise here) and p_M wanders by a pixel: the
+    memory of recent pushes is on the table, so the same push is not made again and again."""
+    noise, rng = np.random.default_rng(1), np.random.default_rng(0)
+    chosen = []
+    for k in range(DQNPushPolicy.TRIED_MEMORY):
+        frame = make_frame()
+        frame.depth[:] += noise.normal(0.0, 0.002, frame.depth.shape).astype(np.float32)
+        p_m = (240 + k % 2, 320 - k % 3)
+        push = dqn_policy.choose(frame, affordance_at(p_m), p_m, rng)
+        start = frame.deproject(*push.image_rc, frame.depth[push.image_rc])
+        chosen.append((push.direction, start))
+    for i, (direction, start) in enumerate(chosen):
+        for other_direction, other in chosen[:i]:
+            assert direction != other_direction or np.linalg.norm((start - other)[:2]) > 0.01
