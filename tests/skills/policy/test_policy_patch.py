@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from robots.layout import CameraMount
-from skills.policy.patch import CHANNELS, HEIGHT_UNIT_M, NUM_CHANNELS, extract_patch
+from skills.policy.patch import (
+    CHANNELS,
+    HEIGHT_UNIT_M,
+    NUM_CHANNELS,
+    extract_patch,
+    patch_centre_with_room,
+    patch_side_px,
+)
 
 HEIGHT = CHANNELS.index("height")
 AFFORDANCE = CHANNELS.index("affordance")
@@ -91,3 +98,27 @@ def test_the_patch_side_is_metres_on_the_table_for_any_resolution_and_mount(make
         assert patch.observation.shape == (NUM_CHANNELS, 32, 32) and patch.size_px == side_px
         corners = [frame.deproject(*patch.cell_center_rc(i, j), depth=mount.height) for i, j in ((0, 0), (31, 31))]
         assert np.linalg.norm(corners[1] - corners[0]) / np.sqrt(2) == pytest.approx(31 / 32 * PATCH_SIDE_M, rel=0.03)
+
+
+def _occupied(shape: tuple[int, int], boxes) -> np.ndarray:
+    mask = np.zeros(shape, bool)
+    for row, col, half, _ in boxes:
+        mask[row - half:row + half, col - half:col + half] = True
+    return mask
+
+
+def test_the_push_patch_stays_on_p_m_while_its_pushes_can_land_on_the_table(make_frame):
+    boxes = ((240, 320, 20, 0.05),)  # 5 cm: the patch around it shows table all round
+    frame = make_frame(boxes)
+    assert patch_centre_with_room(frame, _occupied(frame.shape, boxes), (240, 320)) == (240, 320)
+
+
+def test_the_push_patch_moves_to_the_edge_of_a_mass_wider_than_itself(make_frame):
+    boxes = ((240, 300, 110, 0.05),)  # 27 cm square: the patch around its middle is all mass
+    frame = make_frame(boxes)
+    occupied = _occupied(frame.shape, boxes)
+    row, col = patch_centre_with_room(frame, occupied, (250, 300))
+    half = patch_side_px(frame, (row, col)) // 2
+    window = occupied[row - half:row + half, col - half:col + half]
+    assert (row, col) != (250, 300) and window.any() and not window.all()  # the mass's edge and table beside it
+    assert row > 250 and abs(col - 300) < 10  # toward the nearest free table: the bottom edge (row 350)
