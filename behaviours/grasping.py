@@ -31,6 +31,8 @@ from py_trees.common import Status
 from behaviours.base import (
     BIN_STACKS,
     FAILED_LIFTS,
+    FAILED_SUCTION_SPOTS,
+    FINGER_GRASP,
     LAST_FAILED_LIFT,
     LIFT_POINT,
     OBJECT_CLASS,
@@ -109,8 +111,11 @@ class LiftSucceeded(CellBehaviour):
     """A successful lift (the object is held after lifting): clear the failed lifts, send
     ``lift_succeeded`` (with ``mode`` when the lift was not by suction, e.g. ``"fingers"``)."""
 
-    reads = (OBJECT_CLASS,)
-    writes = (FAILED_LIFTS, LAST_FAILED_LIFT)
+    reads = (OBJECT_CLASS, LIFT_POINT, FINGER_GRASP, FAILED_SUCTION_SPOTS)
+    writes = (FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS)
+    #: A failed suction spot this close (m, table plane) to a lift that succeeded is forgotten: what
+    #: stood there may have been the neighbour that made the seal fail.
+    CHANGED_RADIUS = 0.08
 
     def __init__(self, mode: str | None = None, name: str | None = None) -> None:
         super().__init__(name)
@@ -120,6 +125,11 @@ class LiftSucceeded(CellBehaviour):
         services = self.services
         self.write(FAILED_LIFTS, 0)
         self.write(LAST_FAILED_LIFT, None)
+        taken = self.read(FINGER_GRASP) if self.mode is not None else self.read(LIFT_POINT)
+        if taken is not None:
+            self.write(FAILED_SUCTION_SPOTS, tuple(
+                spot for spot in self.read(FAILED_SUCTION_SPOTS)
+                if np.linalg.norm((spot - taken.position)[:2]) >= self.CHANGED_RADIUS))
         services.emit("lift_succeeded", object_class=self.read(OBJECT_CLASS), **_mode(self.mode))
         return Status.SUCCESS
 
@@ -182,8 +192,8 @@ class Release(StepBehaviour):
 class AbortLift(StepBehaviour):
     """After a failed lift: vent, retract and open; count the failure toward the same-object rule."""
 
-    reads = (LIFT_POINT, FAILED_LIFTS, LAST_FAILED_LIFT)
-    writes = (FAILED_LIFTS, LAST_FAILED_LIFT)
+    reads = (LIFT_POINT, FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS)
+    writes = (FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS)
     #: The lift mode the ``lift_failed`` event names (None: suction).
     mode: str | None = None
 
@@ -202,6 +212,8 @@ class AbortLift(StepBehaviour):
         failed = self.read(FAILED_LIFTS) + 1 if same else 1
         self.write(FAILED_LIFTS, failed)
         self.write(LAST_FAILED_LIFT, position.copy())
+        if self.mode is None:  # the cup's map misled there: not again until a push (behaviours.perception)
+            self.write(FAILED_SUCTION_SPOTS, (*self.read(FAILED_SUCTION_SPOTS), position.copy()))
         reason = next((e["reason"] for e in reversed(services.record.events) if e["event"] == "step_failed"), "")
         services.emit("lift_failed", reason=reason, consecutive=failed, **_mode(self.mode))
         return SequenceStep("abort the lift", self.abort_steps())

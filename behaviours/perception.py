@@ -14,7 +14,16 @@ import cv2
 import numpy as np
 from py_trees.common import Status
 
-from behaviours.base import AFFORDANCE, FRAME, LIFT_POINT, OBJECT_CLASS, PHI, CellBehaviour, JobBehaviour
+from behaviours.base import (
+    AFFORDANCE,
+    FAILED_SUCTION_SPOTS,
+    FRAME,
+    LIFT_POINT,
+    OBJECT_CLASS,
+    PHI,
+    CellBehaviour,
+    JobBehaviour,
+)
 from skills.classify import class_mask, classify_colour
 from skills.grasp import GraspError, lift_point_from_pixel
 from skills.perception.phi import evaluate_phi
@@ -86,21 +95,47 @@ class WorkspaceEmpty(JobBehaviour):
         return Status.FAILURE
 
 
+#: Radius around a failed suction lift, beyond the cup's own, where the map is not trusted, m.
+FAILED_SPOT_MARGIN = 0.01
+
+
 class ScoreAffordance(JobBehaviour):
     """The suction affordance map of the latest frame (configured model), zero outside the workspace
-    (objects already in the bins are in view but not to be picked)."""
+    (objects already in the bins are in view but not to be picked) and around the places where a
+    suction lift failed since the last push (``FAILED_SUCTION_SPOTS``: within the cup's radius plus
+    :data:`FAILED_SPOT_MARGIN`).  Two touching objects of one height and colour look like one face to
+    the map and to Φ; after the seal failed on their junction the cup goes elsewhere instead of
+    coming back to it after every other lift."""
 
-    reads = (FRAME,)
+    reads = (FRAME, FAILED_SUCTION_SPOTS)
     writes = (AFFORDANCE,)
 
     def make_job(self) -> Callable[[], Any]:
         frame, model, layout = self.read(FRAME), self.services.affordance, self.services.layout
-        return lambda: model(frame) * workspace_mask(frame, layout)
+        spots = self.read(FAILED_SUCTION_SPOTS)
+        radius = self.services.robot.hand.geometry.cup_radius + FAILED_SPOT_MARGIN
+
+        def job():
+            affordance = model(frame) * workspace_mask(frame, layout)
+            for spot in spots:
+                _clear_disc(affordance, frame, spot, radius)
+            return affordance
+        return job
 
     def on_result(self, affordance) -> Status:
         self.write(AFFORDANCE, affordance)
         self.feedback_message = f"max affordance {float(affordance.max()):.2f}"
         return Status.SUCCESS
+
+
+def _clear_disc(affordance: np.ndarray, frame, point: np.ndarray, radius: float) -> None:
+    """Zero ``affordance`` (in place) within ``radius`` m of the world ``point`` as the frame sees it."""
+    row, col = frame.project(point)
+    depth = float((np.linalg.inv(frame.world_T_camera) @ np.append(point, 1.0))[2])  # along the optical axis
+    if not depth > 0:
+        return
+    radius_px = radius * frame.intrinsics.fx / depth
+    cv2.circle(affordance, (int(round(col)), int(round(row))), int(np.ceil(radius_px)), 0.0, thickness=-1)
 
 
 class EvaluatePhi(JobBehaviour):

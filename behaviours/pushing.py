@@ -16,6 +16,7 @@ from py_trees.common import Status
 from behaviours.base import (
     AFFORDANCE,
     FAILED_LIFTS,
+    FAILED_SUCTION_SPOTS,
     FRAME,
     PHI,
     PUSH_ACTION,
@@ -92,15 +93,17 @@ class PushesWithoutLiftPoint(CellBehaviour):
 class ChoosePush(JobBehaviour):
     """Ask the push policy (DQN, random, external) for a push around p_M; FAILURE when there is none (static).
 
-    The patch is centred on p_M, or moved toward the nearest free table when no push around p_M could
-    land on it (a mass wider than the patch: :func:`~skills.policy.patch.patch_centre_with_room`).
+    The patch is centred on p_M -- on the place of the latest failed suction lift while there is one
+    since the last push (``FAILED_SUCTION_SPOTS``; the map is cleared there) -- or moved toward the
+    nearest free table when no push around that centre could land on it (a mass wider than the
+    patch: :func:`~skills.policy.patch.patch_centre_with_room`).
 
     The policy runs on the cell's executor (off the tick on hardware).  RUNNING ("waiting for the
     host's push") while the policy has no decision yet: an ``ExternalPushPolicy`` whose host has
     not called ``set_action``; the next tick asks again.
     """
 
-    reads = (FRAME, AFFORDANCE, PHI)
+    reads = (FRAME, AFFORDANCE, PHI, FAILED_SUCTION_SPOTS)
     writes = (PUSH_ACTION,)
 
     def make_job(self) -> Callable[[], Any]:
@@ -109,6 +112,9 @@ class ChoosePush(JobBehaviour):
         if policy is None:
             return lambda: "no push policy (static affordance)"
         frame, affordance, p_max = self.read(FRAME), self.read(AFFORDANCE), self.read(PHI).p_max
+        failed = self.read(FAILED_SUCTION_SPOTS)
+        if failed:  # push where the seal failed (the map is cleared there, so p_M went elsewhere)
+            p_max = _pixel_of(frame, failed[-1])
 
         def job():
             occupied = occupied_mask(frame, layout)
@@ -130,6 +136,13 @@ class ChoosePush(JobBehaviour):
         return Status.SUCCESS
 
 
+def _pixel_of(frame, point: np.ndarray) -> tuple[int, int]:
+    """The image pixel (row, col) of world ``point``, clipped into the image."""
+    row, col = frame.project(point)
+    h, w = frame.shape
+    return int(np.clip(round(row), 0, h - 1)), int(np.clip(round(col), 0, w - 1))
+
+
 def _occupied_centre(occupied: np.ndarray) -> tuple[int, int] | None:
     """Pixel (row, col) at the centre of what occupies the workspace (``occupied``, HxW bool: where to
     push when the map is all zero)."""
@@ -144,12 +157,13 @@ class ExecutePush(StepBehaviour):
     refused pushes included."""
 
     reads = (FRAME, PUSH_ACTION, PUSHES_SINCE_LIFT)
-    writes = (PUSHES_SINCE_LIFT,)
+    writes = (PUSHES_SINCE_LIFT, FAILED_SUCTION_SPOTS)
 
     def make_step(self) -> Step:
         services = self.services
         frame, action = self.read(FRAME), self.read(PUSH_ACTION)
         self.write(PUSHES_SINCE_LIFT, self.read(PUSHES_SINCE_LIFT) + 1)
+        self.write(FAILED_SUCTION_SPOTS, ())  # the push may have parted what looked like one face
         start = table_point(frame, action.image_rc)
         distance = push_distance_m(action)
         services.emit("push", direction=int(action.direction), start=start[:2].round(4).tolist(),

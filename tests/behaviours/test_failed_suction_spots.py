@@ -1,0 +1,49 @@
+"""Where a suction lift failed, the map is not trusted again until a push (or a lift nearby) changed the scene."""
+
+from __future__ import annotations
+
+import numpy as np
+import py_trees
+from py_trees.common import Status
+
+from behaviours.base import AFFORDANCE, FAILED_SUCTION_SPOTS, FRAME, LIFT_POINT, OBJECT_CLASS, PHI
+from behaviours.grasping import LiftSucceeded
+from behaviours.perception import Capture, ChooseLiftPoint, EvaluatePhi, ScoreAffordance
+from tests.behaviours.test_job_behaviours import make_cell
+
+
+def perceive(cell) -> None:
+    sequence = py_trees.composites.Sequence("perceive", memory=True, children=[
+        Capture(), ScoreAffordance(), EvaluatePhi(), ChooseLiftPoint()])
+    for behaviour in sequence.children:
+        behaviour.setup(services=cell.services)
+    sequence.tick_once()
+    assert sequence.status is Status.SUCCESS
+
+
+def test_the_cup_goes_elsewhere_after_its_seal_failed_at_a_spot():
+    with make_cell() as cell:
+        perceive(cell)
+        first = cell.blackboard.get(LIFT_POINT).position
+        cell.blackboard.set(FAILED_SUCTION_SPOTS, (first.copy(),))
+        perceive(cell)
+        frame, affordance = cell.blackboard.get(FRAME), cell.blackboard.get(AFFORDANCE)
+        row, col = (int(round(v)) for v in frame.project(first))
+        assert affordance[row, col] == 0.0
+        second = cell.blackboard.get(LIFT_POINT).position
+        assert np.linalg.norm((second - first)[:2]) > cell.robot.hand.geometry.cup_radius
+        assert cell.blackboard.get(PHI).p_max != (row, col)
+
+
+def test_a_lift_that_succeeds_nearby_makes_the_cell_forget_the_failed_spot_there():
+    with make_cell() as cell:
+        perceive(cell)
+        taken = cell.blackboard.get(LIFT_POINT).position
+        near, far = taken + np.array([0.03, 0.0, 0.0]), taken + np.array([0.0, 0.2, 0.0])
+        cell.blackboard.set(FAILED_SUCTION_SPOTS, (near, far))
+        cell.blackboard.set(OBJECT_CLASS, "red")
+        succeeded = LiftSucceeded()
+        succeeded.setup(services=cell.services)
+        succeeded.tick_once()
+        (kept,) = cell.blackboard.get(FAILED_SUCTION_SPOTS)
+        assert np.array_equal(kept, far)
