@@ -52,9 +52,7 @@ FINGER_GRASP = "finger_grasp"  # skills.perception.finger_map.FingerGrasp chosen
 PUSHES_SINCE_LIFT = "pushes_since_lift"  # int: pushes made since the last lift attempt
 FAILED_LIFTS = "failed_lifts"  # int: failed lifts in a row at the same place
 LAST_FAILED_LIFT = "last_failed_lift"  # np.ndarray (3,) world point of the last failed lift, or None
-#: tuple of np.ndarray (3,): world points where a suction lift failed since the last push (none near a
-#: lift that succeeded since); the map is not trusted there (behaviours.perception.ScoreAffordance)
-FAILED_SUCTION_SPOTS = "failed_suction_spots"
+FAILED_SUCTION_SPOTS = "failed_suction_spots"  # tuple of np.ndarray (3,): failed suction lifts since the last push
 BIN_STACKS = "bin_stacks"  # dict bin name -> list of heights (m) stacked at each place (skills.grasp.bin_slots)
 
 DATA_KEYS = (FRAME, AFFORDANCE, PHI, LIFT_POINT, OBJECT_CLASS, PUSH_ACTION, FINGER_GRASP)

@@ -59,8 +59,9 @@ def test_the_gif_plays_each_frame_for_its_delay_and_shows_two_views(report_dir):
     assert (overview.std(axis=(0, 1)) > 10).all(), "the overview shows a scene, not a blank"
 
 
-def test_overlays_name_the_decision_taken_not_phi_against_the_threshold(tmp_path):
-    """A touching pair: Φ is above the threshold both times, the lift fails, and the tree pushes."""
+def test_overlays_name_the_decision_taken(tmp_path):
+    """A touching pair: Φ passes, the lift on the junction fails, the map is cleared there, Φ drops
+    and the tree pushes; each overlay names the decision taken."""
     pair = {"name": "red pair", "tree": "active_pick_and_sort", "seed": 7, "policy": "random",
             "sort": {"red": "left"}, "limits": {"max_operations": 2},
             "objects": [{"name": n, "shape": "box", "class": "red", "size": [0.05, 0.05, 0.04], "position": [0.46, y]}
@@ -71,9 +72,9 @@ def test_overlays_name_the_decision_taken_not_phi_against_the_threshold(tmp_path
         assert recorder.write_animation() is None  # nothing filmed
     assert [e["event"] for e in report["events"] if e["event"] in ("phi", "lift_attempt", "push")] == [
         "phi", "lift_attempt", "phi", "push"]
-    assert all(phi > 0.85 for phi in report["phi_history"])
-    assert recorder.labels == ["decision: LIFT (a red object)",
-                               "decision: PUSH (7.7 cm along the arrow; the last lift failed)"]
+    first, second = report["phi_history"]
+    assert first > 0.85 > second
+    assert recorder.labels == ["decision: LIFT (a red object)", "decision: PUSH (7.7 cm along the arrow)"]
     assert sorted(p.name for p in (tmp_path / "overlays").iterdir()) == ["decision_000.png", "decision_001.png"]
 
 

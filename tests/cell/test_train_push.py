@@ -75,8 +75,11 @@ def test_an_interrupted_run_resumes_exactly(tmp_path: Path):
     second = resumed.train(show_progress=False)
     assert second == result
     validations = straight.progress.validations
-    assert resumed.progress.validations == validations  # one after the episode that passed 2 updates (not again
-    assert [row["updates"] for row in validations] == [resumed.agent.updates] == [3]  # at the end: no update since)
+    assert resumed.progress.validations == validations
+    updates = [row["updates"] for row in validations]  # after each episode that passed a multiple of 2 updates,
+    assert updates == sorted(set(updates)) and updates[-1] == resumed.agent.updates == 3  # and at the end (once)
+    pairs = zip(updates, updates[1:], strict=False)
+    assert all(later // 2 > earlier // 2 or later == updates[-1] for earlier, later in pairs)
     assert result["best_validation"] in validations
     best = load_weights(tmp_path / "stopped" / "best.pt")
     for name, tensor in load_weights(tmp_path / "straight" / "best.pt").state_dict().items():
