@@ -71,8 +71,8 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
 
     Args:
         scenes: where the scenes come from: a :class:`~cell.envs.scenes.SceneSource`, or a name or
-            paths for :func:`~cell.envs.scenes.make_scene_source` ("mixed", "procedural", "shipped",
-            scenario files and folders).
+            paths for :func:`~cell.envs.scenes.make_scene_source` ("procedural", the default: never a
+            shipped scenario, since those are the tests; "mixed", "shipped", scenario files and folders).
         jitter: the rigid move of each draw of a shipped scene (None: exactly as written); ignored
             when ``scenes`` is a SceneSource.
         max_operations: the operations budget of every test (the paper's 30).
@@ -84,7 +84,8 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
     spec keeps the arguments and copies them to make more environments.
     """
 
-    def __init__(self, scenes: SceneSource | str | list[str] = "mixed", jitter: SceneJitter | None = DEFAULT_JITTER,
+    def __init__(self, scenes: SceneSource | str | list[str] = "procedural",
+                 jitter: SceneJitter | None = DEFAULT_JITTER,
                  max_operations: int = PAPER_SIM_OPERATIONS, sensors: Sequence[str] | None = None) -> None:
         self.scenes = make_scene_source(scenes, jitter) if isinstance(scenes, (str, list)) else scenes
         self.max_operations = max_operations
