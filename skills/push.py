@@ -123,10 +123,9 @@ def push_height_over(frame: RGBDFrame, xy: np.ndarray, radius: float = LANDING_R
 
 def sweep_height(tallest_at_landing: float | np.ndarray) -> float | np.ndarray:
     """Height of the sweep (m) when the tallest thing within LANDING_RADIUS of the landing point
-    stands ``tallest_at_landing`` m above the table: PUSH_HEIGHT, or that plus LANDING_CLEARANCE,
-    at most MAX_SWEEP_HEIGHT.  A push that lands on a packed mass sweeps over it."""
-    return np.clip(np.maximum(PUSH_HEIGHT, np.asarray(tallest_at_landing) + LANDING_CLEARANCE),
-                   PUSH_HEIGHT, MAX_SWEEP_HEIGHT)
+    stands ``tallest_at_landing`` m above the table: that height plus LANDING_CLEARANCE, within
+    PUSH_HEIGHT .. MAX_SWEEP_HEIGHT.  A push that lands on a packed mass sweeps over it."""
+    return np.clip(np.asarray(tallest_at_landing) + LANDING_CLEARANCE, PUSH_HEIGHT, MAX_SWEEP_HEIGHT)
 
 
 def _segment_near_box(a: np.ndarray, b: np.ndarray, centre: np.ndarray, half: np.ndarray) -> bool:

@@ -16,7 +16,9 @@ weights that score best so far are kept as ``best.pt`` + ``best.json``, each val
 
 Sample efficiency on two cores:
 
-- pushes are chosen among those that start inside the image (``info["action_mask"]``);
+- pushes are chosen among those worth making (``info["action_mask"]``: they start inside the image
+  and can touch something, :func:`skills.policy.actions.pushes_worth_making`), the set the cell's
+  DQN policy chooses from too;
 - every replayed transition is seen under one of the 8 symmetries of the square patch (4 turns,
   each optionally mirrored): the patch, the next patch and the push are turned together, the
   reward is the same (Φ does not depend on the orientation of the scene);
