@@ -170,31 +170,25 @@ class PhiAboveThreshold(CellBehaviour):
 
 class ChooseLiftPoint(JobBehaviour):
     """Turn p_M into a 3D lift point with its surface normal (the surface fit runs on the executor);
-    FAILURE if there is no depth there, or the cup would not rest there (then the place joins
-    ``FAILED_SUCTION_SPOTS``, as a failed seal does, so that the next map looks elsewhere instead of
-    refusing the same pixel pass after pass)."""
+    FAILURE if there is no depth there."""
 
-    reads = (FRAME, PHI, FAILED_SUCTION_SPOTS)
-    writes = (LIFT_POINT, FAILED_SUCTION_SPOTS)
+    reads = (FRAME, PHI)
+    writes = (LIFT_POINT,)
 
     def make_job(self) -> Callable[[], Any]:
         geometry, frame, p_max = self.services.robot.hand.geometry, self.read(FRAME), self.read(PHI).p_max
 
         def job():
             if p_max is None:
-                return "the affordance map is zero everywhere: no lift point", None
+                return "the affordance map is zero everywhere: no lift point"
             try:
-                return lift_point_from_pixel(frame, p_max, geometry.cup_radius, geometry.max_seal_angle), None
+                return lift_point_from_pixel(frame, p_max, geometry.cup_radius, geometry.max_seal_angle)
             except GraspError as exc:
-                spot = frame.deproject(*p_max)
-                return str(exc), (spot if np.all(np.isfinite(spot)) else None)
+                return str(exc)
         return job
 
-    def on_result(self, result) -> Status:
-        lift, refused_at = result
+    def on_result(self, lift) -> Status:
         if isinstance(lift, str):  # why there is none
-            if refused_at is not None:
-                self.write(FAILED_SUCTION_SPOTS, (*self.read(FAILED_SUCTION_SPOTS), refused_at))
             self.feedback_message = lift
             return Status.FAILURE
         self.write(LIFT_POINT, lift)
