@@ -105,26 +105,40 @@ class ScoreAffordance(JobBehaviour):
     suction lift failed since the last push (``FAILED_SUCTION_SPOTS``: within the cup's radius plus
     :data:`FAILED_SPOT_MARGIN`).  Two touching objects of one height and colour look like one face to
     the map and to Φ; after the seal failed on their junction the cup goes elsewhere instead of
-    coming back to it after every other lift."""
+    coming back to it after every other lift.
+
+    When clearing them would leave nothing positive on the map, the spots are forgotten instead
+    (written back empty) and the map is kept whole: a tree that cannot push (the static baseline)
+    would otherwise have nothing left to lift after one passing failure on each object, and stop.
+    The same-object rule (:class:`~behaviours.guards.LiftFailureGuard`) still ends hopeless cases."""
 
     reads = (FRAME, FAILED_SUCTION_SPOTS)
-    writes = (AFFORDANCE,)
+    writes = (AFFORDANCE, FAILED_SUCTION_SPOTS)
 
     def make_job(self) -> Callable[[], Any]:
         frame, model, layout = self.read(FRAME), self.services.affordance, self.services.layout
         spots = self.read(FAILED_SUCTION_SPOTS)
         radius = self.services.robot.hand.geometry.cup_radius + FAILED_SPOT_MARGIN
 
-        def job():
-            affordance = model(frame) * workspace_mask(frame, layout)
+        def job() -> tuple[np.ndarray, bool]:
+            whole = model(frame) * workspace_mask(frame, layout)
+            if not spots:
+                return whole, False
+            affordance = whole.copy()
             for spot in spots:
                 _clear_disc(affordance, frame, spot, radius)
-            return affordance
+            if affordance.max() <= 0 < whole.max():
+                return whole, True
+            return affordance, False
         return job
 
-    def on_result(self, affordance) -> Status:
+    def on_result(self, result: tuple[np.ndarray, bool]) -> Status:
+        affordance, forgot = result
         self.write(AFFORDANCE, affordance)
         self.feedback_message = f"max affordance {float(affordance.max()):.2f}"
+        if forgot:
+            self.write(FAILED_SUCTION_SPOTS, ())
+            self.feedback_message += " (failed-suction spots forgotten: they covered the whole map)"
         return Status.SUCCESS
 
 

@@ -47,3 +47,27 @@ def test_a_lift_that_succeeds_nearby_makes_the_cell_forget_the_failed_spot_there
         succeeded.tick_once()
         (kept,) = cell.blackboard.get(FAILED_SUCTION_SPOTS)
         assert np.array_equal(kept, far)
+
+
+def test_spots_that_would_clear_the_whole_map_are_forgotten_and_the_map_kept():
+    """A tree that cannot push would otherwise have nothing left to lift (and stop)."""
+    with make_cell() as cell:
+        perceive(cell)
+        frame, whole = cell.blackboard.get(FRAME), cell.blackboard.get(AFFORDANCE).copy()
+        rows, cols = np.nonzero(whole > 0)
+        points = frame.point_cloud()[rows[::7], cols[::7]]
+        cell.blackboard.set(FAILED_SUCTION_SPOTS, tuple(points))
+        perceive(cell)
+        assert cell.blackboard.get(FAILED_SUCTION_SPOTS) == ()
+        assert np.allclose(cell.blackboard.get(AFFORDANCE), whole)
+        assert cell.blackboard.get(LIFT_POINT) is not None
+
+
+def test_spots_that_leave_part_of_the_map_are_kept():
+    with make_cell() as cell:
+        perceive(cell)
+        first = cell.blackboard.get(LIFT_POINT).position
+        cell.blackboard.set(FAILED_SUCTION_SPOTS, (first.copy(),))
+        perceive(cell)
+        (kept,) = cell.blackboard.get(FAILED_SUCTION_SPOTS)
+        assert np.array_equal(kept, first)
