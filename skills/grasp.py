@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from robots.camera_geometry import deproject_to_world
@@ -77,17 +78,28 @@ class LiftPoint:
         normal: unit surface normal (world, pointing away from the surface).
         approach: unit approach axis of the cup (world, pointing into the surface): minus the
             normal, tilted toward vertical to stay within the cup's angle limit.
+        closing_yaw: world yaw (rad from +x toward +y, in [-pi/2, pi/2)) of the fingers' closing
+            axis: across the narrowest extent of the face under the cup (:func:`face_closing_yaw`),
+            so that the lifted object comes up between the open fingers; None: any yaw will do.
+        face_width: the face's extent along that axis, m (None with ``closing_yaw``).
     """
 
     pixel: tuple[int, int]
     position: np.ndarray
     normal: np.ndarray
     approach: np.ndarray
+    closing_yaw: float | None = None
+    face_width: float | None = None
 
     def cup_pose(self, standoff: float) -> np.ndarray:
-        """4x4 pose of the cup face ``standoff`` m back from the point along the approach axis."""
+        """4x4 pose of the cup face ``standoff`` m back from the point along the approach axis; its
+        x axis (the fingers' closing axis) at ``closing_yaw`` where there is one."""
         z = self.approach
-        x = np.cross([0.0, 1.0, 0.0], z)
+        if self.closing_yaw is None:
+            x = np.cross([0.0, 1.0, 0.0], z)
+        else:
+            x = np.array([np.cos(self.closing_yaw), np.sin(self.closing_yaw), 0.0])
+            x -= (x @ z) * z
         if np.linalg.norm(x) < 1e-6:
             x = np.array([1.0, 0.0, 0.0])
         x /= np.linalg.norm(x)
@@ -156,7 +168,54 @@ def lift_point_from_pixel(frame: RGBDFrame, pixel: tuple[int, int], window_m: fl
         along = float(ray @ normal)
         if abs(along) > 1e-9:  # the ray through the pixel meets the fitted plane
             position = eye + ray * float((centroid - eye) @ normal) / along
+        closing = face_closing_yaw(frame, (row, col), normal, centroid, FACE_BAND + 3 * noise)
+        if closing is not None:
+            return LiftPoint((row, col), position, normal, _limited_approach(normal, max_tilt), *closing)
     return LiftPoint((row, col), position, normal, _limited_approach(normal, max_tilt))
+
+
+#: How far around the lift point the face under the cup is looked at to choose the fingers' yaw, m
+#: (an object wider than this is wider than the fingers' opening anyway).
+FACE_WINDOW = 0.08
+#: Distance from the cup's plane within which a reading belongs to the face, m (plus 3 noise sigmas).
+FACE_BAND = 0.004
+#: Yaws tried for the closing axis, over half a turn.
+CLOSING_YAWS = np.radians(np.arange(-90.0, 90.0, 5.0))
+
+
+def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarray, centroid: np.ndarray,
+                     band: float) -> tuple[float, float] | None:
+    """(yaw, width): the world yaw (rad, in [-pi/2, pi/2)) along which the face under the cup is
+    narrowest, and that width (m) -- where the fingers should close so that the object the cup
+    pulls in comes up between them (a 10 x 5 cm brick lengthwise across a 11 cm opening jams on the
+    finger tips).  The face: the readings within ``band`` m of the cup's plane (``normal`` through
+    ``centroid``, world) connected to ``pixel`` in the image, within FACE_WINDOW of it.  None when
+    the face has too few readings to say.
+    """
+    row, col = pixel
+    h, w = frame.shape
+    z = float(frame.depth[row, col]) if np.isfinite(frame.depth[row, col]) else float(
+        (np.linalg.inv(frame.world_T_camera) @ np.append(centroid, 1.0))[2])
+    radius = max(3, int(round(FACE_WINDOW * frame.intrinsics.fx / max(z, 1e-3))))
+    r0, r1, c0, c1 = max(0, row - radius), min(h, row + radius + 1), max(0, col - radius), min(w, col + radius + 1)
+    sub = frame.depth[r0:r1, c0:c1]
+    grid_r, grid_c = np.mgrid[r0:r1, c0:c1]
+    points = deproject_to_world(frame.intrinsics, frame.world_T_camera, grid_r, grid_c,
+                                np.where(np.isfinite(sub) & (sub > 0), sub, np.nan))
+    on_face = np.abs((points - centroid) @ normal) < band  # NaN compares False
+    count, labels = cv2.connectedComponents(on_face.astype(np.uint8), connectivity=4)
+    label = labels[row - r0, col - c0]
+    if label == 0:
+        return None
+    face = points[labels == label][:, :2]
+    if len(face) < 10:
+        return None
+    hull = cv2.convexHull(face.astype(np.float32)).reshape(-1, 2).astype(np.float64)
+    axes = np.stack([np.cos(CLOSING_YAWS), np.sin(CLOSING_YAWS)], axis=1)  # (K, 2)
+    spans = hull @ axes.T  # (points, K)
+    widths = spans.max(axis=0) - spans.min(axis=0)
+    best = int(np.argmin(widths))
+    return float(CLOSING_YAWS[best]), float(widths[best])
 
 
 def _robust_plane(points: np.ndarray, min_band: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -222,9 +281,10 @@ class GraspSkill:
         it, the rod still retracted)."""
         g = self.geometry
         target = lift.cup_pose(g.rod_travel - OVERTRAVEL + APPROACH_CLEARANCE)
+        free_yaw = lift.closing_yaw is None
         if speed <= 0.0:
-            return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True)
-        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=True,
+            return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=free_yaw)
+        return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=free_yaw,
                                     through_velocity=speed * lift.approach, stop_within=APPROACH_CLEARANCE)
 
     def descend(self, lift: LiftPoint) -> Step:

@@ -35,6 +35,8 @@ PAIR = [{"name": "a", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05]
 SETTLE = 0.6
 STILL = 0.02  # rad/s
 CHILD_TIMEOUT = 30.0  # s of wall time for one check
+#: How far the rod may move after the interrupt while the fingers grip the object sealed to it, m.
+ROD_SETTLE_GRIPPED = 0.002
 
 
 def make_cell(objects) -> Cell:
@@ -70,7 +72,10 @@ def interrupt_and_check(cell: Cell, by_cell_stop: bool = False) -> str:
     speed = float(np.abs(arm.joint_velocities()).max())
     if speed > STILL:
         problems.append(f"arm at {speed:.3f} rad/s {SETTLE} s after the interrupt")
-    if abs(hand.rod_extension() - rod) > 1e-3 or (not gripping and abs(hand.finger_width() - width) > 1e-3):
+    # fingers gripping an object position it (and the cup sealed to it) as their force settles: the
+    # rod may then follow it by up to ROD_SETTLE_GRIPPED, as the finger width may settle
+    rod_allowed = ROD_SETTLE_GRIPPED if gripping else 1e-3
+    if abs(hand.rod_extension() - rod) > rod_allowed or (not gripping and abs(hand.finger_width() - width) > 1e-3):
         problems.append(f"rod {rod:.4f} -> {hand.rod_extension():.4f} m or fingers {width:.4f} -> "
                         f"{hand.finger_width():.4f} m: still moving")
     if (vacuum or gripping) and held and not (hand.vacuum_sealed() or hand.holding()):

@@ -43,6 +43,26 @@ def test_grasp_skill_picks_an_isolated_box_into_the_bin(make_cell, kin):
     assert state.location == "bin:right"
 
 
+@pytest.mark.parametrize("yaw_deg", [0.0, 30.0, -55.0])
+def test_the_fingers_close_across_the_narrow_side_of_the_face_under_the_cup(make_cell, kin, yaw_deg):
+    """A 10 x 5 cm brick turned anyhow: the closing axis is across its 5 cm side, so that it comes
+    up between the open fingers (lengthwise it jams on the finger tips of an 85 mm opening)."""
+    yaw = np.radians(yaw_deg)
+    brick = ObjectSpec("brick", "box", (0.10, 0.05, 0.05), "red", (0.5, 0.0, None), rpy=(0.0, 0.0, yaw))
+    cell = make_cell(objects=[brick])
+    lift = lift_point_at(cell, [0.5, 0.0, 0.05])
+    short_axis = yaw + np.pi / 2
+    turn = (lift.closing_yaw - short_axis + np.pi / 2) % np.pi - np.pi / 2  # the axis has no sign
+    assert abs(np.degrees(turn)) <= 5.0
+    assert lift.face_width == pytest.approx(0.05, abs=0.006)
+    assert -np.pi / 2 <= lift.closing_yaw < np.pi / 2
+    closing_axis = lift.cup_pose(0.1)[:3, 0]
+    assert abs(closing_axis @ [np.cos(short_axis), np.sin(short_axis), 0.0]) > 0.99
+    grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
+    report = run_steps(cell.robot, grasp.pick_steps(lift))
+    assert report.success, report.message
+
+
 def test_bin_places_are_a_grid_inside_the_bin():
     small, large = Bin("s", (0.25, 0.42), (0.18, 0.18)), Bin("l", (0.25, 0.42), (0.25, 0.17))
     assert len(bin_slots(small)) == 4 and len(bin_slots(large)) == 6
