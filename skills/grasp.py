@@ -24,7 +24,7 @@ from robots.camera_geometry import deproject_to_world
 from robots.description import CUP_TIP_FRAME
 from robots.interface import MotionHandle, MotionStatus, RGBDFrame, Robot
 from robots.layout import Bin
-from skills.motion import ArmMotions, pose
+from skills.motion import ArmMotions, pose, yaw_down
 from skills.perception.depth_filter import DEFAULT_FILTER, DepthFilterConfig, prepared
 from skills.steps import ConditionStep, HandMotionStep, ParallelStep, SequenceStep, Step
 
@@ -53,6 +53,26 @@ LOWER_ENTRY_SPEED = 0.5
 #: for the fingers to close on it, m; a rod stopped lower (an object wider than the opening, caught
 #: on the finger tips) fails the lift before the arm carries the object anywhere.
 GRIP_MIN_OVERLAP = 0.005
+
+
+#: Yaws tried for the held object's long axis over a bin place (rad, half a turn).
+RELEASE_YAWS = np.radians(np.arange(0.0, 180.0, 15.0))
+
+
+def release_yaw(target: Bin, place_xy: np.ndarray) -> float:
+    """World yaw (rad, in [-pi/2, pi/2)) of the hand's closing axis over ``place_xy`` in ``target``:
+    the held object's long axis -- across the closing axis, since the fingers close on its narrow
+    side -- along the line through the place with the most room to the walls on both sides.  At
+    a corner place that is the diagonal, at a place by one wall the line along it: a 10 cm object
+    let go 4 cm from a wall with its length toward it lands on the wall's top and can tip out."""
+    offset = np.asarray(place_xy, float)[:2] - np.asarray(target.center, float)
+    half = np.asarray(target.size, float) / 2
+    axes = np.stack([np.cos(RELEASE_YAWS), np.sin(RELEASE_YAWS)], axis=1)  # (K, 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        forward = np.where(np.abs(axes) > 1e-9, (half - np.sign(axes) * offset) / np.abs(axes), np.inf).min(axis=1)
+        backward = np.where(np.abs(axes) > 1e-9, (half + np.sign(axes) * offset) / np.abs(axes), np.inf).min(axis=1)
+    long_axis = float(RELEASE_YAWS[int(np.argmax(np.minimum(forward, backward)))])
+    return float((long_axis - np.pi / 2 + np.pi / 2) % np.pi - np.pi / 2)
 
 
 def bin_slots(target: Bin) -> list[np.ndarray]:
@@ -411,19 +431,20 @@ class GraspSkill:
         """Carry at CARRY_HEIGHT over ``place_xy`` (m, default the bin's centre), then lower the
         object until its bottom, or the finger tips where they reach lower, is RELEASE_CLEARANCE
         above the walls or above what is already stacked there (``stack_height``, m above the
-        table).  ``held_height``: how far the object hangs below the cup, m (its height)."""
+        table).  ``held_height``: how far the object hangs below the cup, m (its height).  The
+        hand arrives turned to :func:`release_yaw` for the place."""
         x, y = target.center if place_xy is None else place_xy
-        above = pose(np.array([x, y, CARRY_HEIGHT]))
+        above = pose(np.array([x, y, CARRY_HEIGHT]), yaw_down(release_yaw(target, np.array([x, y]))))
         finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
         floor = max(target.wall_height, stack_height)
         lower_by = CARRY_HEIGHT - (floor + max(held_height, finger_reach) + RELEASE_CLEARANCE)
         if lower_by <= 0.0:
-            return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True)
+            return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME)
         # passing the point above the bin straight down into the lowering: the object is above the
         # walls there and goes on down the same vertical line it would from rest
         # (should the lowering not take over, the arm stops no lower than the lowering would take it)
         down = np.array([0.0, 0.0, -LOWER_ENTRY_SPEED * self.motions.limits.cartesian_speed])
-        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=True,
+        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME,
                                      through_velocity=down, stop_within=lower_by)
         lower = self.motions.line_to_position("lower into the bin", np.array([x, y, CARRY_HEIGHT - lower_by]),
                                               CUP_TIP_FRAME)
