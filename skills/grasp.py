@@ -59,19 +59,28 @@ GRIP_MIN_OVERLAP = 0.005
 RELEASE_YAWS = np.radians(np.arange(0.0, 180.0, 15.0))
 
 
-def release_yaw(target: Bin, place_xy: np.ndarray) -> float:
+#: Room to the walls on both sides of a place along every line through it (m) beyond which any yaw
+#: will do there: half the longest object side (10 cm) plus 1 cm.
+RELEASE_ROOM = 0.06
+
+
+def release_yaw(target: Bin, place_xy: np.ndarray) -> float | None:
     """World yaw (rad, in [-pi/2, pi/2)) of the hand's closing axis over ``place_xy`` in ``target``:
     the held object's long axis -- across the closing axis, since the fingers close on its narrow
     side -- along the line through the place with the most room to the walls on both sides.  At
     a corner place that is the diagonal, at a place by one wall the line along it: a 10 cm object
-    let go 4 cm from a wall with its length toward it lands on the wall's top and can tip out."""
+    let go 4 cm from a wall with its length toward it lands on the wall's top and can tip out.
+    None (any yaw) where every line has RELEASE_ROOM."""
     offset = np.asarray(place_xy, float)[:2] - np.asarray(target.center, float)
     half = np.asarray(target.size, float) / 2
     axes = np.stack([np.cos(RELEASE_YAWS), np.sin(RELEASE_YAWS)], axis=1)  # (K, 2)
     with np.errstate(divide="ignore", invalid="ignore"):
         forward = np.where(np.abs(axes) > 1e-9, (half - np.sign(axes) * offset) / np.abs(axes), np.inf).min(axis=1)
         backward = np.where(np.abs(axes) > 1e-9, (half + np.sign(axes) * offset) / np.abs(axes), np.inf).min(axis=1)
-    long_axis = float(RELEASE_YAWS[int(np.argmax(np.minimum(forward, backward)))])
+    room = np.minimum(forward, backward)
+    if room.min() >= RELEASE_ROOM:
+        return None
+    long_axis = float(RELEASE_YAWS[int(np.argmax(room))])
     return float((long_axis - np.pi / 2 + np.pi / 2) % np.pi - np.pi / 2)
 
 
@@ -102,6 +111,7 @@ class LiftPoint:
             axis: across the narrowest extent of the face under the cup (:func:`face_closing_yaw`),
             so that the lifted object comes up between the open fingers; None: any yaw will do.
         face_width: the face's extent along that axis, m (None with ``closing_yaw``).
+        face_length: its largest extent along any horizontal axis, m (None with ``closing_yaw``).
     """
 
     pixel: tuple[int, int]
@@ -110,6 +120,13 @@ class LiftPoint:
     approach: np.ndarray
     closing_yaw: float | None = None
     face_width: float | None = None
+    face_length: float | None = None
+
+    def needs_yaw(self, opening: float) -> bool:
+        """Whether the fingers must close at ``closing_yaw``: the face would not come up between
+        fingers ``opening`` m apart (less FACE_FIT_MARGIN) at any yaw.  Where it would, the yaw is
+        left to the arm (no wrist turn: the pick is quicker)."""
+        return self.closing_yaw is not None and self.face_length > opening - FACE_FIT_MARGIN
 
     def cup_pose(self, standoff: float) -> np.ndarray:
         """4x4 pose of the cup face ``standoff`` m back from the point along the approach axis; its
@@ -201,12 +218,14 @@ FACE_WINDOW = 0.08
 FACE_BAND = 0.004
 #: Yaws tried for the closing axis, over half a turn.
 CLOSING_YAWS = np.radians(np.arange(-90.0, 90.0, 5.0))
+#: Room the face needs inside the fingers' opening to come up between them at any yaw, m.
+FACE_FIT_MARGIN = 0.02
 
 
 def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarray, centroid: np.ndarray,
-                     band: float) -> tuple[float, float] | None:
-    """(yaw, width): the world yaw (rad, in [-pi/2, pi/2)) along which the face under the cup is
-    narrowest, and that width (m) -- where the fingers should close so that the object the cup
+                     band: float) -> tuple[float, float, float] | None:
+    """(yaw, width, length): the world yaw (rad, in [-pi/2, pi/2)) along which the face under the
+    cup is narrowest, that width and its largest extent (m) -- where the fingers should close so that the object the cup
     pulls in comes up between them (a 10 x 5 cm brick lengthwise across a 11 cm opening jams on the
     finger tips).  The face: the readings within ``band`` m of the cup's plane (``normal`` through
     ``centroid``, world) connected to ``pixel`` in the image, within FACE_WINDOW of it.  None when
@@ -235,7 +254,7 @@ def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarra
     spans = hull @ axes.T  # (points, K)
     widths = spans.max(axis=0) - spans.min(axis=0)
     best = int(np.argmin(widths))
-    return float(CLOSING_YAWS[best]), float(widths[best])
+    return float(CLOSING_YAWS[best]), float(widths[best]), float(widths.max())
 
 
 def _robust_plane(points: np.ndarray, min_band: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -301,7 +320,7 @@ class GraspSkill:
         it, the rod still retracted)."""
         g = self.geometry
         target = lift.cup_pose(g.rod_travel - OVERTRAVEL + APPROACH_CLEARANCE)
-        free_yaw = lift.closing_yaw is None
+        free_yaw = not lift.needs_yaw(g.finger_max_width)
         if speed <= 0.0:
             return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=free_yaw)
         return self.motions.to_pose("move above the lift point", target, CUP_TIP_FRAME, free_yaw=free_yaw,
@@ -432,19 +451,21 @@ class GraspSkill:
         object until its bottom, or the finger tips where they reach lower, is RELEASE_CLEARANCE
         above the walls or above what is already stacked there (``stack_height``, m above the
         table).  ``held_height``: how far the object hangs below the cup, m (its height).  The
-        hand arrives turned to :func:`release_yaw` for the place."""
+        hand arrives turned to :func:`release_yaw` for the place (any yaw where that is None)."""
         x, y = target.center if place_xy is None else place_xy
-        above = pose(np.array([x, y, CARRY_HEIGHT]), yaw_down(release_yaw(target, np.array([x, y]))))
+        turn = release_yaw(target, np.array([x, y]))
+        free_yaw = turn is None
+        above = pose(np.array([x, y, CARRY_HEIGHT]), yaw_down(0.0 if free_yaw else turn))
         finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
         floor = max(target.wall_height, stack_height)
         lower_by = CARRY_HEIGHT - (floor + max(held_height, finger_reach) + RELEASE_CLEARANCE)
         if lower_by <= 0.0:
-            return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME)
+            return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=free_yaw)
         # passing the point above the bin straight down into the lowering: the object is above the
         # walls there and goes on down the same vertical line it would from rest
         # (should the lowering not take over, the arm stops no lower than the lowering would take it)
         down = np.array([0.0, 0.0, -LOWER_ENTRY_SPEED * self.motions.limits.cartesian_speed])
-        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME,
+        carry = self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=free_yaw,
                                      through_velocity=down, stop_within=lower_by)
         lower = self.motions.line_to_position("lower into the bin", np.array([x, y, CARRY_HEIGHT - lower_by]),
                                               CUP_TIP_FRAME)

@@ -7,7 +7,14 @@ import pytest
 
 from robots.layout import Bin
 from robots.pybullet import ObjectSpec
-from skills.grasp import RELEASE_CLEARANCE, GraspError, GraspSkill, bin_slots, lift_point_from_pixel
+from skills.grasp import (
+    RELEASE_CLEARANCE,
+    GraspError,
+    GraspSkill,
+    bin_slots,
+    lift_point_from_pixel,
+    release_yaw,
+)
 from skills.kinematics import Kinematics
 from skills.motion import ArmMotions, pose
 from skills.push import PushRefused, PushSkill, plan_push
@@ -56,11 +63,31 @@ def test_the_fingers_close_across_the_narrow_side_of_the_face_under_the_cup(make
     assert abs(np.degrees(turn)) <= 5.0
     assert lift.face_width == pytest.approx(0.05, abs=0.006)
     assert -np.pi / 2 <= lift.closing_yaw < np.pi / 2
+    assert lift.needs_yaw(cell.hand.geometry.finger_max_width) and lift.needs_yaw(0.085)
     closing_axis = lift.cup_pose(0.1)[:3, 0]
     assert abs(closing_axis @ [np.cos(short_axis), np.sin(short_axis), 0.0]) > 0.99
     grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
     report = run_steps(cell.robot, grasp.pick_steps(lift))
     assert report.success, report.message
+
+
+def test_a_cube_leaves_the_yaw_to_the_arm(make_cell):
+    cell = make_cell(objects=[BOX])
+    lift = lift_point_at(cell, [0.5, 0.0, 0.05])
+    assert lift.face_length == pytest.approx(0.05 * np.sqrt(2), abs=0.008)
+    assert not lift.needs_yaw(cell.hand.geometry.finger_max_width)
+
+
+def test_objects_are_let_go_with_their_length_where_the_bin_has_room():
+    target = Bin("b", (0.25, 0.43), (0.26, 0.26))
+    half = 0.13 - 0.0433  # a 3 x 3 grid's outer places are 4.3 cm from the walls
+    assert release_yaw(target, np.array(target.center)) is None, "the centre has room along every line"
+    for corner in ([-half, -half], [half, half]):  # long axis along the diagonal through the centre
+        yaw = release_yaw(target, np.array(target.center) + corner)
+        assert abs(abs(np.degrees(yaw)) - 45.0) <= 1.0
+    by_the_x_wall = release_yaw(target, np.array(target.center) + [half, 0.0])
+    long_axis = by_the_x_wall + np.pi / 2
+    assert abs(np.cos(long_axis)) < np.sin(np.radians(20.0)), "long axis along the wall, not toward it"
 
 
 def test_bin_places_are_a_grid_inside_the_bin():
