@@ -26,6 +26,7 @@ from robots.interface import MotionHandle, MotionStatus, RGBDFrame, Robot
 from robots.layout import Bin
 from skills.motion import ArmMotions, pose, yaw_down
 from skills.perception.depth_filter import DEFAULT_FILTER, DepthFilterConfig, prepared
+from skills.perception.finger_map import colour_edges
 from skills.steps import ConditionStep, HandMotionStep, ParallelStep, SequenceStep, Step
 
 #: Clearance of the pre-grasp pose above the reach of the extended rod, m.
@@ -228,7 +229,8 @@ def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarra
     cup is narrowest, that width and its largest extent (m) -- where the fingers should close so that the object the cup
     pulls in comes up between them (a 10 x 5 cm brick lengthwise across a 11 cm opening jams on the
     finger tips).  The face: the readings within ``band`` m of the cup's plane (``normal`` through
-    ``centroid``, world) connected to ``pixel`` in the image, within FACE_WINDOW of it.  None when
+    ``centroid``, world) connected to ``pixel`` in the image without crossing a colour edge
+    (:func:`~skills.perception.finger_map.colour_edges`), within FACE_WINDOW of it.  None when
     the face has too few readings to say.
     """
     row, col = pixel
@@ -242,6 +244,7 @@ def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarra
     points = deproject_to_world(frame.intrinsics, frame.world_T_camera, grid_r, grid_c,
                                 np.where(np.isfinite(sub) & (sub > 0), sub, np.nan))
     on_face = np.abs((points - centroid) @ normal) < band  # NaN compares False
+    on_face &= ~colour_edges(frame.rgb[r0:r1, c0:c1])  # a touching neighbour of one height, another colour
     count, labels = cv2.connectedComponents(on_face.astype(np.uint8), connectivity=4)
     label = labels[row - r0, col - c0]
     if label == 0:
