@@ -47,9 +47,24 @@ log = logging.getLogger("robots.ur")
 #: The UR5's joints, base to wrist (the simulated arm's names).
 UR5_JOINTS = ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint",
               "wrist_3_joint")
-#: Largest distance between the measured joints and a trajectory's first sample, rad; more would
-#: make servoJ jump.
+#: Largest distance between the measured joints and a trajectory's first sample with the arm at
+#: rest, rad; more would make servoJ jump.  While the arm moves -- a blended handoff starts where the
+#: trajectory before was commanded at its via point, and a trajectory that starts where the one
+#: before just stopped finds the arm still closing in on that command -- servoJ's tracking lags the
+#: command by about the speed times the lookahead, so the first sample may be that much farther (the
+#: faster of the trajectory's start and the measured joints), at most twice START_TOLERANCE in all.
 START_TOLERANCE = 0.05
+
+
+def start_tolerance(trajectory: JointTrajectory, lookahead_time: float,
+                    measured_velocities: np.ndarray | None = None) -> float:
+    """How far (rad) ``trajectory``'s first sample may lie from the measured joints: START_TOLERANCE,
+    plus the fastest joint speed (of its start, or of the arm now: ``measured_velocities``, rad/s)
+    times ``lookahead_time`` (s), at most 2 * START_TOLERANCE."""
+    speed = float(np.max(np.abs(trajectory.velocities[0])))
+    if measured_velocities is not None:
+        speed = max(speed, float(np.max(np.abs(measured_velocities))))
+    return START_TOLERANCE + min(speed * lookahead_time, START_TOLERANCE)
 
 
 class URArmError(RuntimeError):
@@ -88,6 +103,7 @@ class URArm:
                  frequency: float = -1.0, rt_priority: int | None = 40) -> None:
         self.host, self.clock = host, clock
         self.stop_deceleration = stop_deceleration
+        self.lookahead_time = lookahead_time
         self.receive: Any = open_receive(host, frequency)
         self._lock = threading.Lock()
         self._motion: DeviceMotion | None = None
@@ -133,9 +149,10 @@ class URArm:
                 motion.finish(MotionStatus.FAILED, problem)
                 return motion
             start_error = float(np.max(np.abs(trajectory.positions[0] - self.joint_positions())))
-            if start_error > START_TOLERANCE:
+            limit = start_tolerance(trajectory, self.lookahead_time, self.joint_velocities())
+            if start_error > limit:
                 motion.finish(MotionStatus.FAILED, f"trajectory starts {start_error:.3f} rad from the measured "
-                                                   f"joints (limit {START_TOLERANCE} rad); servoJ would jump")
+                                                   f"joints (limit {limit:.3f} rad); servoJ would jump")
                 return motion
             try:
                 self.streamer.follow(self._motion_id, trajectory)

@@ -337,3 +337,21 @@ def test_hand_commands_after_a_dropped_link_do_not_raise_and_the_rod_fails(emula
         hand.fingers.close()
         release(io, False, "io")
         release(receive, False, "receive")
+
+
+def test_a_trajectory_may_start_as_far_from_the_measured_joints_as_servoj_lags_behind_a_moving_arm():
+    """A blended handoff starts where the trajectory before was commanded, a trajectory after a stop
+    where the arm is still closing in on; servoJ tracks about its lookahead behind a moving command,
+    so the measured joints are that far back without a jump."""
+    from robots.ur.arm import START_TOLERANCE, start_tolerance
+
+    q0 = np.zeros(6)
+    at_rest = JointTrajectory(np.array([0.0, 0.1]), np.stack([q0, q0]), np.zeros((2, 6)))
+    moving = JointTrajectory(np.array([0.0, 0.1]), np.stack([q0, q0 + 0.03]), np.full((2, 6), 0.3))
+    fast = JointTrajectory(np.array([0.0, 0.1]), np.stack([q0, q0 + 0.3]), np.full((2, 6), 3.0))
+    assert start_tolerance(at_rest, 0.1) == START_TOLERANCE
+    assert start_tolerance(moving, 0.1) == pytest.approx(START_TOLERANCE + 0.03)
+    assert start_tolerance(fast, 0.1) == pytest.approx(2 * START_TOLERANCE), "never more than twice"
+    closing_in = np.r_[0.2, np.zeros(5)]  # the arm still moving toward where the last trajectory stopped
+    assert start_tolerance(at_rest, 0.1, closing_in) == pytest.approx(START_TOLERANCE + 0.02)
+    assert start_tolerance(at_rest, 0.1, np.zeros(6)) == START_TOLERANCE
