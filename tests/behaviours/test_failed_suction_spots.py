@@ -33,6 +33,8 @@ def test_the_cup_goes_elsewhere_after_its_seal_failed_at_a_spot():
         second = cell.blackboard.get(LIFT_POINT).position
         assert np.linalg.norm((second - first)[:2]) > cell.robot.hand.geometry.cup_radius
         assert cell.blackboard.get(PHI).p_max != (row, col)
+        (kept,) = cell.blackboard.get(FAILED_SUCTION_SPOTS)  # it left the rest of the map: kept
+        assert np.array_equal(kept, first)
 
 
 def test_a_lift_that_succeeds_nearby_makes_the_cell_forget_the_failed_spot_there():
@@ -61,13 +63,3 @@ def test_spots_that_would_clear_the_whole_map_are_forgotten_and_the_map_kept():
         assert cell.blackboard.get(FAILED_SUCTION_SPOTS) == ()
         assert np.allclose(cell.blackboard.get(AFFORDANCE), whole)
         assert cell.blackboard.get(LIFT_POINT) is not None
-
-
-def test_spots_that_leave_part_of_the_map_are_kept():
-    with make_cell() as cell:
-        perceive(cell)
-        first = cell.blackboard.get(LIFT_POINT).position
-        cell.blackboard.set(FAILED_SUCTION_SPOTS, (first.copy(),))
-        perceive(cell)
-        (kept,) = cell.blackboard.get(FAILED_SUCTION_SPOTS)
-        assert np.array_equal(kept, first)
