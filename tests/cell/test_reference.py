@@ -19,7 +19,8 @@ def test_the_reference_lists_blocks_keys_behaviours_services_and_ends():
     assert "- `operation_tree(name: str, operate: Behaviour, goal_objects: int | None = None" in text
     for key in (*DATA_KEYS, *DECISION_STATE):
         assert f"| `{key}` |" in text
-    assert "| `ScoreAffordance()` (behaviours.perception) | `frame`, `failed_suction_spots` | `affordance`, `failed_suction_spots` |" in text
+    assert ("| `ScoreAffordance()` (behaviours.perception) | `frame`, `failed_suction_spots` "
+            "| `affordance`, `failed_suction_spots` |") in text
     assert ScoreAffordance.reads == ("frame", "failed_suction_spots")
     for field in ("`robot`", "`emit", "`record`", "`goal`", "`executor`", "`finished`", "goal_reached", "cell.stop(",
                   "pickcell.trees", "--allow-import", "working directory"):
