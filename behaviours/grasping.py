@@ -62,8 +62,9 @@ class BeginLift(CellBehaviour):
         services = self.services
         self.write(PUSHES_SINCE_LIFT, 0)
         lift = self.read(LIFT_POINT)
-        closing = {} if lift.closing_yaw is None else {
-            "closing_yaw_deg": round(float(np.degrees(lift.closing_yaw)), 1), "face_width": round(lift.face_width, 4)}
+        closing = {} if lift.face_width is None else {"face_width": round(lift.face_width, 4)}
+        if lift.needs_yaw(services.robot.hand.geometry.finger_max_width):  # the fingers turn to the face
+            closing["closing_yaw_deg"] = round(float(np.degrees(lift.closing_yaw)), 1)
         services.emit("lift_attempt", position=lift.position.round(4).tolist(), pixel=list(lift.pixel),
                       object_class=self.read(OBJECT_CLASS), **closing)
         return Status.SUCCESS

@@ -35,6 +35,8 @@ VIEW_SIZE = (320, 240)
 #: Height of the caption band under the views, pixels.
 CAPTION_PX = 24
 #: Events that say what the tree did after judging a map, with the action the overlay names.
+#: How far beyond the face's half width the overlay draws the finger pads of a turned suction lift, m.
+FINGER_MARK_MARGIN = 0.01
 DECISION_EVENTS = {"lift_attempt": "lift", "push": "push", "removed": "remove", "pass_failed": "no operation"}
 
 _FONT = cv2.FONT_HERSHEY_SIMPLEX
@@ -102,7 +104,8 @@ class RunRecorder:
         name = event["event"]
         if name == "lift_attempt":
             cls = event.get("object_class")
-            return Decision("lift", f"a {cls} object" if cls else "", pixel=tuple(event["pixel"]))
+            return Decision("lift", f"a {cls} object" if cls else "", pixel=tuple(event["pixel"]),
+                            finger_pixels=self._finger_pixels(event))
         if name == "push":
             frame, phi = self._pending[1], self._pending[3]
             angle, distance = push_angle_rad(int(event["direction"])), float(event["distance"])
@@ -114,6 +117,17 @@ class RunRecorder:
         if name == "removed":
             return Decision("remove", str(event.get("object", "")))
         return Decision(DECISION_EVENTS[name], str(event.get("reason", ""))[:60])
+
+    def _finger_pixels(self, event: dict) -> tuple | None:
+        """Where the finger pads close in the judged frame, for a suction lift that turns the fingers
+        to the face (``closing_yaw_deg``): half the face's width plus FINGER_MARK_MARGIN either side."""
+        if "closing_yaw_deg" not in event or event.get("mode") is not None or event.get("position") is None:
+            return None
+        frame, yaw = self._pending[1], math.radians(float(event["closing_yaw_deg"]))
+        half = float(event.get("face_width", 0.05)) / 2 + FINGER_MARK_MARGIN
+        axis = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        centre = np.asarray(event["position"], float)
+        return frame.project(centre + half * axis), frame.project(centre - half * axis)
 
     def _write_pending(self, decision: Decision) -> None:
         if self._pending is None:

@@ -33,12 +33,15 @@ class Decision:
         detail: a short note after it (why, or what it aimed at); may be empty.
         pixel: (row, col) of the chosen lift point or of the push's start, or None.
         end_pixel: (row, col) where a push ends (drawn as an arrow from ``pixel``), or None.
+        finger_pixels: (row, col) of the two finger pads where a suction lift turns the fingers to
+            the face under the cup (drawn as a yellow bar across the ring), or None.
     """
 
     action: str
     detail: str = ""
     pixel: tuple[float, float] | None = None
     end_pixel: tuple[float, float] | None = None
+    finger_pixels: tuple[tuple[float, float], tuple[float, float]] | None = None
 
     @property
     def label(self) -> str:
@@ -117,10 +120,17 @@ def write_phi_overlay(
 
 
 def _draw_decision(picture: np.ndarray, decision: Decision, marker: int) -> None:
-    """The decision's marks: a ring on the lift point, an arrow along the push (cyan, black-edged)."""
+    """The decision's marks: a ring on the lift point (cyan, black-edged) with the fingers' closing
+    axis across it where they turn to the face (yellow), an arrow along the push (cyan)."""
     if decision.pixel is None:
         return
     start = (int(round(decision.pixel[1])), int(round(decision.pixel[0])))  # cv2 points are (x, y)
+    if decision.finger_pixels is not None:
+        pads = [(int(round(c)), int(round(r))) for r, c in decision.finger_pixels]
+        for colour, width in ((_BLACK, 4), (_YELLOW, 2)):
+            cv2.line(picture, pads[0], pads[1], colour, width, cv2.LINE_AA)
+        for pad in pads:
+            cv2.circle(picture, pad, max(2, marker // 3), _YELLOW, -1, cv2.LINE_AA)
     if decision.end_pixel is None:
         for colour, width in ((_BLACK, 3), (_CYAN, 1)):
             cv2.circle(picture, start, marker, colour, width, cv2.LINE_AA)

@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-from skills.perception.overlay import draw_phi_overlay, write_phi_overlay
+from skills.perception.overlay import Decision, draw_phi_overlay, write_phi_overlay
 from skills.perception.phi import evaluate_phi
 
 
@@ -28,6 +28,17 @@ def test_draws_marks_and_text(scene):
     assert tuple(picture[row, col]) == (255, 255, 255)  # the white cross on p_M
     assert picture[5:60, 5:100].max() == 255  # white text in the top-left corner
     assert tuple(picture[230, 5]) == (90, 90, 90)  # where the map is 0 the image shows through
+
+
+def test_a_lift_that_turns_the_fingers_draws_their_closing_axis(scene):
+    rgb, affordance, result = scene
+    pads = ((200.0, 40.0), (200.0, 100.0))  # away from the map's marks
+    lift = Decision("lift", pixel=(200.0, 70.0), finger_pixels=pads)
+    picture = draw_phi_overlay(rgb, affordance, result, decision=lift)
+    plain = draw_phi_overlay(rgb, affordance, result, decision=Decision("lift", pixel=(200.0, 70.0)))
+    yellow = (picture[..., 0] > 200) & (picture[..., 1] > 180) & (picture[..., 2] < 80)
+    assert yellow[200, 45] and yellow[200, 95], "the bar between the pads"
+    assert not ((plain[..., 0] > 200) & (plain[..., 1] > 180) & (plain[..., 2] < 80))[195:206, 35:106].any()
 
 
 def test_writes_a_readable_png(scene, tmp_path):
