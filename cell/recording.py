@@ -34,9 +34,9 @@ FRAME_MS = 100
 VIEW_SIZE = (320, 240)
 #: Height of the caption band under the views, pixels.
 CAPTION_PX = 24
-#: Events that say what the tree did after judging a map, with the action the overlay names.
 #: How far beyond the face's half width the overlay draws the finger pads of a turned suction lift, m.
 FINGER_MARK_MARGIN = 0.01
+#: Events that say what the tree did after judging a map, with the action the overlay names.
 DECISION_EVENTS = {"lift_attempt": "lift", "push": "push", "removed": "remove", "pass_failed": "no operation"}
 
 _FONT = cv2.FONT_HERSHEY_SIMPLEX

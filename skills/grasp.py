@@ -58,8 +58,6 @@ GRIP_MIN_OVERLAP = 0.005
 
 #: Yaws tried for the held object's long axis over a bin place (rad, half a turn).
 RELEASE_YAWS = np.radians(np.arange(0.0, 180.0, 15.0))
-
-
 #: Room to the walls on both sides of a place along every line through it (m) beyond which any yaw
 #: will do there: half the longest object side (10 cm) plus 1 cm.
 RELEASE_ROOM = 0.06
@@ -75,14 +73,16 @@ def release_yaw(target: Bin, place_xy: np.ndarray) -> float | None:
     offset = np.asarray(place_xy, float)[:2] - np.asarray(target.center, float)
     half = np.asarray(target.size, float) / 2
     axes = np.stack([np.cos(RELEASE_YAWS), np.sin(RELEASE_YAWS)], axis=1)  # (K, 2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        forward = np.where(np.abs(axes) > 1e-9, (half - np.sign(axes) * offset) / np.abs(axes), np.inf).min(axis=1)
-        backward = np.where(np.abs(axes) > 1e-9, (half + np.sign(axes) * offset) / np.abs(axes), np.inf).min(axis=1)
-    room = np.minimum(forward, backward)
+
+    def to_the_walls(start: np.ndarray) -> np.ndarray:
+        """Distance (m) from ``start`` (bin frame) to the walls along each of ``axes``."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(np.abs(axes) > 1e-9, (half - np.sign(axes) * start) / np.abs(axes), np.inf).min(axis=1)
+
+    room = np.minimum(to_the_walls(offset), to_the_walls(-offset))  # the line's two sides
     if room.min() >= RELEASE_ROOM:
         return None
-    long_axis = float(RELEASE_YAWS[int(np.argmax(room))])
-    return float((long_axis - np.pi / 2 + np.pi / 2) % np.pi - np.pi / 2)
+    return float(RELEASE_YAWS[int(np.argmax(room))] - np.pi / 2)  # long axis in [0, pi): closing axis
 
 
 def bin_slots(target: Bin) -> list[np.ndarray]:
@@ -226,12 +226,12 @@ FACE_FIT_MARGIN = 0.02
 def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarray, centroid: np.ndarray,
                      band: float) -> tuple[float, float, float] | None:
     """(yaw, width, length): the world yaw (rad, in [-pi/2, pi/2)) along which the face under the
-    cup is narrowest, that width and its largest extent (m) -- where the fingers should close so that the object the cup
-    pulls in comes up between them (a 10 x 5 cm brick lengthwise across a 11 cm opening jams on the
-    finger tips).  The face: the readings within ``band`` m of the cup's plane (``normal`` through
-    ``centroid``, world) connected to ``pixel`` in the image without crossing a colour edge
-    (:func:`~skills.perception.finger_map.colour_edges`), within FACE_WINDOW of it.  None when
-    the face has too few readings to say.
+    cup is narrowest, that width and its largest extent (m) -- where the fingers should close so
+    that the object the cup pulls in comes up between them (a 10 x 5 cm brick lengthwise across
+    an 11 cm opening jams on the finger tips).  The face: the readings within ``band`` m of the
+    cup's plane (``normal`` through ``centroid``, world) connected to ``pixel`` in the image without
+    crossing a colour edge (:func:`~skills.perception.finger_map.colour_edges`), within FACE_WINDOW
+    of it.  None when the face has too few readings to say.
     """
     row, col = pixel
     h, w = frame.shape
@@ -245,7 +245,7 @@ def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarra
                                 np.where(np.isfinite(sub) & (sub > 0), sub, np.nan))
     on_face = np.abs((points - centroid) @ normal) < band  # NaN compares False
     on_face &= ~colour_edges(frame.rgb[r0:r1, c0:c1])  # a touching neighbour of one height, another colour
-    count, labels = cv2.connectedComponents(on_face.astype(np.uint8), connectivity=4)
+    _, labels = cv2.connectedComponents(on_face.astype(np.uint8), connectivity=4)
     label = labels[row - r0, col - c0]
     if label == 0:
         return None
