@@ -39,6 +39,11 @@ END_MARGIN = 0.07
 MIN_PUSH = 0.01
 #: Clearance kept between the push segment and any bin wall, m.
 BIN_CLEARANCE = 0.04
+#: Speeds at the push's via points, as fractions of the Cartesian speed limit: the finger tips pass
+#: the point above the landing straight down into the descent, and the top of the rise straight up
+#: into whatever motion comes next (the observation pose), without stopping at either.
+DESCENT_ENTRY_SPEED = 0.5
+RISE_EXIT_SPEED = 0.5
 
 
 class PushRefused(ValueError):
@@ -145,10 +150,18 @@ class PushSkill:
         self.motions = motions
 
     def steps(self, plan: PushPlan) -> list[Step]:
-        """Close the fingers, go above the landing point, descend, sweep, rise."""
+        """Close the fingers, go above the landing point, descend, sweep, rise.
+
+        The arm stops only where the push needs it: at push height before the sweep (the sweep
+        starts from rest, so the fingers land where planned) and at the end of the sweep.  It passes
+        the point above the landing going straight down at DESCENT_ENTRY_SPEED into the descent
+        (should the descent not take over, it stops no lower than push height), and leaves the top
+        of the rise going straight up at RISE_EXIT_SPEED into the next arm motion (should none take
+        over, it stops a little higher, away from the table)."""
         hand = self.robot.hand
         landing = landing_point(plan)
         rotation = yaw_down(_wrapped_yaw(plan.angle))
+        speed = self.motions.limits.cartesian_speed
 
         def close_and_retract():
             hand.move_rod(0.0)
@@ -160,11 +173,13 @@ class PushSkill:
         return [
             HandMotionStep("close the fingers to push", close_and_retract, {MotionStatus.SUCCEEDED},
                            "the fingers could not close (something between them)"),
-            self.motions.to_pose("move above the push", above, FINGER_TIP_FRAME),
+            self.motions.to_pose("move above the push", above, FINGER_TIP_FRAME,
+                                 through_velocity=np.array([0.0, 0.0, -DESCENT_ENTRY_SPEED * speed]),
+                                 stop_within=TRAVEL_HEIGHT - plan.height),
             self.motions.line_to("descend to push height", down, FINGER_TIP_FRAME),
             self.motions.line_to("push", sweep_end, FINGER_TIP_FRAME),
             self.motions.line_by("rise after the push", np.array([0.0, 0.0, TRAVEL_HEIGHT - plan.height]),
-                                 FINGER_TIP_FRAME),
+                                 FINGER_TIP_FRAME, end_speed=RISE_EXIT_SPEED * speed),
         ]
 
 
