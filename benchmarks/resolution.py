@@ -1,6 +1,7 @@
 """Does the cell decide the same at a lower camera resolution?  640 x 480 against 320 x 240.
 
-Run from the repository root: ``python benchmarks/resolution.py [--maps N] [--seed S]``.  Each of N
+Run from the repository root: ``python benchmarks/resolution.py [--maps N] [--seed S] [--low WxH]``
+(``--low``: the resolution compared with 640 x 480, default 320x240).  Each of N
 scenes is drawn from the procedural generators (``cell.envs.scenes``, source ``procedural``,
 seeded; never the shipped scenario files) and built twice, once per resolution
 (``cell.camera.width/height``; same scene, same seed, same camera pose).  The first capture of each
@@ -38,7 +39,6 @@ import json
 import statistics
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -49,7 +49,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from cell.cell import Cell  # noqa: E402
 from cell.envs.scenes import procedural_source  # noqa: E402
-from cell.scenario import Scenario  # noqa: E402
+from cell.scenario import Scenario, parse_resolution  # noqa: E402
 from skills.grasp import GraspError, lift_point_from_pixel  # noqa: E402
 from skills.perception.phi import evaluate_phi  # noqa: E402
 from skills.workspace import table_point, workspace_mask  # noqa: E402
@@ -62,12 +62,6 @@ LIFT_TOLERANCE_M = 0.01
 SEAM_RADIUS_M = 0.002
 #: Push start points closer than this on the table (and of the same direction) agree, m.
 PUSH_TOLERANCE_M = 0.02
-
-
-def at_resolution(scenario: Scenario, width: int, height: int) -> Scenario:
-    """``scenario`` with its camera rendering width x height pixels (``cell.camera.width/height``)."""
-    return replace(scenario, cell=replace(scenario.cell, camera=replace(scenario.cell.camera, width=width,
-                                                                        height_px=height)))
 
 
 def bodies_under(cell: Cell, position: np.ndarray, normal: np.ndarray, radius: float = SEAM_RADIUS_M) -> set[str]:
@@ -109,11 +103,11 @@ def decide(cell: Cell, frame, rng: np.random.Generator) -> dict:
     return {"phi": phi, "lift": lift, "push": push}
 
 
-def compare_map(scenario: Scenario, seed: int) -> dict:
-    """Both resolutions' decisions on the first capture of ``scenario``, and their timings (ms)."""
+def compare_map(scenario: Scenario, seed: int, resolutions=RESOLUTIONS) -> dict:
+    """Both ``resolutions``' decisions on the first capture of ``scenario``, and their timings (ms)."""
     decisions, decision_ms, capture_ms = [], [], []
-    for width, height in RESOLUTIONS:
-        with Cell(at_resolution(scenario, width, height), seed=seed, policy="dqn", protocol="paper-sim") as cell:
+    for width, height in resolutions:
+        with Cell(scenario, seed=seed, policy="dqn", protocol="paper-sim", resolution=(width, height)) as cell:
             start = time.perf_counter()
             frame = cell.robot.camera.capture()
             capture_ms.append((time.perf_counter() - start) * 1e3)
@@ -149,14 +143,20 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--maps", type=int, default=40, help="scenes compared (default 40)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first scene (default 0)")
+    parser.add_argument("--low", default="x".join(map(str, RESOLUTIONS[1])),
+                        help="the resolution compared with 640x480, WIDTHxHEIGHT (default 320x240)")
     args = parser.parse_args(argv)
+    try:
+        resolutions = (RESOLUTIONS[0], parse_resolution(args.low))
+    except ValueError as exc:
+        parser.error(f"--low: {exc}")
     torch.set_num_threads(1)
     source = procedural_source("procedural")
     results = []
     for k in range(args.maps):
         seed = args.seed + k
         scenario = source.sample(np.random.default_rng(seed))
-        result = compare_map(scenario, seed)
+        result = compare_map(scenario, seed, resolutions)
         results.append(result)
         push = result["push"]
         print(f"map {k:3d} {scenario.name:24s} lift {'same' if result['lift_agrees'] else 'DIFF'} "
@@ -177,9 +177,9 @@ def main(argv: list[str] | None = None) -> None:
         "n_push_maps": len(pushes),
         "phi_agreement": round(sum(r["same_call"] for r in results) / n, 3),
         "decision_ms_by_resolution": {f"{w}x{h}": round(statistics.median(r["decision_ms"][i] for r in results), 1)
-                                      for i, (w, h) in enumerate(RESOLUTIONS)},
+                                      for i, (w, h) in enumerate(resolutions)},
         "capture_ms_by_resolution": {f"{w}x{h}": round(statistics.median(r["capture_ms"][i] for r in results), 1)
-                                     for i, (w, h) in enumerate(RESOLUTIONS)},
+                                     for i, (w, h) in enumerate(resolutions)},
         "n_maps": n,
     }
     print(json.dumps(out))

@@ -55,7 +55,7 @@ from cell.judge import (
     check_goal,
 )
 from cell.models import make_affordance, make_policy
-from cell.scenario import Scenario, Weights, load_scenario
+from cell.scenario import Scenario, Weights, at_resolution, load_scenario
 from cell.trees import build_tree
 from robots.display import display_problem
 from skills.executor import Executor, InlineExecutor, ThreadExecutor
@@ -93,7 +93,8 @@ class Cell:
                  protocol: str | None = None, goal: Goal | Mapping | None = None,
                  sensor: str | None = None, executor: Executor | None = None, backend: str | None = None,
                  backend_settings: Mapping | None = None, parts: BackendParts | None = None,
-                 tree: py_trees.behaviour.Behaviour | None = None, weights: Weights | None = None) -> None:
+                 tree: py_trees.behaviour.Behaviour | None = None, weights: Weights | None = None,
+                 resolution: tuple[int, int] | None = None) -> None:
         """Build the cell of ``scenario`` on its backend and its tree.
 
         Args:
@@ -120,6 +121,8 @@ class Cell:
                 run in one cell after another, on any backend: the cell sets it up with its services).
             weights: weight files instead of the scenario's ``perception.weights`` (a
                 :class:`~cell.scenario.Weights`; its None fields keep the scenario's or the committed ones).
+            resolution: (width, height) px the camera renders and the cell decides at instead of the
+                scenario's ``cell.camera`` (the decision resolution, :func:`cell.scenario.at_resolution`).
         """
         if gui and (problem := display_problem(os.environ.get("DISPLAY"))) is not None:
             raise UserError(f"--gui needs a display ({problem}); run without --gui for a headless run")
@@ -131,6 +134,8 @@ class Cell:
         if sensor is not None:
             camera = replace(scenario.cell.camera, sensor=sensor)
             scenario = replace(scenario, cell=replace(scenario.cell, camera=camera))
+        if resolution is not None:
+            scenario = at_resolution(scenario, resolution)
         self.scenario = scenario
         self.seed = scenario.seed if seed is None else int(seed)
         self.protocol = protocol or scenario.protocol

@@ -48,7 +48,7 @@ from cell.envs.scenes import DEFAULT_JITTER, paper_sim, scenario_files
 from cell.errors import UserError
 from cell.registry import EVAL_PROTOCOLS
 from cell.report import plot_phi, write_json
-from cell.scenario import Weights, load_scenario
+from cell.scenario import Weights, at_resolution, load_scenario
 
 #: The hand's grasp modes, as the ``mode`` of the lift events (an event without one is a suction lift).
 GRASP_MODES = ("suction", "fingers")
@@ -72,6 +72,7 @@ class Episode:
     sensor: str | None = None
     backend: str | None = None  # None: the scenario's
     weights: Weights | None = None  # None: the scenario's (``--policy-weights`` / ``--affordance-weights``)
+    resolution: tuple[int, int] | None = None  # None: the scenario's camera (``--resolution``)
 
 
 def plan_episodes(paths: Sequence[Path], policies: Sequence[str], episodes: int, seed: int, protocol: str,
@@ -92,7 +93,8 @@ def run_episode(episode: Episode) -> dict:
     if episode.jitter:
         scenario = DEFAULT_JITTER.apply(scenario, np.random.default_rng(episode.seed))
     with Cell(scenario, seed=episode.seed, policy=episode.policy, protocol=episode.protocol,
-              sensor=episode.sensor, backend=episode.backend, weights=episode.weights) as cell:
+              sensor=episode.sensor, backend=episode.backend, weights=episode.weights,
+              resolution=episode.resolution) as cell:
         report = cell.run()
     return {
         "policy": REPORTED_NAME[episode.policy],
@@ -268,7 +270,7 @@ def _one_thread() -> None:
 
 def eval_command(args: argparse.Namespace) -> int:
     """``pickcell eval SCENARIO... --policy NAME [...] --episodes N --protocol P [--seed N] [--out DIR]``
-    (read when present: ``--workers N``, ``--jitter``, ``--ray [ADDRESS]``)."""
+    (read when present: ``--workers N``, ``--jitter``, ``--ray [ADDRESS]``, ``--resolution WxH``)."""
     if args.protocol not in EVAL_PROTOCOLS:
         raise UserError(f"unknown protocol {args.protocol!r} (one of {', '.join(EVAL_PROTOCOLS)})")
     unknown = [p for p in args.policy if p not in POLICY_ALIASES]
@@ -290,6 +292,10 @@ def eval_command(args: argparse.Namespace) -> int:
 
     if (weights := weights_option(args)) is not None:
         episodes = [dataclasses.replace(e, weights=weights) for e in episodes]
+    if (resolution := getattr(args, "resolution", None)) is not None:
+        for scenario in scenarios:
+            at_resolution(scenario, resolution)  # every file can decide at it before the first test starts
+        episodes = [dataclasses.replace(e, resolution=resolution) for e in episodes]
     started = time.perf_counter()
     if getattr(args, "ray", None) is not None:  # hook: Ray tasks instead of local processes (cell/distributed.py)
         from cell.distributed import evaluate_on_ray
@@ -308,7 +314,8 @@ def eval_command(args: argparse.Namespace) -> int:
         write_json(out / "summary.json", {
             "protocol": args.protocol, "scenarios": [str(p) for p in paths], "episodes": args.episodes,
             "seed": args.seed, "jitter": jitter,
-            "sensor": sensor or ",".join(sorted({s.cell.camera.sensor for s in scenarios})), "rows": summary_rows})
+            "sensor": sensor or ",".join(sorted({s.cell.camera.sensor for s in scenarios})),
+            "resolution": None if resolution is None else list(resolution), "rows": summary_rows})
         (out / "episodes.json").write_text(json.dumps(rows, indent=1) + "\n")
         plot_phi(out / "phi.png", {METHOD_LABEL[name]: mean_phi_by_operation(r) for name, r in by_policy.items()},
                  scenarios[0].perception.phi_threshold, f"{args.protocol}: mean Φ over the tests still running")

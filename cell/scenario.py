@@ -223,6 +223,35 @@ class Scenario:
         return raise_clear(placed, dropped)
 
 
+#: The smallest decision resolution, (width, height) px: the push patch (0.155 m) spans about 32 px
+#: there at the default mount, one pixel per cell of the 32 x 32 patch.
+MIN_RESOLUTION = (160, 120)
+
+
+def parse_resolution(text: str) -> tuple[int, int]:
+    """``"WIDTHxHEIGHT"`` (e.g. ``"320x240"``) as (width, height) px; ValueError saying what is wrong."""
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(part.strip().isdigit() for part in parts):
+        raise ValueError(f"resolution {text!r}: give WIDTHxHEIGHT in pixels, e.g. 320x240")
+    return int(parts[0]), int(parts[1])
+
+
+def at_resolution(scenario: Scenario, resolution: tuple[int, int]) -> Scenario:
+    """``scenario`` with its camera rendering ``resolution`` = (width, height) px: the resolution
+    the cell decides at (map, Φ, lift point, push patch; their sizes are in metres).  The aspect
+    ratio must be the scenario camera's, since the field of view is vertical and another ratio would
+    see another part of the table; at least :data:`MIN_RESOLUTION`.  ScenarioError otherwise."""
+    width, height = (int(v) for v in resolution)
+    camera = scenario.cell.camera
+    if width < MIN_RESOLUTION[0] or height < MIN_RESOLUTION[1]:
+        raise ScenarioError(scenario.source, [f"decision resolution {width}x{height} is below the smallest, "
+                                              f"{MIN_RESOLUTION[0]}x{MIN_RESOLUTION[1]}"])
+    if width * camera.height_px != height * camera.width:
+        raise ScenarioError(scenario.source, [f"decision resolution {width}x{height} has another aspect ratio "
+                                              f"than cell.camera's {camera.width}x{camera.height_px}"])
+    return replace(scenario, cell=replace(scenario.cell, camera=replace(camera, width=width, height_px=height)))
+
+
 def load_scenario(path: str | Path, allow_import: bool | None = None) -> Scenario:
     """Read and validate a scenario file; raises :class:`ScenarioError` naming every problem.
     ``allow_import``: whether a "module:function" tree is accepted (default

@@ -21,8 +21,8 @@ action and ticks the cell until the tree asks for the next push or the test is o
 - Episode (paper, "EXPERIMENT"): terminated when 5 objects are removed (a success); truncated when
   the 30 operations (pushes and removals) are spent or the cell stops for another reason.
 - ``info``: ``phi`` (Φ of the map the observation comes from), ``removed``, ``operations``,
-  ``pushes``, ``success``, ``action_mask``, ``scene``, ``sensor``; after a step also ``phi_before`` and
-  ``phi_after``; after a reset ``skipped_scenes``.
+  ``pushes``, ``success``, ``action_mask``, ``scene``, ``sensor``, ``resolution`` (width, height px);
+  after a step also ``phi_before`` and ``phi_after``; after a reset ``skipped_scenes``.
 
 At the end of an episode the observation is the patch of its last decision.
 ``reset()`` draws the scene and the cell's seed from ``self.np_random`` and only observes: it runs
@@ -79,6 +79,10 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
         sensors: depth-camera presets (:data:`cell.registry.CAMERA_SENSORS`) to draw one from for each
             scene, uniformly (None: each scene's own, ``ideal`` for the procedural ones); the draw
             comes from ``self.np_random`` after the scene's.  ``info["sensor"]`` names the scene's.
+        resolution: (width, height) px every scene's camera renders and its cell decides at (None:
+            each scene's own, 640 x 480); :func:`cell.scenario.at_resolution`.  The patch and the push
+            are in metres, so a policy trained at one resolution runs at another; a lower one costs
+            less per step (``benchmarks/policy.py``).
 
     Give ``scenes`` by name or paths when the environment is made with ``gymnasium.make``: its
     spec keeps the arguments and copies them to make more environments.
@@ -86,13 +90,15 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
 
     def __init__(self, scenes: SceneSource | str | list[str] = "procedural",
                  jitter: SceneJitter | None = DEFAULT_JITTER,
-                 max_operations: int = PAPER_SIM_OPERATIONS, sensors: Sequence[str] | None = None) -> None:
+                 max_operations: int = PAPER_SIM_OPERATIONS, sensors: Sequence[str] | None = None,
+                 resolution: tuple[int, int] | None = None) -> None:
         self.scenes = make_scene_source(scenes, jitter) if isinstance(scenes, (str, list)) else scenes
         self.max_operations = max_operations
         unknown = sorted(set(sensors or ()) - set(CAMERA_SENSORS))
         if unknown or (sensors is not None and not sensors):
             raise ValueError(f"sensors {list(sensors)}: give one or more of {', '.join(CAMERA_SENSORS)}")
         self.sensors = None if sensors is None else tuple(sensors)
+        self.resolution = None if resolution is None else (int(resolution[0]), int(resolution[1]))
         self.observation_space = patch_space()
         self.action_space = spaces.Discrete(NUM_ACTIONS)
         self.cell: Cell | None = None
@@ -136,7 +142,7 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
         scenario = replace(scenario, limits=replace(scenario.limits, max_operations=self.max_operations))
         self.policy = ExternalPushPolicy()
         self.cell = Cell(scenario, seed=seed, policy=self.policy, protocol="paper-sim",  # the agent decides
-                         sensor=sensor)
+                         sensor=sensor, resolution=self.resolution)
 
     def _run_to_decision(self) -> bool:
         """Tick until the tree waits for a push (True) or the test is over (False)."""
@@ -167,5 +173,6 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
             "action_mask": self._action_mask(),
             "scene": self.cell.scenario.name,
             "sensor": self.cell.scenario.cell.camera.sensor,
+            "resolution": (self.cell.scenario.cell.camera.width, self.cell.scenario.cell.camera.height_px),
             **extra,
         }

@@ -96,6 +96,8 @@ class PushTrainingConfig:
         validation_scenes: scenes of each validation.
         sensors: depth-camera presets drawn one per scene, for training and validation alike (None:
             the scenes' own, ``ideal``); see :class:`~cell.envs.push_env.PushToPickEnv`.
+        resolution: (width, height) px the cells decide at, for training and validation alike (None:
+            the scenes' own, 640 x 480); the fast path is 160 x 120 (``pickcell train-push --resolution``).
     """
 
     steps: int = 5000
@@ -111,6 +113,11 @@ class PushTrainingConfig:
     validation_every: int = 1000
     validation_scenes: int = 6
     sensors: tuple[str, ...] | None = None
+    resolution: tuple[int, int] | None = None
+
+    def env_arguments(self) -> dict:
+        """The keyword arguments of every :class:`~cell.envs.push_env.PushToPickEnv` of the run."""
+        return {"scenes": _scene_spec(self.scenes), "sensors": self.sensors, "resolution": self.resolution}
 
     def dqn(self) -> DQNConfig:
         """The learner's hyper-parameters: the paper's, with the decays sized to ``steps``.
@@ -239,7 +246,7 @@ class PushTrainer:
             check_training_scenes(config.scenes)
         self.config = config
         self.out = out
-        self.env = env if env is not None else PushToPickEnv(_scene_spec(config.scenes), sensors=config.sensors)
+        self.env = env if env is not None else PushToPickEnv(**config.env_arguments())
         self._validation_env = validation_env
         self.command: str | None = None  # the command line, for the sidecars (set by the command)
         self.agent = DQNAgent(config.dqn(), seed=config.seed)
@@ -280,7 +287,9 @@ class PushTrainer:
             raise PolicyFileError(path, f"not a {CHECKPOINT_FORMAT} checkpoint")
         saved = state["config"]
         config = PushTrainingConfig(**{**saved, "scenes": _scene_spec(saved["scenes"]),
-                                       "sensors": None if saved.get("sensors") is None else tuple(saved["sensors"])})
+                                       "sensors": None if saved.get("sensors") is None else tuple(saved["sensors"]),
+                                       "resolution": None if saved.get("resolution") is None
+                                       else tuple(saved["resolution"])})
         if steps is not None and steps != config.steps:
             raise UserError(f"{path}: the run was sized for --steps {config.steps} (its decays and replay follow it); "
                             "resume it without --steps or start a new run in another --out")
@@ -347,7 +356,7 @@ class PushTrainer:
     @property
     def validation_env(self) -> PushToPickEnv:
         if self._validation_env is None:
-            self._validation_env = PushToPickEnv(_scene_spec(self.config.scenes), sensors=self.config.sensors)
+            self._validation_env = PushToPickEnv(**self.config.env_arguments())
         return self._validation_env
 
     def validate(self) -> dict:
@@ -382,7 +391,8 @@ class PushTrainer:
     def _validation_set(self) -> dict:
         seeds = validation_seeds(self.config.validation_scenes)
         return {"validation_seeds": [seeds.start, seeds.stop], "validation_scenes": _scene_spec(self.config.scenes),
-                "sensors": None if self.config.sensors is None else list(self.config.sensors)}
+                "sensors": None if self.config.sensors is None else list(self.config.sensors),
+                "resolution": None if self.config.resolution is None else list(self.config.resolution)}
 
     def _episode(self, log: csv.writer, bar) -> None:
         """Play one episode (or its part that fits in ``config.steps``), learning after every push."""
@@ -512,6 +522,7 @@ def _config_state(config: PushTrainingConfig) -> dict:
     state = dataclasses.asdict(config)
     state["scenes"] = config.scenes if isinstance(config.scenes, str) else list(config.scenes)
     state["sensors"] = None if config.sensors is None else list(config.sensors)
+    state["resolution"] = None if config.resolution is None else list(config.resolution)
     return state
 
 
@@ -628,7 +639,7 @@ def train_push_command(args: argparse.Namespace) -> int:
                 scenes=tuple(args.scenarios) if args.scenarios else PushTrainingConfig.scenes, seed=args.seed,
                 validation_every=_option(args, "validation_every", PushTrainingConfig.validation_every),
                 validation_scenes=_option(args, "validation_scenes", PushTrainingConfig.validation_scenes),
-                sensors=getattr(args, "sensors", None))
+                sensors=getattr(args, "sensors", None), resolution=getattr(args, "resolution", None))
             trainer = trainer_type(config, out)
             out.mkdir(parents=True, exist_ok=True)
     except PolicyFileError as exc:

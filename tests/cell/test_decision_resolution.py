@@ -38,8 +38,7 @@ def test_the_patch_covers_the_same_table_area_at_both_resolutions(benchmark):
     scenario = procedural_source("clutter").sample(np.random.default_rng(3))
     patches, crops = [], []
     for width, height in benchmark.RESOLUTIONS:
-        with Cell(benchmark.at_resolution(scenario, width, height), seed=3, policy="none",
-                  protocol="paper-sim") as cell:
+        with Cell(scenario, seed=3, policy="none", protocol="paper-sim", resolution=(width, height)) as cell:
             frame = cell.robot.camera.capture()
             assert frame.shape == (height, width)
             affordance = cell.services.affordance(frame) * workspace_mask(frame, cell.services.layout)
