@@ -144,6 +144,9 @@ def build_parser() -> argparse.ArgumentParser:
     _allow_import(evaluate)
     evaluate.add_argument("--sensor", choices=registry.CAMERA_SENSORS,
                           help="depth-camera sensor preset of every test instead of the scenarios'")
+    evaluate.add_argument("--resolution", type=_resolution, metavar="WxH",
+                          help="the resolution every test's camera renders and its cell decides at, e.g. 160x120 "
+                               "(default: the scenarios' cell.camera)")
     _weights(evaluate)
 
     trainers = {}
@@ -167,11 +170,17 @@ def build_parser() -> argparse.ArgumentParser:
     push.add_argument("--actors", type=_positive, help="Ray actors, each owning a cell (with --ray; default 2)")
     push.add_argument("--weights-every", type=_positive,
                       help="gradient steps between weight broadcasts to the collectors (default 1: every round)")
+    push.add_argument("--round-episodes", type=_positive, metavar="M",
+                      help="episodes per collector in a round of --envs N / --ray: each goes to the next free "
+                           "collector (default 1)")
     push.add_argument("--prioritised", action="store_true",
                       help="prioritised replay on the learner (with --envs N or --ray, as in Ape-X)")
     push.add_argument("--validation-every", type=_natural,
                       help="updates between validations on the procedural validation set (default 1000; 0: never)")
     push.add_argument("--validation-scenes", type=_positive, help="scenes of the validation set (default 6)")
+    push.add_argument("--resolution", type=_resolution, metavar="WxH",
+                      help="the resolution the training and validation cells decide at, e.g. 160x120, the fast "
+                           "path (default: the scenes' own, 640x480)")
     push.add_argument("--sensors", type=_sensor_list, metavar="KIND[,KIND...]",
                       help="depth-camera presets to draw one from for each training and validation scene "
                            f"({', '.join(registry.CAMERA_SENSORS)}; default: the scenes' own, ideal)")
@@ -268,6 +277,20 @@ def _sensor_list(text: str) -> tuple[str, ...]:
         raise argparse.ArgumentTypeError(f"{', '.join(unknown) or repr(text)}: not a sensor preset "
                                          f"(choose from {', '.join(registry.CAMERA_SENSORS)})")
     return kinds
+
+
+def _resolution(text: str) -> tuple[int, int]:
+    """``WIDTHxHEIGHT`` pixels (argparse type; the scenario checks the aspect ratio)."""
+    from cell.scenario import MIN_RESOLUTION, parse_resolution
+
+    try:
+        width, height = parse_resolution(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if width < MIN_RESOLUTION[0] or height < MIN_RESOLUTION[1]:
+        raise argparse.ArgumentTypeError(f"{text}: the smallest decision resolution is "
+                                         f"{MIN_RESOLUTION[0]}x{MIN_RESOLUTION[1]}")
+    return width, height
 
 
 def _whole(text: str, least: int) -> int:

@@ -126,7 +126,21 @@ class RayCollectors:
         self._ray.get([a.set_weights.remote(reference) for a in self._actors])
 
     def play(self, tasks: Sequence[EpisodeTask]) -> list[PlayedEpisode]:
-        return self._ray.get([a.play.remote(t) for a, t in zip(self._actors, tasks, strict=False)])
+        """Every task, each sent to the next free actor; the episodes in the order of the tasks."""
+        ray = self._ray
+        played: list[PlayedEpisode | None] = [None] * len(tasks)
+        free, running = list(self._actors), {}  # Ray reference -> (actor, task index)
+        for index, task in enumerate(tasks):
+            if not free:
+                (done,), _ = ray.wait(list(running), num_returns=1)
+                actor, finished = running.pop(done)
+                played[finished] = ray.get(done)
+                free.append(actor)
+            actor = free.pop(0)
+            running[actor.play.remote(task)] = (actor, index)
+        for reference, (_, index) in running.items():
+            played[index] = ray.get(reference)
+        return played
 
     def close(self) -> None:
         ray = self._ray

@@ -3,22 +3,25 @@
 One learner, N collectors.  Each collector owns a :class:`~cell.envs.push_env.PushToPickEnv` (a
 whole simulated cell) in its own process and plays whole episodes with a copy of the learner's
 Q-network; the learner (the command's process) keeps the replay, learns and writes the log and the
-checkpoints.  A run goes in *rounds*: in round r the N collectors play the episodes
-``k = r * N ... r * N + N - 1`` at the same time, then the learner takes their pushes in episode
-order, each exactly as the one-environment trainer takes a push (store, ``updates_per_step``
-gradient steps, one log row), until ``--steps`` transitions are stored.  Before a round the
-collectors get the learner's weights when ``weights_every`` gradient steps were taken since they
-last got them (the Ape-X actors' periodic weight broadcast).
+checkpoints.  A run goes in *rounds* of M episodes per collector (``--round-episodes M``, default
+1): round r is the episodes ``k = r * N * M ... (r + 1) * N * M - 1``, handed out in that order,
+each to the next collector that is free (so a long episode holds up one collector, not all of
+them); then the learner takes their pushes in episode order, each exactly as the one-environment
+trainer takes a push (store, ``updates_per_step`` gradient steps, one log row), until ``--steps``
+transitions are stored.  Before a round the collectors get the learner's weights when
+``weights_every`` gradient steps were taken since they last got them (the Ape-X actors' periodic
+weight broadcast).
 
 What a collector draws comes from seeds, never from a running generator: episode k resets its
 environment with a seed from ``(seed, ENV_STREAM, k)`` and explores with a generator seeded from
 ``(seed, EXPLORE_STREAM, k)``, at the ε of the learner at the start of the round.  So the run does
 not depend on which process plays which episode or on their timing, and ``--resume`` is exact: a
 run stopped between rounds and resumed gives the same log, weights and metrics as the same run never
-stopped, with the same N (the checkpoint keeps N, the collectors' weights and when they got them;
-resuming with another N is refused).  Another N is another run: the learner sees the episodes in
-rounds of N and the collectors act with weights up to a round old.  ``--envs 1`` is not this module:
-it is the one-environment trainer of :mod:`cell.training.push`, which acts with the latest weights.
+stopped, with the same N and M (the checkpoint keeps them, the collectors' weights and when they got
+them; resuming with another N or M is refused).  Another N or M is another run: the learner sees
+the episodes in rounds of N * M and the collectors act with weights up to a round old.  ``--envs 1``
+is not this module: it is the one-environment trainer of :mod:`cell.training.push`, which acts
+with the latest weights.
 
 Collectors run in local worker processes (:class:`ProcessCollectors`, multiprocessing pipes) or as
 Ray actors (:class:`cell.distributed.RayCollectors`); both play episodes with :func:`play_episode`.
@@ -29,6 +32,7 @@ from __future__ import annotations
 import argparse
 import functools
 import multiprocessing
+import multiprocessing.connection
 import signal
 import time
 import traceback
@@ -130,7 +134,7 @@ def network_from(weights: Weights, base_channels: int) -> PushQNetwork:
 
 
 class Collectors(Protocol):
-    """N collectors: ``play`` runs one task on each of the first len(tasks) collectors and returns
+    """N collectors: ``play`` runs every task, each on the next collector that is free, and returns
     the episodes in the order of the tasks; ``set_weights`` gives all of them new weights."""
 
     size: int
@@ -193,22 +197,40 @@ class ProcessCollectors:
     def _ask(self, messages: Sequence[tuple[str, object]]) -> list:
         for connection, message in zip(self._connections, messages, strict=False):
             connection.send(message)
-        answers = []
-        for connection, _ in zip(self._connections, messages, strict=False):
-            try:
-                status, payload = connection.recv()
-            except EOFError:
-                raise RuntimeError("a collector process died (see its error above)") from None
-            if status == "error":
-                raise RuntimeError(f"a collector failed:\n{payload}")
-            answers.append(payload)
-        return answers
+        return [self._answer(connection) for connection, _ in zip(self._connections, messages, strict=False)]
 
     def set_weights(self, weights: Weights) -> None:
         self._ask([("weights", weights)] * self.size)
 
     def play(self, tasks: Sequence[EpisodeTask]) -> list[PlayedEpisode]:
-        return self._ask([("play", task) for task in tasks])
+        """Every task, each sent to the next free process; the episodes in the order of the tasks."""
+        played: list[PlayedEpisode | None] = [None] * len(tasks)
+        free, busy = list(range(self.size)), {}  # process index -> the task index it plays
+        queued = iter(range(len(tasks)))
+        for index in queued:
+            if not free:
+                ready = multiprocessing.connection.wait([self._connections[i] for i in busy])
+                for connection in ready:
+                    worker = self._connections.index(connection)
+                    played[busy.pop(worker)] = self._answer(connection)
+                    free.append(worker)
+            worker = free.pop(0)
+            self._connections[worker].send(("play", tasks[index]))
+            busy[worker] = index
+        for worker, index in busy.items():
+            played[index] = self._answer(self._connections[worker])
+        return played
+
+    @staticmethod
+    def _answer(connection) -> object:
+        """The payload of the next answer on ``connection``; RuntimeError when the collector failed."""
+        try:
+            status, payload = connection.recv()
+        except EOFError:
+            raise RuntimeError("a collector process died (see its error above)") from None
+        if status == "error":
+            raise RuntimeError(f"a collector failed:\n{payload}")
+        return payload
 
     def close(self) -> None:
         for connection in self._connections:
@@ -234,6 +256,7 @@ class CollectorSettings:
         ray_address: the cluster to join (None or "": start a local Ray).
         weights_every: gradient steps between weight broadcasts to the collectors (checked before each round).
         prioritised: the learner replays by priority (:mod:`cell.training.prioritised`) instead of uniformly.
+        round_episodes: episodes per collector in a round (``--round-episodes M``).
         env_factory: makes a collector's environment (None: the run's scenes, see :func:`default_env_factory`).
     """
 
@@ -242,17 +265,17 @@ class CollectorSettings:
     ray_address: str | None = None
     weights_every: int = 1
     prioritised: bool = False
+    round_episodes: int = 1
     env_factory: Callable[[], PushToPickEnv] | None = None
 
     def state(self) -> dict:
         return {"format": COLLECTOR_FORMAT, "size": self.size, "ray": self.ray, "weights_every": self.weights_every,
-                "prioritised": self.prioritised}
+                "prioritised": self.prioritised, "round_episodes": self.round_episodes}
 
 
 def default_env_factory(config: PushTrainingConfig) -> Callable[[], PushToPickEnv]:
     """The environment the one-environment trainer makes for ``config``, as a picklable factory."""
-    return functools.partial(PushToPickEnv, config.scenes if isinstance(config.scenes, str) else list(config.scenes),
-                             sensors=config.sensors)
+    return functools.partial(PushToPickEnv, **config.env_arguments())
 
 
 class ParallelPushTrainer(PushTrainer):
@@ -289,8 +312,10 @@ class ParallelPushTrainer(PushTrainer):
     def resume(cls, out: Path, steps: int | None = None, env: PushToPickEnv | None = None,
                validation_env: PushToPickEnv | None = None) -> ParallelPushTrainer:
         state = checkpoint_collectors(out)
-        if state is None or any(state[key] != getattr(cls.settings, key) for key in ("size", "ray", "prioritised")):
-            raise UserError(f"{out / 'checkpoint.pt'}: the run was collected {_describe(state)}; resume it the same "
+        saved = None if state is None else {"round_episodes": 1, **state}  # runs from before --round-episodes
+        if saved is None or any(saved[key] != getattr(cls.settings, key)
+                                for key in ("size", "ray", "prioritised", "round_episodes")):
+            raise UserError(f"{out / 'checkpoint.pt'}: the run was collected {_describe(saved)}; resume it the same "
                             f"way (it was asked {_describe(cls.settings.state())})")
         trainer = super().resume(out, steps, env, validation_env)
         if state["sent_weights"] is not None:
@@ -300,15 +325,16 @@ class ParallelPushTrainer(PushTrainer):
 
     # -- one round -------------------------------------------------------------------------------------------
     def _episode(self, log, bar) -> None:
-        """Play one round (N episodes at once) and learn from its pushes in episode order."""
+        """Play one round (N * M episodes, N at once) and learn from its pushes in episode order."""
         config, agent, progress = self.config, self.agent, self.progress
         collectors = self._start_collectors()
         if self._sent_weights is None or agent.updates - self._sent_at >= self.settings.weights_every:
             self._sent_weights, self._sent_at = weights_of(agent.online), agent.updates
             collectors.set_weights(self._sent_weights)
         epsilon, left = agent.epsilon, config.steps - agent.env_steps
+        first, count = progress.episodes, collectors.size * self.settings.round_episodes
         tasks = [EpisodeTask(k, seed_of(config.seed, ENV_STREAM, k), seed_of(config.seed, EXPLORE_STREAM, k),
-                             epsilon, left) for k in range(progress.episodes, progress.episodes + collectors.size)]
+                             epsilon, left) for k in range(first, first + count)]
         for played in collectors.play(tasks):
             if agent.env_steps >= config.steps:
                 break
@@ -367,6 +393,8 @@ def _describe(state: dict | None) -> str:
     if state is None:
         return "with one environment (no --envs, no --ray)"
     how = f"with --ray --actors {state['size']}" if state["ray"] else f"with --envs {state['size']}"
+    rounds = state.get("round_episodes", 1)
+    how += f" --round-episodes {rounds}" if rounds != 1 else ""
     return how + (" --prioritised" if state.get("prioritised") else "")
 
 
@@ -381,18 +409,24 @@ def trainer_class(args: argparse.Namespace, out: Path) -> type[PushTrainer]:
         size = (actors or 2) if ray is not None else envs
         asked = CollectorSettings(size=size, ray=ray is not None, ray_address=ray or None,
                                   weights_every=int(getattr(args, "weights_every", None) or 1),
-                                  prioritised=bool(getattr(args, "prioritised", False)))
+                                  prioritised=bool(getattr(args, "prioritised", False)),
+                                  round_episodes=int(getattr(args, "round_episodes", None) or 1))
     if asked is None and getattr(args, "prioritised", False):
         raise UserError("--prioritised: prioritised replay is the parallel learner's; add --envs N (N > 1) or --ray")
     path = out / "checkpoint.pt"
+    rounds = getattr(args, "round_episodes", None)
+    if asked is None and rounds is not None and not (args.resume and path.is_file()):
+        raise UserError("--round-episodes: rounds are the parallel learner's; add --envs N (N > 1) or --ray")
     if args.resume and path.is_file():
         saved = checkpoint_collectors(out)
         if saved is None and asked is None:
             return PushTrainer
         if saved is None or (asked is None and saved["ray"]) or (asked is not None and (
-                asked.ray != saved["ray"] or ((envs if ray is None else actors) or saved["size"]) != saved["size"])):
+                asked.ray != saved["ray"] or ((envs if ray is None else actors) or saved["size"]) != saved["size"])
+                ) or (rounds or saved.get("round_episodes", 1)) != saved.get("round_episodes", 1):
             raise UserError(f"{path}: the run was collected {_describe(saved)}; resume it the same way "
                             f"(asked: {_describe(None if asked is None else asked.state())})")
         asked = CollectorSettings(size=saved["size"], ray=saved["ray"], ray_address=ray or None,
-                                  weights_every=saved["weights_every"], prioritised=saved["prioritised"])
+                                  weights_every=saved["weights_every"], prioritised=saved["prioritised"],
+                                  round_episodes=saved.get("round_episodes", 1))
     return PushTrainer if asked is None else ParallelPushTrainer.with_settings(asked)

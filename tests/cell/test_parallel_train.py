@@ -18,6 +18,7 @@ from cell.training.collect import (
     CollectorSettings,
     EpisodeTask,
     ParallelPushTrainer,
+    ProcessCollectors,
     play_episode,
     seed_of,
     trainer_class,
@@ -90,10 +91,29 @@ def test_an_episode_follows_its_seeds_alone():
     assert seed_of(0, ENV_STREAM, 5) != seed_of(0, ENV_STREAM, 6) != seed_of(1, ENV_STREAM, 6)
 
 
+def test_a_round_hands_its_episodes_to_the_next_free_collector():
+    """Three episodes on two processes come back in the order of their tasks, each as its task alone plays it."""
+    tasks = [EpisodeTask(k, seed_of(0, ENV_STREAM, k), 100 + k, 1.0, 2) for k in range(3)]
+    collectors = ProcessCollectors(2, QUICK_ENV, base_channels=4)
+    try:
+        played = collectors.play(tasks)
+    finally:
+        collectors.close()
+    env = QUICK_ENV()
+    try:
+        alone = [play_episode(env, None, task) for task in tasks]
+    finally:
+        env.close()
+    assert [episode.task for episode in played] == tasks
+    for ours, theirs in zip(played, alone, strict=True):
+        assert [p.transition.action for p in ours.pushes] == [p.transition.action for p in theirs.pushes]
+        assert [p.phi for p in ours.pushes] == [p.phi for p in theirs.pushes]
+
+
 def test_the_command_picks_the_trainer_and_refuses_a_changed_collection(tmp_path: Path):
     def args(**given) -> argparse.Namespace:
         return argparse.Namespace(**{"resume": False, "envs": None, "ray": None, "actors": None,
-                                     "weights_every": None, "prioritised": False, **given})
+                                     "weights_every": None, "prioritised": False, "round_episodes": None, **given})
 
     assert trainer_class(args(), tmp_path) is PushTrainer
     assert trainer_class(args(envs=1), tmp_path) is PushTrainer
@@ -103,6 +123,9 @@ def test_the_command_picks_the_trainer_and_refuses_a_changed_collection(tmp_path
     assert trainer_class(args(ray="", prioritised=True), tmp_path).settings.prioritised
     with pytest.raises(UserError, match="--prioritised: prioritised replay is the parallel learner's"):
         trainer_class(args(prioritised=True), tmp_path)
+    assert trainer_class(args(envs=2, round_episodes=4), tmp_path).settings.round_episodes == 4
+    with pytest.raises(UserError, match="--round-episodes: rounds are the parallel learner's"):
+        trainer_class(args(round_episodes=4), tmp_path)
 
     run = tmp_path / "run"
     run.mkdir()
@@ -111,6 +134,7 @@ def test_the_command_picks_the_trainer_and_refuses_a_changed_collection(tmp_path
     trainer.close()
     again = trainer_class(args(resume=True), run)  # --envs not said again: as saved
     assert again.settings.size == 3 and again.settings.weights_every == 5
-    for changed in (args(resume=True, envs=2), args(resume=True, ray="")):
+    assert again.settings.round_episodes == 1
+    for changed in (args(resume=True, envs=2), args(resume=True, ray=""), args(resume=True, round_episodes=2)):
         with pytest.raises(UserError, match="collected with --envs 3"):
             trainer_class(changed, run)
