@@ -6,16 +6,21 @@ Run from the repository root: ``python benchmarks/policy.py``.  Everything runs 
 - ``qnet_ms``: one forward pass of the committed push Q-network on a 5 x 32 x 32 patch, ms (median);
 - ``decision_ms``: one push decision of the cell without the capture: affordance map (analytic,
   640 x 480), Φ, patch, Q-network and the choice of the push, ms (median over the maps of a scene);
-- ``env_steps_per_s``: steps (pushes) per second of ``pickcell/PushToPick-v0`` with random pushes
-  starting inside the image, resets included (each step simulates the push and the next capture);
-- ``env_steps_per_s_parallel``: the same with two environments in worker processes
-  (:class:`cell.training.collect.ProcessCollectors`, what ``pickcell train-push --envs 2`` runs),
-  pushes of both per second of wall time, process start-up excluded;
+- ``env_steps_per_s``: steps (pushes) per second of ``pickcell/PushToPick-v0`` on the fast path
+  (decisions at ``FAST_RESOLUTION``, 160 x 120: ``pickcell train-push --resolution 160x120``) with
+  random pushes starting inside the image, resets included (each step simulates the push and the
+  next capture); ``env_steps_per_s_by_resolution``: the same at 640 x 480 (the scenes' own) and
+  at the fast path;
+- ``env_steps_per_s_parallel``: the fast path with two environments in worker processes
+  (:class:`cell.training.collect.ProcessCollectors`, what ``pickcell train-push --envs 2
+  --round-episodes 4`` runs: 8 episodes, each to the next free process), pushes of both per second
+  of wall time, process start-up excluded;
 - ``step_breakdown``: the share of a step's time per stage (:mod:`cell.profiling`: capture, point
-  cloud, map, Φ, patch, network, planning, physics, build, other), over steps that also run the
-  Q-network on each observation as the learner does, and ``step_ms``: the mean step of that pass, ms;
+  cloud, map, Φ, patch, network, planning, physics, build, other) on the fast path, over steps that
+  also run the Q-network on each observation as the learner does, and ``step_ms``: the mean step of
+  that pass, ms;
 - ``capture_ms_by_resolution``: one render of the staircase scene at 640 x 480, 320 x 240 and
-  160 x 120 (what a lower decision resolution would save on the capture alone), ms (median).
+  160 x 120 (what a lower decision resolution saves on the capture alone), ms (median).
 
 The breakdown lines are printed before the JSON line.
 """
@@ -45,6 +50,8 @@ from skills.workspace import workspace_mask  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "scenarios" / "situations" / "staircase.yaml"
 QNET_WEIGHTS = ROOT / "skills" / "policy" / "weights" / "push_dqn.pt"
+#: The decision resolution of the fast path, (width, height) px.
+FAST_RESOLUTION = (160, 120)
 
 
 def _median_ms(function, repeats: int) -> float:
@@ -75,10 +82,11 @@ def qnet_and_decision_ms(repeats: int = 30) -> tuple[float, float]:
         return qnet, _median_ms(decide, repeats)
 
 
-def env_steps_per_s(steps: int = 40) -> float:
+def env_steps_per_s(steps: int = 40, resolution: tuple[int, int] | None = FAST_RESOLUTION) -> float:
+    """Pushes per second of one environment deciding at ``resolution`` (None: the scenes' own)."""
     import gymnasium as gym
 
-    env = gym.make(PUSH_TO_PICK_ID, scenes="mixed")
+    env = gym.make(PUSH_TO_PICK_ID, scenes="mixed", resolution=resolution)
     rng = np.random.default_rng(0)
     try:
         start = time.perf_counter()
@@ -92,18 +100,17 @@ def env_steps_per_s(steps: int = 40) -> float:
         env.close()
 
 
-def env_steps_per_s_parallel(envs: int = 2, rounds: int = 1, pushes: int = 20) -> float:
-    """Pushes per second of ``envs`` environments in worker processes, each playing ``rounds`` episodes
-    of at most ``pushes`` random pushes (40 in all by default, as :func:`env_steps_per_s`; resets
-    included, process start-up excluded)."""
-    collectors = ProcessCollectors(envs, functools.partial(PushToPickEnv, "mixed"), base_channels=8)
+def env_steps_per_s_parallel(envs: int = 2, episodes: int = 8, pushes: int = 10) -> float:
+    """Pushes per second of ``envs`` fast-path environments in worker processes playing ``episodes``
+    episodes of at most ``pushes`` random pushes, each to the next free process (one round of
+    ``--round-episodes episodes / envs``; resets included, process start-up excluded)."""
+    factory = functools.partial(PushToPickEnv, "mixed", resolution=FAST_RESOLUTION)
+    collectors = ProcessCollectors(envs, factory, base_channels=8)
     try:
         collectors.play([EpisodeTask(-1 - i, i, i, 1.0, 1) for i in range(envs)])  # start-up and imports
-        start, total = time.perf_counter(), 0
-        for r in range(rounds):
-            tasks = [EpisodeTask(k, seed_of(0, ENV_STREAM, k), k, 1.0, pushes)
-                     for k in range(r * envs, (r + 1) * envs)]
-            total += sum(len(played.pushes) for played in collectors.play(tasks))
+        start = time.perf_counter()
+        tasks = [EpisodeTask(k, seed_of(0, ENV_STREAM, k), k, 1.0, pushes) for k in range(episodes)]
+        total = sum(len(played.pushes) for played in collectors.play(tasks))
         return total / (time.perf_counter() - start)
     finally:
         collectors.close()
@@ -117,7 +124,7 @@ def step_breakdown(steps: int = 15) -> tuple[dict[str, float], float]:
     from skills.policy.qnet import load_weights
 
     model = load_weights(QNET_WEIGHTS)
-    env = gym.make(PUSH_TO_PICK_ID, scenes="mixed")
+    env = gym.make(PUSH_TO_PICK_ID, scenes="mixed", resolution=FAST_RESOLUTION)
     rng = np.random.default_rng(1)
     profiler = StepProfiler()
     try:
@@ -176,8 +183,11 @@ def main() -> None:
     fractions, step_ms = step_breakdown()
     for stage, share in fractions.items():
         print(f"{stage:12s} {share:6.1%}  {share * step_ms:7.1f} ms")
+    by_resolution = {"640x480": round(env_steps_per_s(resolution=None), 2),
+                     "x".join(map(str, FAST_RESOLUTION)): round(env_steps_per_s(), 2)}
     result = {"qnet_ms": round(qnet, 2), "decision_ms": round(decision, 1),
-              "env_steps_per_s": round(env_steps_per_s(), 2),
+              "env_steps_per_s": by_resolution["x".join(map(str, FAST_RESOLUTION))],
+              "env_steps_per_s_by_resolution": by_resolution,
               "env_steps_per_s_parallel": round(env_steps_per_s_parallel(), 2),
               "step_ms": round(step_ms, 1), "step_breakdown": fractions,
               "capture_ms_by_resolution": capture_ms_by_resolution()}
