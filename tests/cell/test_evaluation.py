@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from cell.errors import UserError
 from cell.evaluation import eval_command, evaluate, phi_increments, plan_episodes, summarise
 
 SUMMARY_KEYS = {"policy", "episodes", "success_rate", "operations_per_test", "phi_increment_per_push",
@@ -70,3 +71,13 @@ def test_eval_writes_the_summary_and_does_not_depend_on_the_workers(tmp_path: Pa
 
 def _without_wall(row: dict) -> dict:
     return {key: value for key, value in row.items() if key != "wall_seconds"}
+
+
+def test_eval_decides_at_the_resolution_asked_and_refuses_one_the_files_cannot_take(tmp_path: Path, two_boxes: Path):
+    args = argparse.Namespace(scenarios=[str(two_boxes)], policy=["static"], episodes=1, protocol="paper-sim", seed=0,
+                              out=str(tmp_path / "out"), resolution=(160, 120))
+    assert eval_command(args) == 0
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["resolution"] == [160, 120] and summary["rows"][0]["success_rate"] == 1.0
+    with pytest.raises(UserError, match="two_boxes.yaml: decision resolution 320x200 has another aspect ratio"):
+        eval_command(argparse.Namespace(**{**vars(args), "resolution": (320, 200)}))

@@ -15,7 +15,8 @@ import cell.envs  # noqa: F401  (registers the environment)
 from behaviours.pushing import ChoosePush
 from cell.cell import Cell
 from cell.envs import PUSH_TO_PICK_ID, ProceduralClutter, SceneJitter, ShippedScenes
-from cell.scenario import load_scenario
+from cell.errors import UserError
+from cell.scenario import at_resolution, load_scenario, parse_resolution
 from skills.perception.phi import push_reward
 from skills.policy.policies import ExternalPushPolicy
 
@@ -63,6 +64,25 @@ def test_sensor_presets_are_drawn_per_scene_and_checked():
         env.close()
     with pytest.raises(ValueError, match="d999"):
         cell.envs.PushToPickEnv("packed", sensors=("d999",))
+
+
+def test_the_decision_resolution_renders_and_decides_at_that_size():
+    env = cell.envs.PushToPickEnv(ShippedScenes.from_paths([STAIRCASE]), max_operations=1, resolution=(160, 120))
+    try:
+        observation, info = env.reset(seed=2)
+        assert info["resolution"] == (160, 120) and env.policy.request.frame.shape == (120, 160)
+        assert env.observation_space.contains(observation)  # the same 5 x 32 x 32 patch, in metres
+        assert env.policy.request.patch.size_px == 32  # 0.155 m of table: 128 px at 640 x 480
+    finally:
+        env.close()
+    scenario = load_scenario(STAIRCASE)
+    with pytest.raises(UserError, match="another aspect ratio than cell.camera's 640x480"):
+        at_resolution(scenario, (320, 200))
+    with pytest.raises(UserError, match="below the smallest, 160x120"):
+        at_resolution(scenario, (80, 60))
+    assert parse_resolution("320X240") == (320, 240)
+    with pytest.raises(ValueError, match="give WIDTHxHEIGHT"):
+        parse_resolution("320")
 
 
 def test_choose_push_waits_for_the_host_without_an_action():

@@ -117,11 +117,12 @@ def test_source_revision_names_the_commit_and_unknown_outside_git(tmp_path):
     assert source_revision(tmp_path) is None
 
 
-def test_the_sensor_presets_of_a_run_survive_its_checkpoint(tmp_path: Path):
-    config = dataclasses.replace(tiny_config(), sensors=("ideal", "d435"))
+def test_the_sensor_presets_and_resolution_of_a_run_survive_its_checkpoint(tmp_path: Path):
+    config = dataclasses.replace(tiny_config(), sensors=("ideal", "d435"), resolution=(160, 120))
     trainer = PushTrainer(config, tmp_path, quick_env(), quick_env())
     trainer.save_checkpoint()
     trainer.close()
     resumed = PushTrainer.resume(tmp_path, env=quick_env(), validation_env=quick_env())
     assert resumed.config == config and resumed.config.sensors == ("ideal", "d435")
+    assert resumed.config.resolution == (160, 120) and resumed.config.env_arguments()["resolution"] == (160, 120)
     resumed.close()
