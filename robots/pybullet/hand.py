@@ -39,6 +39,7 @@ class _PrismaticServo:
         self.force = 20.0
         self.motion: DeviceMotion | None = None
         self._recent: collections.deque[float] = collections.deque(maxlen=STALL_STEPS)
+        self._sent: tuple[float, float] | None = None  # the (target, force) the joints' motors hold
 
     def position(self) -> float:
         states = pb.getJointStates(self._body, self._joints, physicsClientId=self._world.client)
@@ -58,10 +59,12 @@ class _PrismaticServo:
         self.motion = None
 
     def step(self) -> None:
-        for j in self._joints:
-            pb.setJointMotorControl2(self._body, j, pb.POSITION_CONTROL, targetPosition=self.target * self._scale,
-                                     force=self.force, maxVelocity=self._max_speed * self._scale,
-                                     physicsClientId=self._world.client)
+        if self._sent != (self.target, self.force):  # a motor keeps its command: send only a new one
+            for j in self._joints:
+                pb.setJointMotorControl2(self._body, j, pb.POSITION_CONTROL, targetPosition=self.target * self._scale,
+                                         force=self.force, maxVelocity=self._max_speed * self._scale,
+                                         physicsClientId=self._world.client)
+            self._sent = (self.target, self.force)
         if self.motion is None:
             return
         position = self.position()
