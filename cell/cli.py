@@ -173,6 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
     push.add_argument("--round-episodes", type=_positive, metavar="M",
                       help="episodes per collector in a round of --envs N / --ray: each goes to the next free "
                            "collector (default 1)")
+    push.add_argument("--pipeline", action="store_true",
+                      help="with --envs N / --ray: the collectors play the next round while the learner learns "
+                           "from this one")
     push.add_argument("--prioritised", action="store_true",
                       help="prioritised replay on the learner (with --envs N or --ray, as in Ape-X)")
     push.add_argument("--validation-every", type=_natural,

@@ -19,7 +19,11 @@ not depend on which process plays which episode or on their timing, and ``--resu
 run stopped between rounds and resumed gives the same log, weights and metrics as the same run never
 stopped, with the same N and M (the checkpoint keeps them, the collectors' weights and when they got
 them; resuming with another N or M is refused).  Another N or M is another run: the learner sees
-the episodes in rounds of N * M and the collectors act with weights up to a round old.  ``--envs 1``
+the episodes in rounds of N * M and the collectors act with weights up to a round old.  With
+``--pipeline`` the collectors play round r + 1 while the learner learns from round r: round r + 1
+is planned (its ε, the weights sent) from the learner as it is before it learns from round r, so
+the collectors act with weights up to two rounds old and neither side waits for the other; the
+checkpoint keeps the round in flight and a resume plays it again.  ``--envs 1``
 is not this module: it is the one-environment trainer of :mod:`cell.training.push`, which acts
 with the latest weights.
 
@@ -30,6 +34,8 @@ Ray actors (:class:`cell.distributed.RayCollectors`); both play episodes with :f
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
+import dataclasses
 import functools
 import multiprocessing
 import multiprocessing.connection
@@ -56,6 +62,8 @@ from skills.policy.qnet import PushQNetwork
 #: Entropy words (after the run's seed) of the seeds of episode k's scene and exploration.
 ENV_STREAM, EXPLORE_STREAM = 2, 3
 COLLECTOR_FORMAT = "pickcell.train-push.collectors/1"
+#: The collection options of a checkpoint written before they existed.
+OPTIONS_BEFORE = {"round_episodes": 1, "pipeline": False}
 
 Weights = dict[str, np.ndarray]
 
@@ -257,6 +265,7 @@ class CollectorSettings:
         weights_every: gradient steps between weight broadcasts to the collectors (checked before each round).
         prioritised: the learner replays by priority (:mod:`cell.training.prioritised`) instead of uniformly.
         round_episodes: episodes per collector in a round (``--round-episodes M``).
+        pipeline: the collectors play the next round while the learner learns (``--pipeline``).
         env_factory: makes a collector's environment (None: the run's scenes, see :func:`default_env_factory`).
     """
 
@@ -266,11 +275,26 @@ class CollectorSettings:
     weights_every: int = 1
     prioritised: bool = False
     round_episodes: int = 1
+    pipeline: bool = False
     env_factory: Callable[[], PushToPickEnv] | None = None
 
     def state(self) -> dict:
         return {"format": COLLECTOR_FORMAT, "size": self.size, "ray": self.ray, "weights_every": self.weights_every,
-                "prioritised": self.prioritised, "round_episodes": self.round_episodes}
+                "prioritised": self.prioritised, "round_episodes": self.round_episodes, "pipeline": self.pipeline}
+
+
+@dataclass(frozen=True)
+class RoundPlan:
+    """One round: its first episode, the ε it is played at and the stored pushes the run has left."""
+
+    first: int
+    epsilon: float
+    left: int
+
+    def tasks(self, seed: int, count: int) -> list[EpisodeTask]:
+        """The round's ``count`` episodes of the run seeded with ``seed``."""
+        return [EpisodeTask(k, seed_of(seed, ENV_STREAM, k), seed_of(seed, EXPLORE_STREAM, k), self.epsilon,
+                            self.left) for k in range(self.first, self.first + count)]
 
 
 def default_env_factory(config: PushTrainingConfig) -> Callable[[], PushToPickEnv]:
@@ -302,40 +326,53 @@ class ParallelPushTrainer(PushTrainer):
         self._collectors: Collectors | None = None
         self._sent_weights: Weights | None = None  # what the collectors hold
         self._sent_at = 0  # the learner's gradient steps when they got it
+        self._ahead: RoundPlan | None = None  # the round planned before the one being learned from (--pipeline)
+        self._playing: concurrent.futures.Future | None = None  # the collectors' work on it
+        self._dispatcher = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="collect")
 
     # -- checkpoint ----------------------------------------------------------------------------------------
     def _extra_state(self) -> dict:
         sent = None if self._sent_weights is None else {k: torch.from_numpy(v) for k, v in self._sent_weights.items()}
-        return {"collectors": {**self.settings.state(), "sent_weights": sent, "sent_at": self._sent_at}}
+        ahead = None if self._ahead is None else dataclasses.asdict(self._ahead)
+        return {"collectors": {**self.settings.state(), "sent_weights": sent, "sent_at": self._sent_at,
+                               "ahead": ahead}}
 
     @classmethod
     def resume(cls, out: Path, steps: int | None = None, env: PushToPickEnv | None = None,
                validation_env: PushToPickEnv | None = None) -> ParallelPushTrainer:
         state = checkpoint_collectors(out)
-        saved = None if state is None else {"round_episodes": 1, **state}  # runs from before --round-episodes
+        saved = None if state is None else {**OPTIONS_BEFORE, **state}  # runs from before these options
         if saved is None or any(saved[key] != getattr(cls.settings, key)
-                                for key in ("size", "ray", "prioritised", "round_episodes")):
+                                for key in ("size", "ray", "prioritised", "round_episodes", "pipeline")):
             raise UserError(f"{out / 'checkpoint.pt'}: the run was collected {_describe(saved)}; resume it the same "
                             f"way (it was asked {_describe(cls.settings.state())})")
         trainer = super().resume(out, steps, env, validation_env)
         if state["sent_weights"] is not None:
             trainer._sent_weights = {k: v.numpy().copy() for k, v in state["sent_weights"].items()}
         trainer._sent_at = int(state["sent_at"])
+        if state.get("ahead") is not None:  # the round in flight at the checkpoint: played again
+            trainer._ahead = RoundPlan(**state["ahead"])
         return trainer
 
     # -- one round -------------------------------------------------------------------------------------------
     def _episode(self, log, bar) -> None:
-        """Play one round (N * M episodes, N at once) and learn from its pushes in episode order."""
-        config, agent, progress = self.config, self.agent, self.progress
-        collectors = self._start_collectors()
-        if self._sent_weights is None or agent.updates - self._sent_at >= self.settings.weights_every:
-            self._sent_weights, self._sent_at = weights_of(agent.online), agent.updates
-            collectors.set_weights(self._sent_weights)
-        epsilon, left = agent.epsilon, config.steps - agent.env_steps
-        first, count = progress.episodes, collectors.size * self.settings.round_episodes
-        tasks = [EpisodeTask(k, seed_of(config.seed, ENV_STREAM, k), seed_of(config.seed, EXPLORE_STREAM, k),
-                             epsilon, left) for k in range(first, first + count)]
-        for played in collectors.play(tasks):
+        """Play one round (N * M episodes, N at once) and learn from its pushes in episode order; with
+        ``--pipeline``, plan and start the next round first."""
+        config, agent = self.config, self.agent
+        count = self.settings.size * self.settings.round_episodes
+        self._start_collectors()
+        if self._ahead is None:
+            self._ahead = self._plan_round(self.progress.episodes)
+        plan = self._ahead
+        if self._playing is None:  # not started ahead (the first round, a resumed one, no --pipeline)
+            self._playing = self._dispatcher.submit(self._collectors.play, plan.tasks(config.seed, count))
+        rounds = self._playing.result()
+        self._ahead = self._playing = None
+        stored = sum(push.phi_after is not None for played in rounds for push in played.pushes)
+        if self.settings.pipeline and agent.env_steps + stored < config.steps:  # the run needs another round
+            self._ahead = self._plan_round(plan.first + count)
+            self._playing = self._dispatcher.submit(self._collectors.play, self._ahead.tasks(config.seed, count))
+        for played in rounds:
             if agent.env_steps >= config.steps:
                 break
             episode_return, last = 0.0, None  # the last push learned from
@@ -344,10 +381,20 @@ class ParallelPushTrainer(PushTrainer):
                     break
                 episode_return += push.transition.reward
                 self._learn_from_push(log, bar, push.transition, {"phi_after": push.phi_after, "phi": push.phi},
-                                      push.done, epsilon)
+                                      push.done, plan.epsilon)
                 last = push
             done = last is not None and last.done
             self._end_episode(done, episode_return, {"success": done and last.success})
+
+    def _plan_round(self, first: int) -> RoundPlan:
+        """The round starting at episode ``first``, at the learner's ε and steps left now; the
+        collectors (none busy) get the learner's weights first when ``weights_every`` steps passed."""
+        agent = self.agent
+        collectors = self._start_collectors()
+        if self._sent_weights is None or agent.updates - self._sent_at >= self.settings.weights_every:
+            self._sent_weights, self._sent_at = weights_of(agent.online), agent.updates
+            collectors.set_weights(self._sent_weights)
+        return RoundPlan(first, agent.epsilon, self.config.steps - agent.env_steps)
 
     def _learn(self) -> float | None:
         """As the parent's, drawing by priority and giving the TD errors back when the replay is prioritised."""
@@ -377,6 +424,10 @@ class ParallelPushTrainer(PushTrainer):
         return self._collectors
 
     def close(self) -> None:
+        if self._playing is not None:  # the round in flight ends first (the checkpoint plans it again)
+            concurrent.futures.wait([self._playing])
+            self._playing = None
+        self._dispatcher.shutdown()
         if self._collectors is not None:
             self._collectors.close()
             self._collectors = None
@@ -395,6 +446,7 @@ def _describe(state: dict | None) -> str:
     how = f"with --ray --actors {state['size']}" if state["ray"] else f"with --envs {state['size']}"
     rounds = state.get("round_episodes", 1)
     how += f" --round-episodes {rounds}" if rounds != 1 else ""
+    how += " --pipeline" if state.get("pipeline") else ""
     return how + (" --prioritised" if state.get("prioritised") else "")
 
 
@@ -410,23 +462,27 @@ def trainer_class(args: argparse.Namespace, out: Path) -> type[PushTrainer]:
         asked = CollectorSettings(size=size, ray=ray is not None, ray_address=ray or None,
                                   weights_every=int(getattr(args, "weights_every", None) or 1),
                                   prioritised=bool(getattr(args, "prioritised", False)),
-                                  round_episodes=int(getattr(args, "round_episodes", None) or 1))
+                                  round_episodes=int(getattr(args, "round_episodes", None) or 1),
+                                  pipeline=bool(getattr(args, "pipeline", False)))
     if asked is None and getattr(args, "prioritised", False):
         raise UserError("--prioritised: prioritised replay is the parallel learner's; add --envs N (N > 1) or --ray")
     path = out / "checkpoint.pt"
     rounds = getattr(args, "round_episodes", None)
     if asked is None and rounds is not None and not (args.resume and path.is_file()):
         raise UserError("--round-episodes: rounds are the parallel learner's; add --envs N (N > 1) or --ray")
+    if asked is None and getattr(args, "pipeline", False) and not (args.resume and path.is_file()):
+        raise UserError("--pipeline: rounds are the parallel learner's; add --envs N (N > 1) or --ray")
     if args.resume and path.is_file():
         saved = checkpoint_collectors(out)
         if saved is None and asked is None:
             return PushTrainer
         if saved is None or (asked is None and saved["ray"]) or (asked is not None and (
                 asked.ray != saved["ray"] or ((envs if ray is None else actors) or saved["size"]) != saved["size"])
-                ) or (rounds or saved.get("round_episodes", 1)) != saved.get("round_episodes", 1):
+                ) or (rounds or saved.get("round_episodes", 1)) != saved.get("round_episodes", 1) or (
+                getattr(args, "pipeline", False) and not saved.get("pipeline", False)):
             raise UserError(f"{path}: the run was collected {_describe(saved)}; resume it the same way "
                             f"(asked: {_describe(None if asked is None else asked.state())})")
         asked = CollectorSettings(size=saved["size"], ray=saved["ray"], ray_address=ray or None,
                                   weights_every=saved["weights_every"], prioritised=saved["prioritised"],
-                                  round_episodes=saved.get("round_episodes", 1))
+                                  round_episodes=saved.get("round_episodes", 1), pipeline=saved.get("pipeline", False))
     return PushTrainer if asked is None else ParallelPushTrainer.with_settings(asked)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import functools
 from pathlib import Path
 
@@ -35,30 +36,35 @@ def tiny_config() -> PushTrainingConfig:
                               target_sync_every=2)
 
 
-def two_envs() -> type[ParallelPushTrainer]:
-    return ParallelPushTrainer.with_settings(CollectorSettings(size=2, env_factory=QUICK_ENV))
+def two_envs(round_episodes: int = 1, pipeline: bool = False) -> type[ParallelPushTrainer]:
+    return ParallelPushTrainer.with_settings(CollectorSettings(size=2, env_factory=QUICK_ENV,
+                                                               round_episodes=round_episodes, pipeline=pipeline))
 
 
 @pytest.mark.slow
-def test_two_collectors_resume_exactly(tmp_path: Path):
-    """Stopped after one round and resumed, a 2-environment run ends as the same run never stopped."""
-    trainer_type = two_envs()
+@pytest.mark.parametrize("round_episodes, pipeline", [(1, False), (2, True)])
+def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipeline: bool):
+    """Stopped after one round and resumed, a 2-environment run ends as the same run never stopped
+    (rounds of one episode per collector; and of two, the next round played while the learner learns)."""
+    trainer_type = two_envs(round_episodes, pipeline)
+    config = dataclasses.replace(tiny_config(), steps=9 * round_episodes)  # two rounds at least
     (tmp_path / "straight").mkdir()
-    straight = trainer_type(tiny_config(), tmp_path / "straight")
+    straight = trainer_type(config, tmp_path / "straight")
     try:
         result = straight.train(show_progress=False)
     finally:
         straight.close()
-    assert result["pushes"] >= 9 and straight.agent.env_steps == 9 and straight.agent.updates > 0
-    assert result["episodes"] >= 4  # two rounds at least: two episodes each
+    assert result["pushes"] >= config.steps and straight.agent.env_steps == config.steps and straight.agent.updates
+    assert result["episodes"] >= 4 * round_episodes
 
     (tmp_path / "stopped").mkdir()
-    stopped = trainer_type(tiny_config(), tmp_path / "stopped")
+    stopped = trainer_type(config, tmp_path / "stopped")
     try:
         first = stopped.train(show_progress=False, episodes=1)  # one round, as if stopped by Ctrl-C
     finally:
         stopped.close()
-    assert first["episodes"] == 2 and stopped.agent.env_steps < 9
+    assert first["episodes"] == 2 * round_episodes and stopped.agent.env_steps < config.steps
+    assert (stopped._ahead is not None) == pipeline  # the next round was in flight at the checkpoint
 
     resumed = trainer_type.resume(tmp_path / "stopped")
     try:
@@ -113,7 +119,8 @@ def test_a_round_hands_its_episodes_to_the_next_free_collector():
 def test_the_command_picks_the_trainer_and_refuses_a_changed_collection(tmp_path: Path):
     def args(**given) -> argparse.Namespace:
         return argparse.Namespace(**{"resume": False, "envs": None, "ray": None, "actors": None,
-                                     "weights_every": None, "prioritised": False, "round_episodes": None, **given})
+                                     "weights_every": None, "prioritised": False, "round_episodes": None,
+                                     "pipeline": False, **given})
 
     assert trainer_class(args(), tmp_path) is PushTrainer
     assert trainer_class(args(envs=1), tmp_path) is PushTrainer
@@ -126,6 +133,9 @@ def test_the_command_picks_the_trainer_and_refuses_a_changed_collection(tmp_path
     assert trainer_class(args(envs=2, round_episodes=4), tmp_path).settings.round_episodes == 4
     with pytest.raises(UserError, match="--round-episodes: rounds are the parallel learner's"):
         trainer_class(args(round_episodes=4), tmp_path)
+    assert trainer_class(args(envs=2, pipeline=True), tmp_path).settings.pipeline
+    with pytest.raises(UserError, match="--pipeline: rounds are the parallel learner's"):
+        trainer_class(args(pipeline=True), tmp_path)
 
     run = tmp_path / "run"
     run.mkdir()
@@ -135,6 +145,7 @@ def test_the_command_picks_the_trainer_and_refuses_a_changed_collection(tmp_path
     again = trainer_class(args(resume=True), run)  # --envs not said again: as saved
     assert again.settings.size == 3 and again.settings.weights_every == 5
     assert again.settings.round_episodes == 1
-    for changed in (args(resume=True, envs=2), args(resume=True, ray=""), args(resume=True, round_episodes=2)):
+    for changed in (args(resume=True, envs=2), args(resume=True, ray=""), args(resume=True, round_episodes=2),
+                    args(resume=True, pipeline=True)):
         with pytest.raises(UserError, match="collected with --envs 3"):
             trainer_class(changed, run)
