@@ -252,7 +252,7 @@ def build_sim_cell(
     suction = SuctionCup(world, body, links[CUP_TIP_FRAME], COMPOSITE_HAND, body_mass)
     hand = SimHand(world, body, finger_idx, rod_idx, links[CUP_TIP_FRAME], COMPOSITE_HAND, suction)
     hand.hold_targets(open_width, 0.0)
-    camera = SimCamera(world, layout.camera, seed=seed)
+    camera = SimCamera(world, layout.camera, seed=seed, culled_bodies=(body,))  # the arm, when out of view
     robot = Robot(arm=arm, hand=hand, camera=camera, clock=world, control_period=control_period,
                   name="pybullet", closer=world.close)
     cell = SimCell(world, robot, body, links)

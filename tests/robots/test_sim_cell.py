@@ -113,6 +113,28 @@ def test_camera_sees_an_object_where_it_is(make_cell):
     assert frame.rgb[int(row), int(col), 0] > 150  # red
 
 
+def test_the_arm_out_of_view_is_left_out_of_the_render_and_the_frame_stays_the_same(make_cell, kin):
+    from robots.pybullet.camera import SimCamera
+
+    box = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.55, -0.08, None))
+    cell = make_cell(objects=[box])
+    culled = cell.robot.camera
+    plain = SimCamera(cell.world, cell.world.layout.camera)  # renders every link
+    with culled._culling.culled() as hidden:
+        pass
+    assert len(hidden) >= 6  # at the observation pose the arm is out of view
+    ours, theirs = culled.capture(), plain.capture()
+    assert np.array_equal(ours.rgb, theirs.rgb) and np.array_equal(ours.depth, theirs.depth)
+    move_cup_over(cell, kin, (0.45, 0.10), 0.15)  # the hand over the workspace, in view
+    with culled._culling.culled() as hidden_over_table:
+        pass
+    assert len(hidden_over_table) < len(hidden)
+    over_table = culled.capture()
+    assert np.array_equal(over_table.depth, plain.capture().depth)
+    row, col = over_table.project(np.array([0.45, 0.10, 0.15]))
+    assert over_table.depth[int(row), int(col)] < 0.6  # the hand itself, 0.55 m below a 0.70 m camera
+
+
 def test_lower_resolution_and_depth_imperfections(make_cell):
     from robots.layout import CameraMount, CellLayout
 
