@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from cell.errors import UserError
+from cell.errors import UserError, shown
 from cell.judge import SimJudge
 from robots.interface import JointTrajectory, MotionHandle, MotionStatus, Robot
 from skills.kinematics import Kinematics
@@ -304,16 +304,23 @@ def make_backend(scenario: Any, kind: str | None = None, seed: int = 0, gui: boo
     if gui and kind != "sim":
         raise UserError(f"--gui shows the simulator's window; the {kind} backend has none")
     if kind == "sim":
-        return _sim(scenario, seed, gui)
+        return _sim(scenario, seed, gui, merged)
     if kind == "ur-emulated":
         return _ur_emulated(scenario, seed, merged)
     return _ur(scenario, merged, calibrating)
 
 
-def _sim(scenario: Any, seed: int, gui: bool) -> BackendParts:
+def _sim(scenario: Any, seed: int, gui: bool, settings: Mapping) -> BackendParts:
     from robots.pybullet import build_sim_cell
 
-    sim = build_sim_cell(scenario.layout(), scenario.object_specs(seed), seed=seed, gui=gui)
+    # the one sim setting (others, a real cell's, are left for that backend): ``arm_visuals: false``
+    # builds the arm without its visual meshes (``build_sim_cell``), for headless runs that film nothing
+    arm_visuals = settings.get("arm_visuals", True)
+    if not isinstance(arm_visuals, bool):
+        raise UserError(f"{_where(scenario, 'arm_visuals')}: give true or false, got {shown(arm_visuals)}")
+    if gui and not arm_visuals:
+        raise UserError(f"{_where(scenario, 'arm_visuals')}: --gui shows the arm; leave arm_visuals out")
+    sim = build_sim_cell(scenario.layout(), scenario.object_specs(seed), seed=seed, gui=gui, arm_visuals=arm_visuals)
     return BackendParts(sim.robot, SimJudge(sim), sim.robot.close, MotionLimits.fast(), kind="sim", sim=sim)
 
 

@@ -66,6 +66,8 @@ class RunRecorder:
         self._last_action = ""
         self._lift_failed = False  # the last operation was a lift that failed
         if film:
+            if not getattr(cell.sim, "arm_visuals", True):
+                raise RuntimeError("a film of the run needs the arm's visual meshes; this cell was built without them")
             from dataclasses import replace
 
             from robots.pybullet.camera import SimCamera

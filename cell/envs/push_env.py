@@ -56,6 +56,10 @@ from skills.policy.policies import ExternalPushPolicy
 MAX_HEIGHT_M = 2.0
 #: Scenes in a row that need no push before reset() gives up.
 MAX_SKIPPED_SCENES = 50
+#: The simulated cell of every scene: the tree captures only with the arm at its observation pose,
+#: out of view, so the arm is built without its visual meshes (the same frames; a scene loads in
+#: ~0.25 s less, and a capture with the arm in view would raise).
+SIM_SETTINGS = {"arm_visuals": False}
 
 
 def patch_space() -> spaces.Box:
@@ -142,7 +146,7 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
         scenario = replace(scenario, limits=replace(scenario.limits, max_operations=self.max_operations))
         self.policy = ExternalPushPolicy()
         self.cell = Cell(scenario, seed=seed, policy=self.policy, protocol="paper-sim",  # the agent decides
-                         sensor=sensor, resolution=self.resolution)
+                         sensor=sensor, resolution=self.resolution, backend_settings=SIM_SETTINGS)
 
     def _run_to_decision(self) -> bool:
         """Tick until the tree waits for a push (True) or the test is over (False)."""

@@ -30,6 +30,7 @@ __all__ = [
     "TOOL_FRAME",
     "arm_with_hand_urdf",
     "arm_with_hand_urdf_text",
+    "links_with_mesh_visuals",
     "example_robot_data_share",
     "ur5_velocity_limits",
 ]
@@ -112,10 +113,24 @@ def arm_with_hand_urdf_text() -> str:
     return arm.replace("</robot>", _hand_body_text() + mount + "</robot>")
 
 
-@functools.lru_cache(maxsize=1)
-def arm_with_hand_urdf() -> Path:
-    """Path of the combined URDF, written once per content into the temp folder."""
+def links_with_mesh_visuals() -> tuple[str, ...]:
+    """Names of the links whose visual shapes are meshes (what ``arm_with_hand_urdf(False)`` leaves out)."""
+    links = re.findall(r'<link name="([^"]+)"\s*>(.*?)</link>', arm_with_hand_urdf_text(), flags=re.S)
+    return tuple(name for name, body in links if re.search(r"<visual>(?:(?!</visual>).)*<mesh ", body, flags=re.S))
+
+
+@functools.lru_cache(maxsize=2)
+def arm_with_hand_urdf(mesh_visuals: bool = True) -> Path:
+    """Path of the combined URDF, written once per content into the temp folder.
+
+    ``mesh_visuals=False``: without the COLLADA visual meshes of the UR5's links (PyBullet then draws
+    their collision meshes; the hand's visual shapes stay), for a simulated cell whose camera never
+    sees the arm: parsing the COLLADA files is nearly all of the ~0.25 s PyBullet takes to load the
+    robot.  Collisions and dynamics are the same.
+    """
     text = arm_with_hand_urdf_text()
+    if not mesh_visuals:
+        text = re.sub(r"<visual>(?:(?!</visual>).)*<mesh (?:(?!</visual>).)*</visual>", "", text, flags=re.S)
     digest = hashlib.sha1(text.encode()).hexdigest()[:12]
     path = Path(tempfile.gettempdir()) / f"pickcell-ur5-hand-{digest}.urdf"
     if not path.exists():

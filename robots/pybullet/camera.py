@@ -31,11 +31,15 @@ class OutOfViewCulling:
         bodies: the bodies whose links may be left out.
         world_T_camera: the true camera pose (4 x 4; x right, y down, z along the optical axis).
         intrinsics: the pinhole model the image is rendered with.
+        unseen: (body, link) pairs loaded without their own visual meshes (a cell that never shows
+            the arm); a render while one of them is in view raises RuntimeError instead of a frame
+            that would differ.
     """
 
     def __init__(self, client: int, bodies: Iterable[int], world_T_camera: np.ndarray,
-                 intrinsics: CameraIntrinsics) -> None:
+                 intrinsics: CameraIntrinsics, unseen: Iterable[tuple[int, int]] = ()) -> None:
         self._client = client
+        self._unseen = tuple(unseen)
         self._shapes: list[tuple[int, int, int, list[float]]] = []  # body, link, shape index, RGBA
         for body in bodies:
             index: dict[int, int] = {}
@@ -62,6 +66,10 @@ class OutOfViewCulling:
     def culled(self) -> Iterator[set[tuple[int, int]]]:
         """Within the block the links outside the view are transparent (it yields their (body, link)
         pairs); after it, as they were."""
+        in_view = [pair for pair in self._unseen if not self._outside(*pair)]
+        if in_view:
+            raise RuntimeError(f"links {sorted(link for _, link in in_view)} are in the camera's view, but this "
+                               "simulated cell was built without their visual meshes (arm_visuals=False)")
         outside: dict[tuple[int, int], bool] = {}
         hidden = []
         for body, link, index, rgba in self._shapes:
@@ -88,9 +96,12 @@ class SimCamera:
             frames were taken) the direction of the reported pose's error.
         culled_bodies: bodies whose links are left out of a render while outside the view
             (:class:`OutOfViewCulling`; the same frame, rendered faster), e.g. the arm.
+        unseen_links: (body, link) pairs built without visual shapes; a capture while one is in view
+            raises RuntimeError (:class:`OutOfViewCulling`).
     """
 
-    def __init__(self, world: SimWorld, mount: CameraMount, seed: int = 0, culled_bodies: Iterable[int] = ()) -> None:
+    def __init__(self, world: SimWorld, mount: CameraMount, seed: int = 0, culled_bodies: Iterable[int] = (),
+                 unseen_links: Iterable[tuple[int, int]] = ()) -> None:
         self._world = world
         self._mount = mount
         self._rng = np.random.default_rng(seed)
@@ -106,7 +117,8 @@ class SimCamera:
         self._view = pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), up.tolist())
         aspect = mount.width / mount.height_px
         self._projection = pb.computeProjectionMatrixFOV(mount.fov_y, aspect, NEAR, FAR)
-        self._culling = OutOfViewCulling(world.client, culled_bodies, self._world_T_camera, self._intrinsics)
+        self._culling = OutOfViewCulling(world.client, culled_bodies, self._world_T_camera, self._intrinsics,
+                                         unseen_links)
 
     @property
     def intrinsics(self) -> CameraIntrinsics:

@@ -20,6 +20,7 @@ from robots.description import (
     FINGER_JOINTS,
     ROD_JOINT,
     arm_with_hand_urdf,
+    links_with_mesh_visuals,
 )
 from robots.interface import Robot, SuctionOutcome
 from robots.layout import CellLayout
@@ -54,11 +55,13 @@ class ObjectState:
 class SimCell:
     """The simulated cell: the robot interface plus the simulator's privileged view."""
 
-    def __init__(self, world: SimWorld, robot: Robot, robot_body: int, links: dict[str, int]) -> None:
+    def __init__(self, world: SimWorld, robot: Robot, robot_body: int, links: dict[str, int],
+                 arm_visuals: bool = True) -> None:
         self.world = world
         self.robot = robot
         self.robot_body = robot_body
         self.links = links
+        self.arm_visuals = arm_visuals  # False: built without the arm's visual meshes (no overview, no film)
         self.specs: dict[str, ObjectSpec] = {}
         self.bodies: dict[str, int] = {}
         self.removed: set[str] = set()
@@ -163,8 +166,11 @@ class SimCell:
         far edge (+x), looks back at the arm's base from about 40 degrees above the table, and its
         field of view spans the workspace, the bins and the arm; the world's +y is on the image's
         right (the bin on the arm's left appears on the right).  PyBullet's CPU renderer, about
-        30 ms at 320 x 240.
+        30 ms at 320 x 240.  RuntimeError for a cell built without the arm's visual meshes.
         """
+        if not self.arm_visuals:
+            raise RuntimeError("this simulated cell was built without the arm's visual meshes (arm_visuals=False): "
+                               "it has no overview")
         view, projection = self._overview_matrices(width, height)
         _, _, rgba, _, _ = pb.getCameraImage(
             width, height, view, projection, renderer=pb.ER_TINY_RENDERER,
@@ -210,6 +216,7 @@ def build_sim_cell(
     gui: bool = False,
     control_period: float = 0.02,
     settle: float = 1.0,
+    arm_visuals: bool = True,
 ) -> SimCell:
     """Make the world, load the UR5 + composite hand at its home pose, and add ``objects``.
 
@@ -219,11 +226,18 @@ def build_sim_cell(
         seed: seeds the camera noise (object placement is decided by the caller's specs).
         gui: open a PyBullet window (needs a display).
         control_period: the runner's tick, s (the Robot reports it; physics stays at 240 Hz).
+        arm_visuals: load the UR5's visual meshes.  Without them (PyBullet draws the collision
+            meshes instead; for a cell whose camera only ever sees the table with the arm at its
+            observation pose, as the push environment's) the robot loads in ~10 ms instead of
+            ~0.25 s and every frame is the same; a capture with an arm link in view raises
+            RuntimeError, as do an overview and a window (refused here).
     """
+    if gui and not arm_visuals:
+        raise ValueError("a simulated cell with a window shows the arm: build it with arm_visuals=True")
     layout = layout or CellLayout()
     world = SimWorld(layout, gui=gui)
     client = world.client
-    body = pb.loadURDF(str(arm_with_hand_urdf()), basePosition=[0, 0, 0], useFixedBase=True,
+    body = pb.loadURDF(str(arm_with_hand_urdf(arm_visuals)), basePosition=[0, 0, 0], useFixedBase=True,
                        flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
     links: dict[str, int] = {}
     joints: dict[str, int] = {}
@@ -252,9 +266,10 @@ def build_sim_cell(
     suction = SuctionCup(world, body, links[CUP_TIP_FRAME], COMPOSITE_HAND, body_mass)
     hand = SimHand(world, body, finger_idx, rod_idx, links[CUP_TIP_FRAME], COMPOSITE_HAND, suction)
     hand.hold_targets(open_width, 0.0)
-    camera = SimCamera(world, layout.camera, seed=seed, culled_bodies=(body,))  # the arm, when out of view
+    unseen = () if arm_visuals else [(body, links[name]) for name in links_with_mesh_visuals()]
+    camera = SimCamera(world, layout.camera, seed=seed, culled_bodies=(body,), unseen_links=unseen)
     robot = Robot(arm=arm, hand=hand, camera=camera, clock=world, control_period=control_period,
                   name="pybullet", closer=world.close)
-    cell = SimCell(world, robot, body, links)
+    cell = SimCell(world, robot, body, links, arm_visuals)
     cell.add_objects(objects, settle=settle)
     return cell

@@ -14,6 +14,7 @@ from skills.kinematics import Kinematics
 from skills.trajectory import MotionLimits, plan_joint_move
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing at the table
+UR5_PARTS = ("base", "shoulder", "upperarm", "forearm", "wrist1", "wrist2", "wrist3")
 
 
 @pytest.fixture(scope="module")
@@ -133,6 +134,24 @@ def test_the_arm_out_of_view_is_left_out_of_the_render_and_the_frame_stays_the_s
     assert np.array_equal(over_table.depth, plain.capture().depth)
     row, col = over_table.project(np.array([0.45, 0.10, 0.15]))
     assert over_table.depth[int(row), int(col)] < 0.6  # the hand itself, 0.55 m below a 0.70 m camera
+
+
+def test_a_cell_without_the_arm_meshes_sees_the_same_and_refuses_to_show_the_arm(make_cell, kin):
+    box = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.55, -0.08, None))
+    full, bare = make_cell(objects=[box]), make_cell(objects=[box], arm_visuals=False)
+    def meshes(cell) -> list[str]:
+        shapes = pb.getVisualShapeData(cell.robot_body, physicsClientId=cell.world.client)
+        return [shape[4].decode().rsplit("/meshes/", 1)[-1] for shape in shapes if shape[4]]
+
+    assert meshes(full) == [f"ur5/visual/{part}.dae" for part in UR5_PARTS]
+    assert meshes(bare) == [f"ur5/collision/{part}.stl" for part in UR5_PARTS]  # PyBullet draws the collision mesh
+    ours, theirs = bare.robot.camera.capture(), full.robot.camera.capture()
+    assert np.array_equal(ours.rgb, theirs.rgb) and np.array_equal(ours.depth, theirs.depth)
+    move_cup_over(bare, kin, (0.45, 0.10), 0.15)  # the hand over the workspace: the wrist comes into view
+    with pytest.raises(RuntimeError, match="built without their visual meshes"):
+        bare.robot.camera.capture()
+    with pytest.raises(RuntimeError, match="without the arm's visual meshes"):
+        bare.render_overview()
 
 
 def test_lower_resolution_and_depth_imperfections(make_cell):
