@@ -59,7 +59,7 @@ def test_a_ray_eval_writes_the_summary_of_a_local_one(local_ray, tmp_path: Path)
 
 def test_ray_actors_train_checkpoint_and_resume(local_ray, tmp_path: Path):
     config = PushTrainingConfig(steps=6, checkpoint_every=3, base_channels=4, batch_size=4, learning_starts=4,
-                                target_sync_every=2)
+                                target_sync_every=2, validation_every=0)  # no six-scene validation at the end
     trainer_type = ParallelPushTrainer.with_settings(CollectorSettings(size=2, ray=True, weights_every=2,
                                                                        prioritised=True, env_factory=QUICK_ENV))
     (tmp_path / "straight").mkdir()
