@@ -28,7 +28,7 @@ from pathlib import Path
 
 from cell.errors import UserError
 from cell.evaluation import Episode, _one_thread, run_episode
-from cell.training.collect import EpisodeTask, PlayedEpisode, Weights, network_from, play_episode
+from cell.training.collect import EpisodeTask, PlayedEpisode, Weights, hand_out, network_from, play_episode
 
 _ROOT = str(Path(__file__).resolve().parents[1])
 
@@ -128,19 +128,12 @@ class RayCollectors:
     def play(self, tasks: Sequence[EpisodeTask]) -> list[PlayedEpisode]:
         """Every task, each sent to the next free actor; the episodes in the order of the tasks."""
         ray = self._ray
-        played: list[PlayedEpisode | None] = [None] * len(tasks)
-        free, running = list(self._actors), {}  # Ray reference -> (actor, task index)
-        for index, task in enumerate(tasks):
-            if not free:
-                (done,), _ = ray.wait(list(running), num_returns=1)
-                actor, finished = running.pop(done)
-                played[finished] = ray.get(done)
-                free.append(actor)
-            actor = free.pop(0)
-            running[actor.play.remote(task)] = (actor, index)
-        for reference, (_, index) in running.items():
-            played[index] = ray.get(reference)
-        return played
+
+        def finish_one(running: list) -> tuple[object, PlayedEpisode]:
+            (done,), _ = ray.wait(running, num_returns=1)
+            return done, ray.get(done)
+
+        return hand_out(tasks, self._actors, lambda actor, task: actor.play.remote(task), finish_one)
 
     def close(self) -> None:
         ray = self._ray

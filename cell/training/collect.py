@@ -42,10 +42,10 @@ import multiprocessing.connection
 import signal
 import time
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Protocol, TypeVar
 
 import numpy as np
 import torch
@@ -66,6 +66,7 @@ COLLECTOR_FORMAT = "pickcell.train-push.collectors/1"
 OPTIONS_BEFORE = {"round_episodes": 1, "pipeline": False}
 
 Weights = dict[str, np.ndarray]
+W, H = TypeVar("W"), TypeVar("H")  # a collector and the handle of the task it plays (hand_out)
 
 
 # -- what a collector does --------------------------------------------------------------------------------
@@ -141,6 +142,30 @@ def network_from(weights: Weights, base_channels: int) -> PushQNetwork:
     return network.eval()
 
 
+def hand_out(tasks: Sequence[EpisodeTask], workers: Iterable[W], start: Callable[[W, EpisodeTask], H],
+             finish_one: Callable[[list[H]], tuple[H, PlayedEpisode]]) -> list[PlayedEpisode]:
+    """Play ``tasks`` on ``workers``, each task on the next worker that is free; the episodes in the
+    order of the tasks.  ``start(worker, task)`` begins a task and returns a handle for it;
+    ``finish_one(handles)`` waits until one of the running handles is done and returns it with its episode."""
+    played: list[PlayedEpisode | None] = [None] * len(tasks)
+    free, running = list(workers), {}  # handle -> (worker, task index)
+
+    def collect() -> None:
+        handle, episode = finish_one(list(running))
+        worker, index = running.pop(handle)
+        played[index] = episode
+        free.append(worker)
+
+    for index, task in enumerate(tasks):
+        if not free:
+            collect()
+        worker = free.pop(0)
+        running[start(worker, task)] = (worker, index)
+    while running:
+        collect()
+    return played
+
+
 class Collectors(Protocol):
     """N collectors: ``play`` runs every task, each on the next collector that is free, and returns
     the episodes in the order of the tasks; ``set_weights`` gives all of them new weights."""
@@ -212,22 +237,17 @@ class ProcessCollectors:
 
     def play(self, tasks: Sequence[EpisodeTask]) -> list[PlayedEpisode]:
         """Every task, each sent to the next free process; the episodes in the order of the tasks."""
-        played: list[PlayedEpisode | None] = [None] * len(tasks)
-        free, busy = list(range(self.size)), {}  # process index -> the task index it plays
-        queued = iter(range(len(tasks)))
-        for index in queued:
-            if not free:
-                ready = multiprocessing.connection.wait([self._connections[i] for i in busy])
-                for connection in ready:
-                    worker = self._connections.index(connection)
-                    played[busy.pop(worker)] = self._answer(connection)
-                    free.append(worker)
-            worker = free.pop(0)
-            self._connections[worker].send(("play", tasks[index]))
-            busy[worker] = index
-        for worker, index in busy.items():
-            played[index] = self._answer(self._connections[worker])
-        return played
+        connections = self._connections
+
+        def start(worker: int, task: EpisodeTask) -> int:
+            connections[worker].send(("play", task))
+            return worker
+
+        def finish_one(busy: list[int]) -> tuple[int, PlayedEpisode]:
+            connection = multiprocessing.connection.wait([connections[i] for i in busy])[0]
+            return connections.index(connection), self._answer(connection)
+
+        return hand_out(tasks, range(self.size), start, finish_one)
 
     @staticmethod
     def _answer(connection) -> object:
@@ -467,22 +487,23 @@ def trainer_class(args: argparse.Namespace, out: Path) -> type[PushTrainer]:
     if asked is None and getattr(args, "prioritised", False):
         raise UserError("--prioritised: prioritised replay is the parallel learner's; add --envs N (N > 1) or --ray")
     path = out / "checkpoint.pt"
-    rounds = getattr(args, "round_episodes", None)
-    if asked is None and rounds is not None and not (args.resume and path.is_file()):
-        raise UserError("--round-episodes: rounds are the parallel learner's; add --envs N (N > 1) or --ray")
-    if asked is None and getattr(args, "pipeline", False) and not (args.resume and path.is_file()):
-        raise UserError("--pipeline: rounds are the parallel learner's; add --envs N (N > 1) or --ray")
-    if args.resume and path.is_file():
+    resuming = args.resume and path.is_file()
+    rounds, pipeline = getattr(args, "round_episodes", None), bool(getattr(args, "pipeline", False))
+    for option, given in (("--round-episodes", rounds is not None), ("--pipeline", pipeline)):
+        if asked is None and given and not resuming:
+            raise UserError(f"{option}: rounds are the parallel learner's; add --envs N (N > 1) or --ray")
+    if resuming:
         saved = checkpoint_collectors(out)
         if saved is None and asked is None:
             return PushTrainer
+        saved = None if saved is None else {**OPTIONS_BEFORE, **saved}
         if saved is None or (asked is None and saved["ray"]) or (asked is not None and (
                 asked.ray != saved["ray"] or ((envs if ray is None else actors) or saved["size"]) != saved["size"])
-                ) or (rounds or saved.get("round_episodes", 1)) != saved.get("round_episodes", 1) or (
-                getattr(args, "pipeline", False) and not saved.get("pipeline", False)):
+                ) or (rounds or saved["round_episodes"]) != saved["round_episodes"] or (
+                pipeline and not saved["pipeline"]):
             raise UserError(f"{path}: the run was collected {_describe(saved)}; resume it the same way "
                             f"(asked: {_describe(None if asked is None else asked.state())})")
         asked = CollectorSettings(size=saved["size"], ray=saved["ray"], ray_address=ray or None,
                                   weights_every=saved["weights_every"], prioritised=saved["prioritised"],
-                                  round_episodes=saved.get("round_episodes", 1), pipeline=saved.get("pipeline", False))
+                                  round_episodes=saved["round_episodes"], pipeline=saved["pipeline"])
     return PushTrainer if asked is None else ParallelPushTrainer.with_settings(asked)

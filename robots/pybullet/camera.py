@@ -66,15 +66,14 @@ class OutOfViewCulling:
     def culled(self) -> Iterator[set[tuple[int, int]]]:
         """Within the block the links outside the view are transparent (it yields their (body, link)
         pairs); after it, as they were."""
-        in_view = [pair for pair in self._unseen if not self._outside(*pair)]
+        links = {(body, link) for body, link, _, _ in self._shapes} | set(self._unseen)
+        outside = {pair: self._outside(*pair) for pair in links}  # each link's box tested once
+        in_view = [pair for pair in self._unseen if not outside[pair]]
         if in_view:
             raise RuntimeError(f"links {sorted(link for _, link in in_view)} are in the camera's view, but this "
                                "simulated cell was built without their visual meshes (arm_visuals=False)")
-        outside: dict[tuple[int, int], bool] = {}
         hidden = []
         for body, link, index, rgba in self._shapes:
-            if (body, link) not in outside:
-                outside[body, link] = self._outside(body, link)
             if outside[body, link]:
                 pb.changeVisualShape(body, link, shapeIndex=index, rgbaColor=[*rgba[:3], 0.0],
                                      physicsClientId=self._client)
