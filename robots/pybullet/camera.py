@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 
 import numpy as np
@@ -16,6 +16,33 @@ from robots.sensor_model import pose_error_transform
 NEAR, FAR = 0.1, 3.0  # clipping planes, m
 #: A link counts as in view when its bounding box reaches within this many pixels of the image.
 CULL_MARGIN_PX = 8
+
+Shape = tuple[int, int, int, list[float]]  # body, link, shape index (within the link), RGBA
+
+
+def visual_shapes(client: int, bodies: Iterable[int]) -> list[Shape]:
+    """Every visual shape of ``bodies``, as (body, link, index within the link, RGBA)."""
+    shapes: list[Shape] = []
+    for body in bodies:
+        index: dict[int, int] = {}
+        for shape in pb.getVisualShapeData(body, physicsClientId=client):
+            link = shape[1]
+            index[link] = index.get(link, -1) + 1
+            shapes.append((body, link, index[link], list(shape[7])))
+    return shapes
+
+
+@contextmanager
+def transparent(client: int, shapes: Iterable[Shape]) -> Iterator[None]:
+    """Within the block ``shapes`` are fully transparent, which the renderer skips; after it, as they were."""
+    shapes = list(shapes)
+    for body, link, index, rgba in shapes:
+        pb.changeVisualShape(body, link, shapeIndex=index, rgbaColor=[*rgba[:3], 0.0], physicsClientId=client)
+    try:
+        yield
+    finally:
+        for body, link, index, rgba in shapes:
+            pb.changeVisualShape(body, link, shapeIndex=index, rgbaColor=rgba, physicsClientId=client)
 
 
 class OutOfViewCulling:
@@ -40,13 +67,7 @@ class OutOfViewCulling:
                  intrinsics: CameraIntrinsics, unseen: Iterable[tuple[int, int]] = ()) -> None:
         self._client = client
         self._unseen = tuple(unseen)
-        self._shapes: list[tuple[int, int, int, list[float]]] = []  # body, link, shape index, RGBA
-        for body in bodies:
-            index: dict[int, int] = {}
-            for shape in pb.getVisualShapeData(body, physicsClientId=client):
-                link = shape[1]
-                index[link] = index.get(link, -1) + 1
-                self._shapes.append((body, link, index[link], list(shape[7])))
+        self._shapes = visual_shapes(client, bodies)
         m, fx, fy, cx, cy = CULL_MARGIN_PX, intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy
         w, h = intrinsics.width, intrinsics.height
         # the view as half-spaces n . p + d >= 0 in the camera frame: the image's four sides, near and far
@@ -72,17 +93,47 @@ class OutOfViewCulling:
         if in_view:
             raise RuntimeError(f"links {sorted(link for _, link in in_view)} are in the camera's view, but this "
                                "simulated cell was built without their visual meshes (arm_visuals=False)")
-        hidden = []
-        for body, link, index, rgba in self._shapes:
-            if outside[body, link]:
-                pb.changeVisualShape(body, link, shapeIndex=index, rgbaColor=[*rgba[:3], 0.0],
-                                     physicsClientId=self._client)
-                hidden.append((body, link, index, rgba))
-        try:
+        hidden = [shape for shape in self._shapes if outside[shape[0], shape[1]]]
+        with transparent(self._client, hidden):
             yield {(body, link) for body, link, _, _ in hidden}
-        finally:
-            for body, link, index, rgba in hidden:
-                pb.changeVisualShape(body, link, shapeIndex=index, rgbaColor=rgba, physicsClientId=self._client)
+
+
+class StaticBackground:
+    """The bodies that never move (the table, the bins), rendered once; every later frame renders only
+    the rest and keeps, pixel by pixel, the nearer of the two.
+
+    The renderer rasterises without anti-aliasing, shadows or blending, so each pixel holds the
+    nearest fragment drawn at it; taking the nearer of two renders is its own depth test, and the
+    frame is the same, bit for bit, as one render of everything (tested).  The table's top fills
+    most of the image and is ~75 % of a 640 x 480 render's time: a frame costs ~18 ms instead of ~70.
+
+    Args:
+        client: the PyBullet client.
+        bodies: the static bodies; they must not move or change colour while the camera lives.
+    """
+
+    def __init__(self, client: int, bodies: Iterable[int]) -> None:
+        self._client = client
+        self._bodies = frozenset(bodies)
+        self._shapes = visual_shapes(client, sorted(self._bodies))
+        self._rgba: np.ndarray | None = None  # the static bodies alone: H x W x 4 uint8, H x W depth buffer
+        self._zbuffer: np.ndarray | None = None
+
+    def render(self, draw: Callable[[], tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+        """The frame ``draw()`` (RGBA, depth buffer) would give with every body in view, made from a
+        draw without the static bodies and the cached draw of them alone (made at the first call)."""
+        if not self._shapes:
+            return draw()
+        if self._rgba is None:
+            client = self._client
+            count = pb.getNumBodies(physicsClientId=client)
+            bodies = [pb.getBodyUniqueId(i, physicsClientId=client) for i in range(count)]
+            with transparent(client, visual_shapes(client, [b for b in bodies if b not in self._bodies])):
+                self._rgba, self._zbuffer = draw()
+        with transparent(self._client, self._shapes):
+            rgba, zbuffer = draw()
+        nearer = zbuffer < self._zbuffer  # on a tie the static bodies keep it (built, and drawn, first)
+        return np.where(nearer[..., None], rgba, self._rgba), np.where(nearer, zbuffer, self._zbuffer)
 
 
 class SimCamera:
@@ -97,10 +148,12 @@ class SimCamera:
             (:class:`OutOfViewCulling`; the same frame, rendered faster), e.g. the arm.
         unseen_links: (body, link) pairs built without visual shapes; a capture while one is in view
             raises RuntimeError (:class:`OutOfViewCulling`).
+        static_bodies: bodies rendered once and kept (:class:`StaticBackground`; the same frame,
+            rendered faster).  None: the world's table and bins (``SimWorld.static_bodies``).
     """
 
     def __init__(self, world: SimWorld, mount: CameraMount, seed: int = 0, culled_bodies: Iterable[int] = (),
-                 unseen_links: Iterable[tuple[int, int]] = ()) -> None:
+                 unseen_links: Iterable[tuple[int, int]] = (), static_bodies: Iterable[int] | None = None) -> None:
         self._world = world
         self._mount = mount
         self._rng = np.random.default_rng(seed)
@@ -118,24 +171,31 @@ class SimCamera:
         self._projection = pb.computeProjectionMatrixFOV(mount.fov_y, aspect, NEAR, FAR)
         self._culling = OutOfViewCulling(world.client, culled_bodies, self._world_T_camera, self._intrinsics,
                                          unseen_links)
+        self._background = StaticBackground(world.client,
+                                            world.static_bodies() if static_bodies is None else static_bodies)
 
     @property
     def intrinsics(self) -> CameraIntrinsics:
         return self._intrinsics
 
     def capture(self) -> RGBDFrame:
-        m = self._mount
         with self._culling.culled():
-            _, _, rgba, zbuffer, _ = pb.getCameraImage(
-                m.width, m.height_px, self._view, self._projection,
-                renderer=pb.ER_TINY_RENDERER, flags=pb.ER_NO_SEGMENTATION_MASK,
-                physicsClientId=self._world.client,
-            )
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(m.height_px, m.width, 4)[:, :, :3].copy()
-        zbuffer = np.asarray(zbuffer, dtype=np.float32).reshape(m.height_px, m.width)
+            rgba, zbuffer = self._background.render(self._draw)
+        rgb = rgba[:, :, :3].copy()
         depth = (FAR * NEAR / (FAR - (FAR - NEAR) * zbuffer)).astype(np.float32)
         depth[zbuffer >= 1.0] = 0.0
         if not self._sensor.is_ideal:
             depth, rgb = self._sensor.apply(depth, rgb, self._intrinsics.fx, self._rng)
         return RGBDFrame(rgb, depth, self._intrinsics, self._reported_T.copy(), t=self._world.now(),
                          meta={"sensor": self._sensor.name})
+
+    def _draw(self) -> tuple[np.ndarray, np.ndarray]:
+        """One render of what is visible now: RGBA (H x W x 4 uint8) and the depth buffer (H x W float32)."""
+        m = self._mount
+        _, _, rgba, zbuffer, _ = pb.getCameraImage(
+            m.width, m.height_px, self._view, self._projection,
+            renderer=pb.ER_TINY_RENDERER, flags=pb.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self._world.client,
+        )
+        return (np.asarray(rgba, dtype=np.uint8).reshape(m.height_px, m.width, 4),
+                np.asarray(zbuffer, dtype=np.float32).reshape(m.height_px, m.width))

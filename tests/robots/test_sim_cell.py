@@ -120,7 +120,7 @@ def test_the_arm_out_of_view_is_left_out_of_the_render_and_the_frame_stays_the_s
     box = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.55, -0.08, None))
     cell = make_cell(objects=[box])
     culled = cell.robot.camera
-    plain = SimCamera(cell.world, cell.world.layout.camera)  # renders every link
+    plain = SimCamera(cell.world, cell.world.layout.camera, static_bodies=())  # every link, one render
     with culled._culling.culled() as hidden:
         pass
     assert len(hidden) >= 6  # at the observation pose the arm is out of view
@@ -134,6 +134,30 @@ def test_the_arm_out_of_view_is_left_out_of_the_render_and_the_frame_stays_the_s
     assert np.array_equal(over_table.depth, plain.capture().depth)
     row, col = over_table.project(np.array([0.45, 0.10, 0.15]))
     assert over_table.depth[int(row), int(col)] < 0.6  # the hand itself, 0.55 m below a 0.70 m camera
+
+
+def test_the_table_and_bins_rendered_once_give_the_same_frames_as_one_render_of_everything(make_cell, kin):
+    from robots.pybullet.camera import SimCamera
+
+    objects = [ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.55, -0.08, None)),
+               ObjectSpec("flat", "box", (0.08, 0.06, 0.025), "blue", (0.45, 0.05, None)),
+               ObjectSpec("can", "cylinder", (0.03, 0.03, 0.08), "green", (0.50, 0.12, None))]
+    cell = make_cell(objects=objects)
+    ours = cell.robot.camera
+    plain = SimCamera(cell.world, cell.world.layout.camera, static_bodies=())
+
+    def same() -> bool:
+        a, b = ours.capture(), plain.capture()
+        return np.array_equal(a.rgb, b.rgb) and np.array_equal(a.depth, b.depth)
+
+    assert same()
+    assert ours._background._rgba is not None  # the table and bins were drawn once, alone
+    can = cell.bodies["can"]
+    pb.resetBasePositionAndOrientation(can, (0.52, 0.0, 0.004), pb.getQuaternionFromEuler((1.5708, 0, 0.4)),
+                                       physicsClientId=cell.world.client)  # lying down, its side just below the top
+    assert same()
+    move_cup_over(cell, kin, (0.45, 0.10), 0.15)  # the arm in view too
+    assert same()
 
 
 def test_a_cell_without_the_arm_meshes_sees_the_same_and_refuses_to_show_the_arm(make_cell, kin):
