@@ -28,7 +28,9 @@ is not this module: it is the one-environment trainer of :mod:`cell.training.pus
 with the latest weights.
 
 Collectors run in local worker processes (:class:`ProcessCollectors`, multiprocessing pipes) or as
-Ray actors (:class:`cell.distributed.RayCollectors`); both play episodes with :func:`play_episode`.
+Ray actors (:class:`cell.distributed.RayCollectors`); both play episodes with
+:func:`cell.training.episodes.play_episode`.  They play the validations too: the validation scenes,
+greedy, with the learner's weights of the moment, N at once.
 """
 
 from __future__ import annotations
@@ -40,7 +42,6 @@ import functools
 import multiprocessing
 import multiprocessing.connection
 import signal
-import time
 import traceback
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -52,12 +53,14 @@ import torch
 
 from cell.envs.push_env import PushToPickEnv
 from cell.errors import UserError
+from cell.training.episodes import EpisodeTask, PlayedEpisode, PlayedPush, play_episode
 from cell.training.prioritised import PrioritisedReplay
 from cell.training.push import PushTrainer, PushTrainingConfig
-from skills.policy.actions import epsilon_greedy
-from skills.policy.dqn import Transition
 from skills.policy.files import load_torch_file
 from skills.policy.qnet import PushQNetwork
+
+__all__ = ["CollectorSettings", "EpisodeTask", "ParallelPushTrainer", "PlayedEpisode", "PlayedPush",
+           "ProcessCollectors", "hand_out", "play_episode", "seed_of", "trainer_class"]
 
 #: Entropy words (after the run's seed) of the seeds of episode k's scene and exploration.
 ENV_STREAM, EXPLORE_STREAM = 2, 3
@@ -70,64 +73,9 @@ W, H = TypeVar("W"), TypeVar("H")  # a collector and the handle of the task it p
 
 
 # -- what a collector does --------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class EpisodeTask:
-    """Episode ``episode`` of the run: reset with ``env_seed``, explore with ``explore_seed`` at
-    ``epsilon``, stop after ``max_transitions`` stored pushes (what is left of the run's steps)."""
-
-    episode: int
-    env_seed: int
-    explore_seed: int
-    epsilon: float
-    max_transitions: int
-
-
-@dataclass(frozen=True)
-class PlayedPush:
-    """One push of an episode: the transition and the environment's info after it (trimmed)."""
-
-    transition: Transition
-    phi: float
-    phi_after: float | None
-    success: bool
-    done: bool
-
-
-@dataclass(frozen=True)
-class PlayedEpisode:
-    """What a collector sends back: the task, its pushes in order, the collector's seconds."""
-
-    task: EpisodeTask
-    pushes: list[PlayedPush]
-    seconds: float
-
-
 def seed_of(seed: int, stream: int, episode: int) -> int:
     """A 31-bit seed for episode ``episode`` of stream ``stream`` of the run seeded with ``seed``."""
     return int(np.random.SeedSequence((seed, stream, episode)).generate_state(1)[0] >> 1)
-
-
-def play_episode(env: PushToPickEnv, network: PushQNetwork | None, task: EpisodeTask) -> PlayedEpisode:
-    """Play ``task`` in ``env`` with ε-greedy pushes on ``network`` (None: every push random, whatever ε)."""
-    started = time.perf_counter()
-    rng = np.random.default_rng(task.explore_seed)
-    observation, info = env.reset(seed=task.env_seed)
-    pushes: list[PlayedPush] = []
-    stored, done = 0, False
-    while not done and stored < task.max_transitions:
-        mask = info["action_mask"]
-        if network is None:
-            q_values, epsilon = np.zeros(mask.shape, np.float32), 1.0
-        else:
-            q_values, epsilon = network.q_values(observation), task.epsilon
-        action = epsilon_greedy(q_values, epsilon, rng, mask)
-        next_observation, reward, terminated, truncated, info = env.step(action)
-        done = terminated or truncated
-        stored += info["phi_after"] is not None
-        pushes.append(PlayedPush(Transition(observation, action, float(reward), next_observation, bool(terminated)),
-                                 float(info["phi"]), info["phi_after"], bool(info["success"]), done))
-        observation = next_observation
-    return PlayedEpisode(task, pushes, time.perf_counter() - started)
 
 
 def weights_of(network: torch.nn.Module) -> Weights:
@@ -286,7 +234,8 @@ class CollectorSettings:
         prioritised: the learner replays by priority (:mod:`cell.training.prioritised`) instead of uniformly.
         round_episodes: episodes per collector in a round (``--round-episodes M``).
         pipeline: the collectors play the next round while the learner learns (``--pipeline``).
-        env_factory: makes a collector's environment (None: the run's scenes, see :func:`default_env_factory`).
+        env_factory: makes a collector's environment, where the validations play too (None: the run's
+            scenes, see :func:`default_env_factory`).
     """
 
     size: int
@@ -415,6 +364,22 @@ class ParallelPushTrainer(PushTrainer):
             self._sent_weights, self._sent_at = weights_of(agent.online), agent.updates
             collectors.set_weights(self._sent_weights)
         return RoundPlan(first, agent.epsilon, self.config.steps - agent.env_steps)
+
+    def _play_validation(self, tasks: list[EpisodeTask]) -> list[PlayedEpisode]:
+        """The validation episodes played by the collectors, N at once, with the learner's weights of now.
+
+        The round in flight (``--pipeline``) ends first, with the weights it was planned with; after
+        the validation the collectors get those back, so the run goes on as if nothing had happened
+        (a validation changes only ``best.pt`` and ``validation.csv``)."""
+        if self._playing is not None:
+            concurrent.futures.wait([self._playing])  # its episodes wait for the learner in the future
+        collectors = self._start_collectors()
+        collectors.set_weights(weights_of(self.agent.online))
+        try:
+            return collectors.play(tasks)
+        finally:
+            if self._sent_weights is not None:
+                collectors.set_weights(self._sent_weights)
 
     def _learn(self) -> float | None:
         """As the parent's, drawing by priority and giving the TD errors back when the replay is prioritised."""

@@ -12,7 +12,8 @@ of Q over the allowed pushes, no exploration) plays ``validation_scenes`` proced
 from seeds no training run uses (:func:`cell.envs.scenes.validation_seeds`, the same scenes every
 time); its score is (success rate, mean removals, fewer operations), compared in that order.  The
 weights that score best so far are kept as ``best.pt`` + ``best.json``, each validation is a row of
-``validation.csv``.  It costs about 10 s of simulation per scene.
+``validation.csv``.  It costs about 10 s of simulation per scene; the one-environment trainer plays
+the scenes one after the other, a run with ``--envs N`` or ``--ray`` on its N collectors at once.
 
 Sample efficiency on two cores:
 
@@ -58,6 +59,7 @@ from cell.envs.push_env import PushToPickEnv
 from cell.envs.scenes import PROCEDURAL_SOURCES, VALIDATION_SEED0, refuse_shipped, validation_seeds
 from cell.errors import UserError
 from cell.training.device import place_agent, resolve_device
+from cell.training.episodes import EpisodeTask, PlayedEpisode, play_episode, validation_task
 from cell.training.revision import source_revision
 from skills.policy.actions import NUM_ACTIONS, NUM_DIRECTIONS
 from skills.policy.dqn import DQNAgent, DQNConfig, Transition, TransitionBatch
@@ -363,11 +365,12 @@ class PushTrainer:
         """Play the validation scenes with the greedy policy; keep the weights as ``best.pt`` if they
         score best so far; returns the validation's row (also appended to ``validation.csv``)."""
         agent, progress = self.agent, self.progress
-        episodes = [self._greedy_episode(seed) for seed in validation_seeds(self.config.validation_scenes)]
+        tasks = [validation_task(i, seed) for i, seed in enumerate(validation_seeds(self.config.validation_scenes))]
+        episodes = self._play_validation(tasks)
         row = {"updates": agent.updates, "pushes": agent.env_steps,
-               "success_rate": round(float(np.mean([e[0] for e in episodes])), 4),
-               "mean_removed": round(float(np.mean([e[1] for e in episodes])), 4),
-               "mean_operations": round(float(np.mean([e[2] for e in episodes])), 4)}
+               "success_rate": round(float(np.mean([e.success for e in episodes])), 4),
+               "mean_removed": round(float(np.mean([e.removed for e in episodes])), 4),
+               "mean_operations": round(float(np.mean([e.operations for e in episodes])), 4)}
         progress.validations.append(row)
         if progress.best is None or validation_score(row) > validation_score(progress.best):
             progress.best = row
@@ -376,17 +379,9 @@ class PushTrainer:
         _write_rows(self.out / "validation.csv", progress.validations, progress.best)
         return row
 
-    def _greedy_episode(self, seed: int) -> tuple[float, int, int]:
-        """(success, removals, operations) of one validation episode: argmax Q among the allowed pushes."""
-        env = self.validation_env
-        observation, info = env.reset(seed=seed)
-        done = False
-        while not done:
-            q_values = self.agent.online.q_values(observation)
-            action = int(np.argmax(np.where(info["action_mask"], q_values, -np.inf)))
-            observation, _, terminated, truncated, info = env.step(action)
-            done = terminated or truncated
-        return float(info["success"]), int(info["removed"]), int(info["operations"])
+    def _play_validation(self, tasks: list[EpisodeTask]) -> list[PlayedEpisode]:
+        """The validation episodes, one after the other in :attr:`validation_env`, with the learner's network."""
+        return [play_episode(self.validation_env, self.agent.online, task) for task in tasks]
 
     def _validation_set(self) -> dict:
         seeds = validation_seeds(self.config.validation_scenes)

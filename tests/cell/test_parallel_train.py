@@ -13,6 +13,7 @@ import pytest
 import torch
 
 from cell.envs.push_env import PushToPickEnv
+from cell.envs.scenes import validation_seeds
 from cell.errors import UserError
 from cell.training.collect import (
     ENV_STREAM,
@@ -24,6 +25,7 @@ from cell.training.collect import (
     seed_of,
     trainer_class,
 )
+from cell.training.episodes import validation_task
 from cell.training.push import PushTrainer, PushTrainingConfig
 
 STAIRCASE = "scenarios/situations/staircase.yaml"
@@ -81,6 +83,43 @@ def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipe
     rows = list(csv.DictReader(logs[0].splitlines()))
     assert {row["episode"] for row in rows} >= {"0", "1", "2", "3"}  # both collectors' episodes, in order
     assert [int(row["episode"]) for row in rows] == sorted(int(row["episode"]) for row in rows)
+
+
+@pytest.mark.slow
+def test_the_collectors_validate_as_the_learner_would_and_the_run_goes_on_unchanged(tmp_path: Path):
+    """A pipelined run that validates every 3 updates learns exactly what it learns without validating;
+    its validations, played by the collectors, score as the one-environment trainer's would."""
+    trainer_type = two_envs(round_episodes=1, pipeline=True)
+    runs = {}
+    for name, every in (("plain", 0), ("validated", 3)):
+        (tmp_path / name).mkdir()
+        runs[name] = trainer_type(dataclasses.replace(tiny_config(), validation_every=every, validation_scenes=2),
+                                  tmp_path / name)
+        try:
+            runs[name].train(show_progress=False)
+        finally:
+            runs[name].close()
+    plain, validated = runs["plain"], runs["validated"]
+    assert (tmp_path / "plain" / "log.csv").read_text() == (tmp_path / "validated" / "log.csv").read_text()
+    for name, tensor in plain.agent.online.state_dict().items():
+        assert torch.equal(tensor, validated.agent.online.state_dict()[name]), name
+    rows = validated.progress.validations
+    assert len(rows) >= 2 and (tmp_path / "validated" / "best.pt").is_file()
+
+    tasks = [validation_task(i, seed) for i, seed in enumerate(validation_seeds(2))]
+    try:
+        ours = validated._play_validation(tasks)  # on the collectors (started again), the final weights
+        serial = PushTrainer(validated.config, tmp_path / "validated", validation_env=QUICK_ENV())
+        serial.agent.online.load_state_dict(validated.agent.online.state_dict())
+        theirs = serial._play_validation(tasks)
+    finally:
+        validated.close()
+        serial.close()
+    assert [(e.success, e.removed, e.operations) for e in ours] == [(e.success, e.removed, e.operations)
+                                                                    for e in theirs]
+    assert rows[-1]["mean_operations"] == np.mean([e.operations for e in ours])
+    assert [[p.transition.action for p in e.pushes] for e in ours] == [[p.transition.action for p in e.pushes]
+                                                                       for e in theirs]
 
 
 def test_an_episode_follows_its_seeds_alone():
