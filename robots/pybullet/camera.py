@@ -105,7 +105,7 @@ class StaticBackground:
     The renderer rasterises without anti-aliasing, shadows or blending, so each pixel holds the
     nearest fragment drawn at it; taking the nearer of two renders is its own depth test, and the
     frame is the same, bit for bit, as one render of everything (tested).  The table's top fills
-    most of the image and is ~75 % of a 640 x 480 render's time: a frame costs ~18 ms instead of ~70.
+    most of the image and was ~75 % of a 640 x 480 render: ~21 ms a frame instead of ~74 (benchmarks/sim.py).
 
     Args:
         client: the PyBullet client.
