@@ -11,6 +11,12 @@ Run from the repository root: ``python benchmarks/policy.py``.  Everything runs 
   random pushes starting inside the image, resets included (each step simulates the push and the
   next capture); ``env_steps_per_s_by_resolution``: the same at 640 x 480 (the scenes' own) and
   at the fast path;
+- ``sim_s_per_step``: simulated seconds per step on the fast path (the arm's motion from one
+  observation pose to the next: to the push, down, the sweep, up and back out of the camera's view);
+  ``physics_ms_per_step``: the wall time of its physics steps (``SimWorld.step``: Bullet's step at
+  240 Hz with the arm's servo and the hand's controllers), ms per step;
+  ``physics_bound_steps_per_s``: 1000 / ``physics_ms_per_step``, the step rate if everything but the
+  physics took no time: the most that cheaper capture, maps, planning or ticking can give;
 - ``env_steps_per_s_parallel``: the fast path with two environments in worker processes
   (:class:`cell.training.collect.ProcessCollectors`, what ``pickcell train-push --envs 2
   --round-episodes 4`` runs: 8 episodes, each to the next free process), pushes of both per second
@@ -27,11 +33,13 @@ The breakdown lines are printed before the JSON line.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import statistics
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +51,7 @@ from cell.cell import Cell  # noqa: E402
 from cell.envs import PUSH_TO_PICK_ID, PushToPickEnv  # noqa: E402
 from cell.profiling import StepProfiler  # noqa: E402
 from cell.training.collect import ENV_STREAM, EpisodeTask, ProcessCollectors, seed_of  # noqa: E402
+from robots.pybullet.world import PHYSICS_HZ, SimWorld  # noqa: E402
 from skills.perception.phi import evaluate_phi  # noqa: E402
 from skills.policy.patch import extract_patch  # noqa: E402
 from skills.workspace import workspace_mask  # noqa: E402
@@ -82,20 +91,47 @@ def qnet_and_decision_ms(repeats: int = 30) -> tuple[float, float]:
         return qnet, _median_ms(decide, repeats)
 
 
-def env_steps_per_s(steps: int = 40, resolution: tuple[int, int] | None = FAST_RESOLUTION) -> float:
-    """Pushes per second of one environment deciding at ``resolution`` (None: the scenes' own)."""
+@contextlib.contextmanager
+def physics_clock() -> Iterator[dict[str, float]]:
+    """While inside: the wall time (``seconds``) and the number (``steps``) of every physics step
+    (:meth:`SimWorld.step`: the simulator's step with the arm's servo and the hand's controllers) of
+    every simulated cell of this process."""
+    spent = {"seconds": 0.0, "steps": 0}
+    step = SimWorld.step
+
+    def timed(world: SimWorld) -> None:
+        start = time.perf_counter()
+        step(world)
+        spent["seconds"] += time.perf_counter() - start
+        spent["steps"] += 1
+
+    SimWorld.step = timed
+    try:
+        yield spent
+    finally:
+        SimWorld.step = step
+
+
+def env_steps(steps: int = 40, resolution: tuple[int, int] | None = FAST_RESOLUTION) -> dict[str, float]:
+    """One environment deciding at ``resolution`` (None: the scenes' own) for ``steps`` random
+    pushes: ``per_s`` (pushes per second), ``physics_ms`` (the wall time of its physics steps per
+    push, ms) and ``sim_s`` (the simulated time per push, s: the arm's motion from one observation
+    pose to the next)."""
     import gymnasium as gym
 
     env = gym.make(PUSH_TO_PICK_ID, scenes="mixed", resolution=resolution)
     rng = np.random.default_rng(0)
     try:
-        start = time.perf_counter()
-        _, info = env.reset(seed=0)
-        for _ in range(steps):
-            _, _, terminated, truncated, info = env.step(int(rng.choice(np.flatnonzero(info["action_mask"]))))
-            if terminated or truncated:
-                _, info = env.reset()
-        return steps / (time.perf_counter() - start)
+        with physics_clock() as physics:
+            start = time.perf_counter()
+            _, info = env.reset(seed=0)
+            for _ in range(steps):
+                _, _, terminated, truncated, info = env.step(int(rng.choice(np.flatnonzero(info["action_mask"]))))
+                if terminated or truncated:
+                    _, info = env.reset()
+            wall = time.perf_counter() - start
+        return {"per_s": steps / wall, "physics_ms": physics["seconds"] / steps * 1e3,
+                "sim_s": physics["steps"] / PHYSICS_HZ / steps}
     finally:
         env.close()
 
@@ -183,11 +219,13 @@ def main() -> None:
     fractions, step_ms = step_breakdown()
     for stage, share in fractions.items():
         print(f"{stage:12s} {share:6.1%}  {share * step_ms:7.1f} ms")
-    by_resolution = {"640x480": round(env_steps_per_s(resolution=None), 2),
-                     "x".join(map(str, FAST_RESOLUTION)): round(env_steps_per_s(), 2)}
+    full, fast = env_steps(resolution=None), env_steps()
+    by_resolution = {"640x480": round(full["per_s"], 2), "x".join(map(str, FAST_RESOLUTION)): round(fast["per_s"], 2)}
     result = {"qnet_ms": round(qnet, 2), "decision_ms": round(decision, 1),
               "env_steps_per_s": by_resolution["x".join(map(str, FAST_RESOLUTION))],
               "env_steps_per_s_by_resolution": by_resolution,
+              "sim_s_per_step": round(fast["sim_s"], 3), "physics_ms_per_step": round(fast["physics_ms"], 1),
+              "physics_bound_steps_per_s": round(1e3 / fast["physics_ms"], 2),
               "env_steps_per_s_parallel": round(env_steps_per_s_parallel(), 2),
               "step_ms": round(step_ms, 1), "step_breakdown": fractions,
               "capture_ms_by_resolution": capture_ms_by_resolution()}

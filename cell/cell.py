@@ -236,7 +236,7 @@ class Cell:
         if not self._attention or self._serve():
             self._ticking = True
             try:
-                self.tree.tick()
+                self._tick_tree()
             finally:
                 self._ticking = False
             status = self.root.status
@@ -251,6 +251,18 @@ class Cell:
             self._halt(f"simulated time limit of {self.max_sim_seconds:.0f} s reached")
         self._wall += time.perf_counter() - start
         return self.root.status
+
+    def _tick_tree(self) -> None:
+        """One tick of the tree: ``BehaviourTree.tick()``, without its walk over every node for
+        visitors when the tree has none (py_trees walks all of them each tick, visitors or not; for
+        the paper's tree of 130 nodes ticked 50 times a simulated second, a few per cent of a push)."""
+        tree = self.tree
+        if tree.visitors or tree.pre_tick_handlers or tree.post_tick_handlers:
+            tree.tick()
+            return
+        for _ in tree.root.tick():
+            pass
+        tree.count += 1
 
     @property
     def sim(self):

@@ -124,6 +124,23 @@ class JointTrajectory:
         q, v, _ = self.state(t)
         return q, v
 
+    def samples(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(positions (K, dof) rad, velocities (K, dof) rad/s) at each of the K times ``t`` (s), the
+        values :meth:`sample` gives at each, bit for bit (the same interpolation, on every row at once)."""
+        t = np.asarray(t, float)
+        q = np.empty((len(t), self.positions.shape[1]))
+        v = np.empty_like(q)
+        before, after = t <= self.times[0], t >= self.times[-1]
+        q[after], v[after] = self.positions[-1], 0.0
+        q[before], v[before] = self.positions[0], self.velocities[0]
+        inside = ~(before | after)
+        ti = t[inside]
+        i = np.searchsorted(self.times, ti, side="right") - 1
+        a = ((ti - self.times[i]) / (self.times[i + 1] - self.times[i]))[:, None]
+        q[inside] = (1 - a) * self.positions[i] + a * self.positions[i + 1]
+        v[inside] = (1 - a) * self.velocities[i] + a * self.velocities[i + 1]
+        return q, v
+
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Linearly interpolated (positions rad, velocities rad/s, accelerations rad/s^2) at ``t``
         seconds; before the start the first sample, after the end the last position at rest."""

@@ -28,8 +28,13 @@ class SimArm:
         self._trajectory: JointTrajectory | None = None
         self._motion: DeviceMotion | None = None
         self._t0 = 0.0
+        self._first_step = 0  # the world's step count when the trajectory started
+        self._reference: tuple[np.ndarray, np.ndarray] | None = None  # the trajectory at each physics step
         self._hold = self.joint_positions()
         self._hold_velocity = np.zeros(len(joint_indices))
+        self._hold_sent = False  # the motors hold _hold already (a motor keeps its last command)
+        self._gains = {"forces": UR5_EFFORT.tolist(), "positionGains": [0.3] * len(joint_indices),
+                       "velocityGains": [1.0] * len(joint_indices)}
         world.on_pre_step(self._servo)
 
     @property
@@ -51,6 +56,7 @@ class SimArm:
         self._abort(MotionStatus.CANCELLED, "arm reset")
         self._hold = np.asarray(q, float).copy()
         self._hold_velocity = np.zeros(len(self._joints))
+        self._hold_sent = False
 
     def follow(self, trajectory: JointTrajectory) -> DeviceMotion:
         if trajectory.positions.shape[1] != len(self._joints):
@@ -60,6 +66,8 @@ class SimArm:
         self._abort(MotionStatus.CANCELLED, "replaced by a new trajectory")
         self._trajectory = trajectory
         self._t0 = self._world.now()
+        self._first_step = self._world.step_count
+        self._reference = None
         self._motion = DeviceMotion(on_cancel=self.stop)
         return self._motion
 
@@ -67,6 +75,7 @@ class SimArm:
         self._abort(MotionStatus.CANCELLED, "stopped")
         self._hold = self.joint_positions()
         self._hold_velocity[:] = 0.0
+        self._hold_sent = False
 
     def servo(self, q: np.ndarray, qd: np.ndarray) -> None:
         """Stream a joint set-point: hold ``q`` (rad) with the velocity feed-forward ``qd`` (rad/s)
@@ -79,6 +88,7 @@ class SimArm:
             self._abort(MotionStatus.CANCELLED, "replaced by a streamed set-point")
         self._hold = np.asarray(q, float).copy()
         self._hold_velocity = np.asarray(qd, float).copy()
+        self._hold_sent = False
 
     def _abort(self, status: MotionStatus, message: str) -> None:
         if self._motion is not None:
@@ -88,23 +98,33 @@ class SimArm:
 
     def _servo(self) -> None:
         if self._trajectory is None:
+            if self._hold_sent:
+                return
             q_ref, v_ref = self._hold, self._hold_velocity
         else:
+            k = self._world.step_count - self._first_step
+            q_ref, v_ref = self._sample_step(k)
             t = self._world.now() - self._t0
-            q_ref, v_ref = self._trajectory.sample(t)
             if t >= self._trajectory.duration:
                 self._check_arrival(q_ref, t - self._trajectory.duration)
-        pb.setJointMotorControlArray(
-            self._body,
-            self._joints,
-            pb.POSITION_CONTROL,
-            targetPositions=q_ref,
-            targetVelocities=v_ref,
-            forces=UR5_EFFORT,
-            positionGains=[0.3] * len(self._joints),
-            velocityGains=[1.0] * len(self._joints),
-            physicsClientId=self._world.client,
-        )
+        pb.setJointMotorControlArray(self._body, self._joints, pb.POSITION_CONTROL, targetPositions=q_ref,
+                                     targetVelocities=v_ref, physicsClientId=self._world.client, **self._gains)
+        if self._trajectory is None:
+            self._hold_sent = True  # arrived during this step: what was just sent is the hold
+
+    def _sample_step(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The trajectory's set-point at the ``k``-th physics step since it started: what
+        ``trajectory.sample(now - t0)`` gives, bit for bit, sampled for every step of the trajectory at
+        once when it starts (one interpolation per step otherwise costs more than a third of a step's
+        control time); past its end, the last sample at rest."""
+        if self._reference is None:
+            count = int(np.ceil(self._trajectory.duration / self._world.dt)) + 2
+            steps = np.arange(self._first_step, self._first_step + count, dtype=float)
+            self._reference = self._trajectory.samples(steps * self._world.dt - self._t0)
+        q, v = self._reference
+        if k >= len(q):
+            k = len(q) - 1  # after the end: the last sample at rest, as at every step past it
+        return q[k], v[k]
 
     def _check_arrival(self, q_goal: np.ndarray, overtime: float) -> None:
         error = float(np.max(np.abs(self.joint_positions() - q_goal)))
@@ -118,5 +138,6 @@ class SimArm:
             return
         self._hold = q_goal
         self._hold_velocity = np.zeros(len(self._joints))
+        self._hold_sent = False
         self._trajectory = None
         self._motion = None

@@ -55,6 +55,11 @@ class SimWorld:
         """Simulated seconds since the world was made."""
         return self._steps * self.dt
 
+    @property
+    def step_count(self) -> int:
+        """Physics steps taken since the world was made (``now() == step_count * dt``)."""
+        return self._steps
+
     def advance(self, dt: float) -> None:
         """Step physics for ``dt`` seconds: whole 1/240 s steps, carrying the remainder to the next
         call, so that 50 calls of 0.02 s are exactly 240 steps."""

@@ -242,3 +242,17 @@ def test_goals_from_values_and_their_errors():
 def test_a_bad_goal_is_a_user_error_naming_the_scenario():
     with pytest.raises(UserError, match=r"<two objects>: goal objects must be a positive whole number"):
         Cell(scene(), goal={"objects": 0})
+
+
+def test_visitors_and_tick_handlers_added_to_the_tree_see_every_tick():
+    with Cell(scene()) as cell:
+        snapshot = py_trees.visitors.SnapshotVisitor()
+        handled = []
+        cell.tick()  # no visitors yet: ticked without py_trees' walk over the nodes
+        cell.tree.visitors.append(snapshot)
+        cell.tree.add_post_tick_handler(lambda tree: handled.append(tree.count))
+        for _ in range(3):
+            cell.tick()
+        assert cell.tree.count == 4 and handled == [1, 2, 3]  # handlers run before the count goes up
+        assert cell.root.id in snapshot.visited, "the visitor saw this tick's nodes"
+        assert len(snapshot.visited) > 3

@@ -87,6 +87,35 @@ def test_hand_joints_move_within_limits(make_cell):
     assert left == pytest.approx(right, abs=1e-3)
 
 
+def test_the_arm_is_sent_the_trajectory_sample_of_each_physics_step_and_a_hold_once(make_cell, kin, monkeypatch):
+    cell = make_cell()
+    q0 = cell.arm.joint_positions()
+    trajectory = plan_joint_move(q0, q0 + np.array([0.3, -0.2, 0.25, 0.1, -0.3, 0.4]), MotionLimits(),
+                                 cell.robot.control_period)
+    sent = []
+    command = pb.setJointMotorControlArray
+
+    def recording(body, joints, mode, **kwargs):
+        sent.append((cell.world.now(), np.asarray(kwargs["targetPositions"], float).copy(),
+                     np.asarray(kwargs["targetVelocities"], float).copy()))
+        return command(body, joints, mode, **kwargs)
+
+    monkeypatch.setattr(pb, "setJointMotorControlArray", recording)
+    t0 = cell.world.now()
+    motion = run_until_done(cell, cell.arm.follow(trajectory))
+    assert motion.status is MotionStatus.SUCCEEDED, motion.message
+    following = [s for s in sent if s[0] - t0 <= trajectory.duration]
+    assert len(following) >= int(trajectory.duration * 240)  # every physics step of the trajectory
+    for now, q, v in following:
+        q_ref, v_ref = trajectory.sample(now - t0)
+        assert np.array_equal(q, q_ref) and np.array_equal(v, v_ref), f"at {now - t0:.4f} s"
+    arrived = sent[-1][0]
+    cell.world.advance(0.5)  # arrived: the motors hold the goal they were last sent, nothing more is sent
+    assert sent[-1][0] == arrived
+    assert np.array_equal(sent[-1][1], trajectory.positions[-1]) and not sent[-1][2].any()
+    np.testing.assert_allclose(cell.arm.joint_positions(), trajectory.positions[-1], atol=2e-3)
+
+
 def test_depth_deprojects_to_the_table_height(make_cell):
     cell = make_cell()
     frame = cell.robot.camera.capture()
