@@ -85,7 +85,8 @@ def play_episode(env: PushToPickEnv, network: PushQNetwork | None, task: Episode
         next_observation, reward, terminated, truncated, info = env.step(action)
         done = terminated or truncated
         stored += info["phi_after"] is not None
-        pushes.append(PlayedPush(Transition(observation, action, float(reward), next_observation, bool(terminated)),
+        pushes.append(PlayedPush(Transition(observation, action, float(reward), next_observation, bool(terminated),
+                                            info["action_mask"]),
                                  float(info["phi"]), info["phi_after"], bool(info["success"]), done))
         observation = next_observation
     return PlayedEpisode(task, pushes, time.perf_counter() - started, int(info["removed"]), int(info["operations"]))

@@ -59,7 +59,7 @@ class PrioritisedReplay(ReplayBuffer):
         idx = self.rng.choice(self._size, size=batch_size, p=probabilities)
         weights = (self._size * probabilities[idx]) ** -self.beta
         self.last_indices, self.last_weights = idx, (weights / weights.max()).astype(np.float32)
-        return TransitionBatch(**{name: getattr(self, name)[idx] for name in self._ARRAYS})
+        return self._batch(idx)
 
     def update_priorities(self, indices: np.ndarray, td_errors: np.ndarray) -> None:
         """The new priorities of the slots ``indices``: their absolute TD errors plus epsilon."""

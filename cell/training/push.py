@@ -177,13 +177,18 @@ class Symmetries:
         chosen = self.rng.integers(8, size=len(batch.actions))
         observations, next_observations = batch.observations.copy(), batch.next_observations.copy()
         actions = batch.actions.copy()
+        allowed = None if batch.next_allowed is None else batch.next_allowed.copy()
         for symmetry in np.unique(chosen):
             rows = chosen == symmetry
             observations[rows] = _turn(batch.observations[rows], symmetry)
             next_observations[rows] = _turn(batch.next_observations[rows], symmetry)
             actions[rows] = self.tables[symmetry, batch.actions[rows]]
+            if allowed is not None:  # action a of the patch is action tables[s, a] of the turned one
+                turned = np.empty_like(allowed[rows])
+                turned[:, self.tables[symmetry]] = batch.next_allowed[rows]
+                allowed[rows] = turned
         return dataclasses.replace(batch, observations=observations, actions=actions,
-                                   next_observations=next_observations)
+                                   next_observations=next_observations, next_allowed=allowed)
 
 
 # -- the run -------------------------------------------------------------------------------------------------
@@ -400,8 +405,8 @@ class PushTrainer:
             next_observation, reward, terminated, truncated, info = self.env.step(action)
             done = terminated or truncated
             episode_return += reward
-            self._learn_from_push(log, bar, Transition(observation, action, reward, next_observation, terminated),
-                                  info, done)
+            self._learn_from_push(log, bar, Transition(observation, action, reward, next_observation, terminated,
+                                                       info["action_mask"]), info, done)
             observation = next_observation
         self._end_episode(done, episode_return, info)
 

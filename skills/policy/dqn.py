@@ -206,7 +206,11 @@ class DQNAgent:
 
     def td_loss(self, batch: TransitionBatch, weights: np.ndarray | None = None) -> torch.Tensor:
         """Huber loss between Q(s, a) and r + gamma * (1 - done) * max_a' Q_target(s', a'), the mean
-        over the batch (weighted by ``weights`` when given)."""
+        over the batch (weighted by ``weights`` when given).
+
+        The maximum runs over the actions allowed in s' (``batch.next_allowed``; every action where
+        it is None or allows none): the network learns only those, and the maximum of 8192 outputs
+        that were never trained would be noise that only grows the target."""
         device = next(self.online.parameters()).device  # the batch goes where the networks are
 
         def tensor(array: np.ndarray) -> torch.Tensor:
@@ -215,7 +219,12 @@ class DQNAgent:
         actions = tensor(batch.actions)[:, None]
         q_taken = self.online(tensor(batch.observations)).flatten(1).gather(1, actions)[:, 0]
         with torch.no_grad():
-            next_best = self.target(tensor(batch.next_observations)).flatten(1).amax(1)
+            next_q = self.target(tensor(batch.next_observations)).flatten(1)
+            next_best = next_q.amax(1)
+            if batch.next_allowed is not None:
+                allowed = tensor(batch.next_allowed)
+                masked_best = next_q.masked_fill(~allowed, float("-inf")).amax(1)
+                next_best = torch.where(allowed.any(1), masked_best, next_best)
             not_done = 1.0 - tensor(batch.dones).float()
             td_target = tensor(batch.rewards) + self.config.gamma * not_done * next_best
         self.last_td_errors = (q_taken - td_target).detach().abs().cpu().numpy()

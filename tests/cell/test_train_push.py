@@ -11,11 +11,19 @@ import numpy as np
 import torch
 
 from cell.envs.push_env import PushToPickEnv
-from cell.training.push import PushTrainer, PushTrainingConfig, _turn, symmetry_tables, validation_score
+from cell.training.push import (
+    PushTrainer,
+    PushTrainingConfig,
+    Symmetries,
+    _turn,
+    symmetry_tables,
+    validation_score,
+)
 from cell.training.revision import source_revision
 from robots.layout import CameraMount
 from skills.policy.actions import push_vector_image
 from skills.policy.qnet import load_weights
+from skills.policy.replay import TransitionBatch
 
 STAIRCASE = "scenarios/situations/staircase.yaml"
 
@@ -34,6 +42,20 @@ def test_symmetries_turn_the_push_with_the_patch():
             assert np.argwhere(_turn(start, symmetry))[0].tolist() == list(divmod(turned % 1024, 32))
             assert np.argwhere(_turn(_arrow(direction, camera), symmetry)).tolist() == np.argwhere(
                 _arrow(turned // 1024, camera)).tolist()
+
+
+def test_symmetries_turn_the_next_allowed_actions_with_the_next_patch():
+    """A push allowed next stays allowed as the push it becomes in the turned patch."""
+    rng = np.random.default_rng(0)
+    actions = rng.integers(8192, size=64)
+    allowed = np.zeros((64, 8192), bool)
+    allowed[np.arange(64), actions] = True  # each row allows the action it took, only
+    batch = TransitionBatch(rng.random((64, 5, 32, 32), dtype=np.float32), actions, np.ones(64, np.float32),
+                            rng.random((64, 5, 32, 32), dtype=np.float32), np.zeros(64, bool), allowed)
+    turned = Symmetries(np.random.SeedSequence(1)).apply(batch)
+    assert not np.array_equal(turned.actions, actions), "some rows were turned"
+    assert np.array_equal(np.argmax(turned.next_allowed, axis=1), turned.actions)
+    assert turned.next_allowed.sum() == 64
 
 
 def _arrow(direction: int, world_T_camera: np.ndarray) -> np.ndarray:

@@ -86,6 +86,24 @@ def test_replay_buffer_state_round_trip_samples_the_same():
         ReplayBuffer(4, OBS_SHAPE, seed=0).load_state_dict(buffer.state_dict())
 
 
+def test_the_replay_keeps_the_next_allowed_actions_and_an_older_state_allows_every_action():
+    buffer = ReplayBuffer(8, OBS_SHAPE, seed=1)
+    rng = np.random.default_rng(3)
+    masks = rng.random((5, 8192)) < 0.1
+    for t, mask in zip(transitions(1, 5), masks, strict=True):
+        buffer.add(dataclasses.replace(t, next_allowed=mask))
+    buffer.add(transitions(2, 1)[0])  # no mask: every action allowed
+    batch = buffer._batch(np.arange(6))
+    assert np.array_equal(batch.next_allowed[:5], masks) and batch.next_allowed[5].all()
+    state = copy.deepcopy(buffer.state_dict())
+    del state["next_allowed_bits"]  # a checkpoint written before the masks were kept
+    restored = ReplayBuffer(8, OBS_SHAPE, seed=99)
+    restored.load_state_dict(state)
+    assert restored._batch(np.arange(6)).next_allowed.all()
+    with pytest.raises(ValueError, match="next_allowed has shape"):
+        buffer.add(dataclasses.replace(transitions(3, 1)[0], next_allowed=np.ones(10, bool)))
+
+
 def test_schedules_follow_the_paper_range():
     config = DQNConfig(epsilon_decay_steps=100, learning_rate_decay_updates=200)
     assert [config.epsilon_at(s) for s in (0, 50, 100, 10_000)] == pytest.approx([1.0, 0.6, 0.2, 0.2])
@@ -198,3 +216,21 @@ def test_bad_checkpoints_give_clear_errors(tmp_path):
     torch.save(state, path)
     with pytest.raises(PolicyFileError, match="damaged DQN checkpoint.*replay"):
         load_checkpoint(path)
+
+
+def test_the_target_maximum_runs_over_the_actions_allowed_next():
+    agent = DQNAgent(SMALL, seed=0)
+    batch = batch_of(transitions(2, 6))
+    rng = np.random.default_rng(4)
+    allowed = rng.random((6, 8192)) < 0.01
+    allowed[5] = False  # allows nothing: the maximum over every action
+    masked = dataclasses.replace(batch, next_allowed=allowed)
+    with torch.no_grad():
+        q = agent.online(torch.from_numpy(batch.observations)).flatten(1).numpy()
+        next_q = agent.target(torch.from_numpy(batch.next_observations)).flatten(1).numpy()
+    best = np.array([next_q[i][allowed[i]].max() if allowed[i].any() else next_q[i].max() for i in range(6)])
+    assert (best[:5] < next_q[:5].max(1)).all(), "the allowed actions' maximum is below the unmasked one"
+    taken = q[np.arange(6), batch.actions]
+    error = np.abs(taken - (batch.rewards + 0.6 * np.where(batch.dones, 0.0, best)))
+    huber = np.where(error < 1.0, 0.5 * error**2, error - 0.5).mean()
+    assert agent.td_loss(masked).item() == pytest.approx(huber, rel=1e-5)
