@@ -120,8 +120,15 @@ def push_height_over(frame: RGBDFrame, xy: np.ndarray, radius: float = LANDING_R
     land on top of it plus LANDING_CLEARANCE instead of crashing into it (:func:`sweep_height`).
     """
     points = frame.point_cloud()
-    near = np.linalg.norm(points[..., :2] - np.asarray(xy)[:2], axis=-1) < radius
-    heights = points[..., 2][near]
+    centre = np.asarray(xy, float)[:2]
+    # the square around the circle first (a margin of 1e-9 so that rounding never leaves out a point
+    # the circle holds), then the circle on those few points: the same points as the circle on all
+    reach = radius * (1 + 1e-9)
+    with np.errstate(invalid="ignore"):
+        square = (np.abs(points[..., 0] - centre[0]) < reach) & (np.abs(points[..., 1] - centre[1]) < reach)
+    candidates = points[square]
+    near = np.linalg.norm(candidates[:, :2] - centre, axis=-1) < radius
+    heights = candidates[near, 2]
     heights = heights[np.isfinite(heights)]
     return float(sweep_height(heights.max() if heights.size else 0.0))
 

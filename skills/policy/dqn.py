@@ -4,7 +4,9 @@ Paper, "Training details": RMSProp with momentum 0.9 and a learning rate decayin
 2.5e-4, discount gamma = 0.6, exploration epsilon from 1.0 down to 0.2.  The paper does not say
 how the two decay; here both are linear over a configurable number of steps, then constant.
 Rewards are the paper's +1 / -1 (Phi improved by more than delta or not); the learner takes
-whatever the environment gives.
+whatever the environment gives.  The TD target's maximum over the next observation's actions runs
+over those the environment allows there (each transition's ``next_allowed``: the pushes worth
+making, the only actions the network is ever trained on), not over all 8192 outputs.
 
 Counting: ``env_steps`` counts observed transitions (epsilon follows it), ``updates`` counts
 gradient steps (the learning rate and the target network sync follow it).

@@ -17,7 +17,16 @@ from skills.grasp import (
 )
 from skills.kinematics import Kinematics
 from skills.motion import ArmMotions, pose
-from skills.push import PushRefused, PushSkill, plan_push
+from skills.push import (
+    LANDING_CLEARANCE,
+    LANDING_RADIUS,
+    PUSH_HEIGHT,
+    PushRefused,
+    PushSkill,
+    plan_push,
+    push_height_over,
+    sweep_height,
+)
 from skills.steps import StepStatus, run_steps
 from skills.trajectory import MotionLimits
 
@@ -168,6 +177,22 @@ def test_push_moves_a_box_along_the_commanded_direction(make_cell, kin, directio
     across = abs(float(moved @ np.array([-u[1], u[0]])))
     assert 0.05 < along < 0.12
     assert across < 0.02
+
+
+def test_the_sweep_clears_the_tallest_point_within_the_landing_radius(make_cell):
+    """push_height_over: the tallest point of the frame within LANDING_RADIUS of the landing point
+    (the whole point cloud searched), plus the clearance, within the sweep's bounds."""
+    cell = make_cell(objects=[BOX])
+    frame = cell.robot.camera.capture()
+    points = frame.point_cloud()
+    for xy in ([0.5, 0.0], [0.5 + 0.025 + LANDING_RADIUS * 0.99, 0.0], [0.5 + 0.025 + LANDING_RADIUS * 1.01, 0.0],
+               [0.3, 0.2], [0.5, 0.045]):
+        near = np.linalg.norm(points[..., :2] - np.array(xy), axis=-1) < LANDING_RADIUS
+        heights = points[..., 2][near & np.isfinite(points[..., 2])]
+        expected = float(sweep_height(heights.max() if heights.size else 0.0))
+        assert push_height_over(frame, np.array(xy)) == expected, xy
+    assert push_height_over(frame, np.array([0.5, 0.0])) == pytest.approx(0.05 + LANDING_CLEARANCE, abs=1e-3)
+    assert push_height_over(frame, np.array([0.3, 0.2])) == PUSH_HEIGHT  # bare table
 
 
 def test_push_is_clipped_to_the_workspace_or_refused(make_cell):
