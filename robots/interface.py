@@ -124,36 +124,28 @@ class JointTrajectory:
         q, v, _ = self.state(t)
         return q, v
 
-    def samples(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(positions (K, dof) rad, velocities (K, dof) rad/s) at each of the K times ``t`` (s), the
-        values :meth:`sample` gives at each, bit for bit (the same interpolation, on every row at once)."""
+    def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Linearly interpolated (positions rad, velocities rad/s, accelerations rad/s^2) at ``t``
+        seconds; before the start the first sample, after the end the last position at rest."""
+        q, v, acc = self.states(np.array([t], float))
+        return q[0], v[0], acc[0]
+
+    def states(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`state` at each of the K times ``t`` (s), on every row at once: (positions,
+        velocities, accelerations), each (K, dof)."""
         t = np.asarray(t, float)
         q = np.empty((len(t), self.positions.shape[1]))
-        v = np.empty_like(q)
+        v, acc = np.empty_like(q), np.empty_like(q)
         before, after = t <= self.times[0], t >= self.times[-1]
-        q[after], v[after] = self.positions[-1], 0.0
-        q[before], v[before] = self.positions[0], self.velocities[0]
+        q[after], v[after], acc[after] = self.positions[-1], 0.0, 0.0
+        q[before], v[before], acc[before] = self.positions[0], self.velocities[0], self.accelerations[0]
         inside = ~(before | after)
         ti = t[inside]
         i = np.searchsorted(self.times, ti, side="right") - 1
         a = ((ti - self.times[i]) / (self.times[i + 1] - self.times[i]))[:, None]
         q[inside] = (1 - a) * self.positions[i] + a * self.positions[i + 1]
         v[inside] = (1 - a) * self.velocities[i] + a * self.velocities[i + 1]
-        return q, v
-
-    def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Linearly interpolated (positions rad, velocities rad/s, accelerations rad/s^2) at ``t``
-        seconds; before the start the first sample, after the end the last position at rest."""
-        if t <= self.times[0]:
-            return self.positions[0].copy(), self.velocities[0].copy(), self.accelerations[0].copy()
-        if t >= self.times[-1]:
-            rest = np.zeros_like(self.velocities[-1])
-            return self.positions[-1].copy(), rest, rest.copy()
-        i = int(np.searchsorted(self.times, t, side="right")) - 1
-        a = (t - self.times[i]) / (self.times[i + 1] - self.times[i])
-        q = (1 - a) * self.positions[i] + a * self.positions[i + 1]
-        v = (1 - a) * self.velocities[i] + a * self.velocities[i + 1]
-        acc = (1 - a) * self.accelerations[i] + a * self.accelerations[i + 1]
+        acc[inside] = (1 - a) * self.accelerations[i] + a * self.accelerations[i + 1]
         return q, v, acc
 
 

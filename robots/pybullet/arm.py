@@ -27,7 +27,6 @@ class SimArm:
         self._names = names
         self._trajectory: JointTrajectory | None = None
         self._motion: DeviceMotion | None = None
-        self._t0 = 0.0
         self._first_step = 0  # the world's step count when the trajectory started
         self._reference: tuple[np.ndarray, np.ndarray] | None = None  # the trajectory at each physics step
         self._hold = self.joint_positions()
@@ -65,7 +64,6 @@ class SimArm:
             )
         self._abort(MotionStatus.CANCELLED, "replaced by a new trajectory")
         self._trajectory = trajectory
-        self._t0 = self._world.now()
         self._first_step = self._world.step_count
         self._reference = None
         self._motion = DeviceMotion(on_cancel=self.stop)
@@ -104,27 +102,31 @@ class SimArm:
         else:
             k = self._world.step_count - self._first_step
             q_ref, v_ref = self._sample_step(k)
-            t = self._world.now() - self._t0
+            t = self._world.now() - self._started_at()
             if t >= self._trajectory.duration:
                 self._check_arrival(q_ref, t - self._trajectory.duration)
         pb.setJointMotorControlArray(self._body, self._joints, pb.POSITION_CONTROL, targetPositions=q_ref,
                                      targetVelocities=v_ref, physicsClientId=self._world.client, **self._gains)
         if self._trajectory is None:
-            self._hold_sent = True  # arrived during this step: what was just sent is the hold
+            self._hold_sent = True  # the hold, or the trajectory's last sample on arriving: the goal at rest
 
     def _sample_step(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """The trajectory's set-point at the ``k``-th physics step since it started: what
-        ``trajectory.sample(now - t0)`` gives, bit for bit, sampled for every step of the trajectory at
+        ``trajectory.sample(now - start)`` gives, bit for bit, sampled for every step of the trajectory at
         once when it starts (one interpolation per step otherwise costs more than a third of a step's
         control time); past its end, the last sample at rest."""
         if self._reference is None:
             count = int(np.ceil(self._trajectory.duration / self._world.dt)) + 2
             steps = np.arange(self._first_step, self._first_step + count, dtype=float)
-            self._reference = self._trajectory.samples(steps * self._world.dt - self._t0)
+            self._reference = self._trajectory.states(steps * self._world.dt - self._started_at())[:2]
         q, v = self._reference
         if k >= len(q):
             k = len(q) - 1  # after the end: the last sample at rest, as at every step past it
         return q[k], v[k]
+
+    def _started_at(self) -> float:
+        """Simulated time the trajectory started, s (``world.now()`` then)."""
+        return self._first_step * self._world.dt
 
     def _check_arrival(self, q_goal: np.ndarray, overtime: float) -> None:
         error = float(np.max(np.abs(self.joint_positions() - q_goal)))
