@@ -110,6 +110,7 @@ class Perception:
     sigma_mode: str = default("perception.phi.sigma")
     gaussian: str = default("perception.phi.gaussian")
     region_level: float = default("perception.phi.region_level")
+    peak_tie: float = default("perception.phi.peak_tie")
     phi_variant: str = default("perception.phi.variant")
     weights: Weights = field(default_factory=Weights)
 
@@ -120,7 +121,8 @@ class Perception:
         lambda_f, lambda_d, lambda_v = self.phi_weights
         return PhiConfig(lambda_f=lambda_f, lambda_d=lambda_d, lambda_v=lambda_v, threshold=self.phi_threshold,
                          sigma_mode=self.sigma_mode, gaussian=self.gaussian,  # type: ignore[arg-type]
-                         region_level=self.region_level, variant=self.phi_variant)  # type: ignore[arg-type]
+                         region_level=self.region_level, peak_tie=self.peak_tie,
+                         variant=self.phi_variant)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -515,7 +517,7 @@ def _read_perception(node: Node) -> Perception:
     return Perception(
         affordance=node.get("affordance"), phi_weights=weights, phi_threshold=read["threshold"],
         sigma_mode=read["sigma"], gaussian=read["gaussian"], region_level=read["region_level"],
-        phi_variant=read["variant"],
+        peak_tie=read["peak_tie"], phi_variant=read["variant"],
         weights=Weights(**node.section("weights").values()),
     )
 

@@ -2,7 +2,11 @@
 
 Φ = λ_f·Φ_f·Φ_b + λ_d·Φ_d + λ_v·v_M judges whether the best suction point of a map is worth trying:
 
-* v_M, p_M: the map's maximum and where it is, p_M = argmax (first in row-major order on ties).
+* v_M, p_M: the map's maximum and where it is.  p_M = argmax where one face stands out; where
+  several peak within ``peak_tie`` of v_M (the analytic map scores every flat, upright face ~1, and
+  which of them is the argmax is float rounding), the near-top plateau nearest the middle of the
+  view wins, at the pixel nearest its centroid (:func:`choose_peak`): a choice that turns on
+  where the faces are, not on rounding or on the camera's resolution.
 * The region: the map binarised at ``region_level``·v_M; the 8-connected component holding p_M.
 * Φ_f = exp(-σ) (flatness): a 2D Gaussian ŝ is fitted to the values s of the region's pixels, and σ
   measures the relative deviation e = (ŝ - s)/v_M over every pixel of the region's box (m rows x n
@@ -110,6 +114,13 @@ class PhiConfig:
         peak_floor: lowest value an other peak may have.
         peak_dip: how far below the lower of two peaks in the same region the map must dip on the
             segment between them for them to count as separate peaks.
+        peak_tie: the fraction of v_M within which peaks tie for p_M (:func:`choose_peak`); 0: the
+            plain argmax, first in row-major order on exact ties.  0.1: a face that scores 0.9999 at
+            640 x 480 scores down to ~0.94 at 320 x 240 (the normals' stencil is pixels wide), so a
+            narrower tie still lets the resolution pick the face (``benchmarks/resolution.py``: the
+            same lift point in 60 / 68 / 89 % of maps at 0.01 / 0.03 / 0.1); a face within 10 % of
+            the best is a sealable one (tilted < 10°, analytic map), and v_M's term of Φ moves by
+            at most 0.01.
         variant: "paper" (the paper's axis-aligned box, flatness alone) or "boundary" (the region in
             its own axes, and Φ_b from the frame; module docstring).
         colour_step: "boundary": a colour difference between 4-neighbours above this, in some RGB
@@ -128,6 +139,7 @@ class PhiConfig:
     peak_window: int = 7
     peak_floor: float = 0.3
     peak_dip: float = 0.1
+    peak_tie: float = 0.1
     variant: PhiVariant = "boundary"
     colour_step: float = 40.0
     depth_step: float = 0.004
@@ -145,6 +157,8 @@ class PhiConfig:
         for name in ("threshold", "peak_floor", "peak_dip"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"PhiConfig.{name} must be in [0, 1], got {getattr(self, name)!r}")
+        if not 0.0 <= self.peak_tie < 1.0:
+            raise ValueError(f"PhiConfig.peak_tie must be in [0, 1), got {self.peak_tie!r}")
         if not 0.0 < self.region_level <= 1.0:
             raise ValueError(f"PhiConfig.region_level must be in (0, 1], got {self.region_level!r}")
         if self.sigma_mode not in ("paper", "rms"):
@@ -186,7 +200,7 @@ class PhiResult:
         phi_d: interpeak interval Φ_d in [0, 1].
         v_max: the map's maximum v_M in [0, 1] (after sanitising).
         sigma: σ of the Gaussian fit's relative deviation (inf when the map has no region).
-        p_max: (row, col) of the maximum p_M, the lift point; None when no value is positive.
+        p_max: (row, col) of p_M, the lift point (:func:`choose_peak`); None when no value is positive.
         region_box: axis-aligned bounding box of the region around p_M (in either variant); None
             when no value is positive.
         region_mask: bool array of region_box's shape, True on the region's pixels ((0, 0) if none).
@@ -232,9 +246,8 @@ def evaluate_phi(
     s = sanitize_affordance(affordance)
     if s.size == 0 or not s.any():
         return PhiResult(0.0, 0.0, 0.0, 0.0, math.inf, None, None, np.zeros((0, 0), bool), (), False)
-    flat_index = int(np.argmax(s))
-    p_max = divmod(flat_index, s.shape[1])
-    v_max = float(s.flat[flat_index])
+    p_max, plateau = choose_peak(s, config.peak_tie)
+    v_max = float(s.max())
 
     relative = s / np.float32(v_max)  # in [0, 1] with maximum 1: every level below is a fraction of v_M
 
@@ -255,7 +268,7 @@ def evaluate_phi(
     sigma = rms if config.sigma_mode == "rms" else rms / math.sqrt(m * n)
     phi_f = math.exp(-sigma)
 
-    peaks = _other_peaks(relative, p_max, region, config)
+    peaks = _other_peaks(relative, p_max, plateau, region, config)
     a = (m + n) / 2
     phi_d = min(_distance(p_max, peaks[0]) / a, 1.0) if peaks else 1.0
 
@@ -274,6 +287,33 @@ def evaluate_phi(
         above_threshold=phi > config.threshold,
         boundary=boundary,
     )
+
+
+def choose_peak(s: np.ndarray, tie: float) -> tuple[tuple[int, int], np.ndarray]:
+    """p_M of the sanitised map ``s`` (some value positive) and its plateau (bool HxW, True on p_M's
+    own near-top pixels, which :func:`_other_peaks` does not count as other peaks).
+
+    The plateaus are the 8-connected components of ``s >= (1 - tie)·v_M``.  Of several, the one whose
+    centroid lies nearest the middle of the image wins (the face farthest from the workspace's
+    walls, seen most squarely): positions differ between faces by centimetres, so the choice is the
+    same at any resolution, where their peak values differ by rounding.  p_M is the plateau's pixel
+    nearest its centroid (its centre, not wherever rounding puts the maximum on a broad face).
+    ``tie`` = 0: the argmax, first in row-major order on ties; its plateau is that pixel."""
+    if tie <= 0:
+        flat_index = int(np.argmax(s))
+        plateau = np.zeros(s.shape, bool)
+        plateau.flat[flat_index] = True
+        return divmod(flat_index, s.shape[1]), plateau
+    near = s >= s.max() * np.float32(1.0 - tie)
+    count, labels, _, centroids = cv2.connectedComponentsWithStats(near.view(np.uint8), connectivity=8)
+    height, width = s.shape
+    offsets = (centroids[1:] - ((width - 1) / 2, (height - 1) / 2)) / width  # (x, y), image widths
+    label = 1 + int(np.argmin(np.einsum("ij,ij->i", offsets, offsets)))
+    plateau = labels == label
+    rows, cols = np.nonzero(plateau)
+    cx, cy = centroids[label]
+    nearest = int(np.argmin((cols - cx) ** 2 + (rows - cy) ** 2))
+    return (int(rows[nearest]), int(cols[nearest])), plateau
 
 
 def push_reward(phi_prev: float, phi_now: float, delta: float = 0.01) -> float:
@@ -440,12 +480,13 @@ def _weighted_lstsq(design: np.ndarray, target: np.ndarray, weights: np.ndarray)
 
 
 def _other_peaks(
-    s: np.ndarray, p_max: tuple[int, int], in_region: np.ndarray, config: PhiConfig
+    s: np.ndarray, p_max: tuple[int, int], own: np.ndarray, in_region: np.ndarray, config: PhiConfig
 ) -> tuple[tuple[int, int], ...]:
     """(row, col) of the peaks of ``s`` (the map divided by v_M) other than p_max's own, nearest first.
 
     A peak is a plateau of pixels equal to the maximum of their ``peak_window`` square, at least
-    ``peak_floor`` high, represented by its centroid.  p_max's plateau is not an other peak; a peak
+    ``peak_floor`` high, represented by its centroid.  A peak touching ``own`` (p_max's near-top
+    plateau, :func:`choose_peak`) is not an other peak; a peak
     inside p_max's region counts only if the map dips by ``peak_dip`` below the lower of the two
     somewhere on the straight segment between them (otherwise it is a bump on the same hump); only
     the ``_MAX_DIP_TESTS`` nearest such peaks are tested, farther ones are left out.
@@ -454,7 +495,7 @@ def _other_peaks(
     is_peak = (s == cv2.dilate(s, kernel)) & (s >= np.float32(config.peak_floor))
     count, labels = cv2.connectedComponents(is_peak.astype(np.uint8), connectivity=8)
     ids = np.arange(1, count)
-    ids = ids[ids != labels[p_max]]
+    ids = ids[~np.isin(ids, labels[own])]
     if ids.size == 0:
         return ()
     peak_rows, peak_cols = np.nonzero(is_peak)

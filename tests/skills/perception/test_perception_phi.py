@@ -91,6 +91,37 @@ def test_bumps_on_one_hump_are_not_other_peaks():
     assert result.phi_d == 1.0
 
 
+def test_tied_peaks_choose_the_one_nearest_the_middle_and_the_plain_argmax_does_not():
+    # Two faces within peak_tie (0.1) of each other; the lower one is nearer the image's middle (col 79.5).
+    far, near = (60, 30), (60, 95)
+    faces = np.maximum(hump(far, 6), 0.95 * hump(near, 6))
+    assert evaluate_phi(faces, PAPER).p_max == near
+    assert evaluate_phi(faces, PhiConfig(variant="paper", peak_tie=0.0)).p_max == far
+    # Out of the tie, the maximum wins wherever it is.
+    assert evaluate_phi(np.maximum(hump(far, 6), 0.85 * hump(near, 6)), PAPER).p_max == far
+
+
+def test_the_choice_of_tied_faces_turns_on_position_not_on_rounding():
+    # The same two faces at two resolutions, each time with the other one higher by a rounding's worth:
+    # the plain argmax flips between them, the tie-break lifts the same face at both.
+    for scale, (a, b) in ((1, (1.0, 0.9999)), (2, (0.9999, 1.0))):
+        rows, cols = np.mgrid[0:ROWS // scale, 0:COLS // scale].astype(np.float32) * scale
+        faces = np.maximum(a * np.exp(-0.5 * (((rows - 40) / 6) ** 2 + ((cols - 20) / 6) ** 2)),
+                           b * np.exp(-0.5 * (((rows - 70) / 6) ** 2 + ((cols - 100) / 6) ** 2)))
+        chosen = evaluate_phi(faces, PAPER).p_max
+        assert (chosen[0] * scale, chosen[1] * scale) == (70, 100)
+        argmax = evaluate_phi(faces, PhiConfig(variant="paper", peak_tie=0.0)).p_max
+        assert (argmax[0] * scale, argmax[1] * scale) == ((40, 20) if scale == 1 else (70, 100))
+
+
+def test_p_max_is_the_middle_of_a_broad_top_and_its_top_is_no_other_peak():
+    top = ridge((60, 80), 25, 6)  # exactly 1 over 51 columns: the argmax is its first pixel
+    assert evaluate_phi(top, PhiConfig(variant="paper", peak_tie=0.0)).p_max == (60, 55)
+    result = evaluate_phi(top, PAPER)
+    assert result.p_max == (60, 80)
+    assert result.other_peaks == () and result.phi_d == 1.0
+
+
 @pytest.mark.parametrize("directional", [ridge((60, 80), 30, 6), skewed((60, 60), 8)])
 def test_directional_shapes_are_less_flat_than_a_round_hump(directional):
     round_phi_f = evaluate_phi(hump((60, 80), 10), PAPER).phi_f
@@ -130,6 +161,8 @@ def test_threshold_decides_above():
         ({"region_level": 0.0}, "region_level"),
         ({"sigma_mode": "std"}, "sigma_mode"),
         ({"peak_window": 4}, "peak_window"),
+        ({"peak_tie": 1.0}, "peak_tie"),
+        ({"peak_tie": -0.1}, "peak_tie"),
         ({"variant": "fancy"}, "variant"),
         ({"colour_step": 0.0}, "colour_step"),
         ({"depth_step": float("inf")}, "depth_step"),
