@@ -74,7 +74,7 @@ def maps(kind: str, count: int, seed: int, affordance, layout: CellLayout | None
             frame = cell.robot.camera.capture()
             affordance_map = affordance(frame) * workspace_mask(frame, cell.world.layout)
             values = sanitize_affordance(affordance_map)
-            p_max = choose_peak(values, PhiConfig().peak_tie)[0] if values.any() else (0, 0)  # the cell's p_M
+            p_max = choose_peak(values, PhiConfig().peak_tie, frame)[0] if values.any() else (0, 0)  # the cell's p_M
             sealed = seal_outcome(cell, frame, p_max) == SuctionOutcome.SEALED.value
             out.append(Scene(affordance_map, frame, sealed))
         finally:

@@ -1,7 +1,8 @@
 """Does the cell decide the same at a lower camera resolution?  640 x 480 against 320 x 240.
 
-Run from the repository root: ``python benchmarks/resolution.py [--maps N] [--seed S] [--low WxH]``
-(``--low``: the resolution compared with 640 x 480, default 320x240).  Each of N
+Run from the repository root: ``python benchmarks/resolution.py [--maps N] [--seed S] [--low WxH]
+[--peak-tie T]`` (``--low``: the resolution compared with 640 x 480, default 320x240; ``--peak-tie``:
+``perception.phi.peak_tie`` of every scene, default the scenes' own, 0: the argmax).  Each of N
 scenes is drawn from the procedural generators (``cell.envs.scenes``, source ``procedural``,
 seeded; never the shipped scenario files) and built twice, once per resolution
 (``cell.camera.width/height``; same scene, same seed, same camera pose).  The first capture of each
@@ -35,6 +36,7 @@ The last line is one JSON object:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import statistics
 import sys
@@ -145,6 +147,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the first scene (default 0)")
     parser.add_argument("--low", default="x".join(map(str, RESOLUTIONS[1])),
                         help="the resolution compared with 640x480, WIDTHxHEIGHT (default 320x240)")
+    parser.add_argument("--peak-tie", type=float, default=None,
+                        help="perception.phi.peak_tie of every scene (default: the scenes' own)")
     args = parser.parse_args(argv)
     try:
         resolutions = (RESOLUTIONS[0], parse_resolution(args.low))
@@ -156,6 +160,9 @@ def main(argv: list[str] | None = None) -> None:
     for k in range(args.maps):
         seed = args.seed + k
         scenario = source.sample(np.random.default_rng(seed))
+        if args.peak_tie is not None:
+            scenario = dataclasses.replace(
+                scenario, perception=dataclasses.replace(scenario.perception, peak_tie=args.peak_tie))
         result = compare_map(scenario, seed, resolutions)
         results.append(result)
         push = result["push"]

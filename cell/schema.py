@@ -400,7 +400,8 @@ SCHEMA: tuple[Key, ...] = (
     Key("perception.phi.region_level", Number(0.0, 1.0, lo_open=True, hi_open=True), "binarisation level "
         "(fraction of v_M) of the region around p_M", 0.35),
     Key("perception.phi.peak_tie", Number(0.0, 1.0, hi_open=True), "peaks within this fraction of v_M tie for "
-        "p_M, and the one nearest the middle of the view is lifted (0: the plain argmax)", 0.1),
+        "p_M, and the highest of them, then the one nearest the middle of the view, is lifted (0: the paper's "
+        "argmax)", 0.0),
     Key("perception.phi.variant", OneOf("Φ variant", registry.PHI_VARIANTS), "`boundary`: Φ in the region's own "
         "axes, cut where the frame shows a colour or depth edge inside it; `paper`: the paper's axis-aligned Φ "
         "(`sigma` and `gaussian` apply to it)", "boundary"),

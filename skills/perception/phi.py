@@ -2,10 +2,10 @@
 
 Φ = λ_f·Φ_f·Φ_b + λ_d·Φ_d + λ_v·v_M judges whether the best suction point of a map is worth trying:
 
-* v_M, p_M: the map's maximum and where it is.  p_M = argmax where one face stands out; where
-  several peak within ``peak_tie`` of v_M (the analytic map scores every flat, upright face ~1, and
-  which of them is the argmax is float rounding), the near-top plateau nearest the middle of the
-  view wins, at the pixel nearest its centroid (:func:`choose_peak`): a choice that turns on
+* v_M, p_M: the map's maximum and where it is, p_M = argmax (first in row-major order on ties).
+  With ``peak_tie`` > 0, the peaks within that fraction of v_M tie (the analytic map scores every
+  flat, upright face ~1, so which is the argmax can be float rounding) and the highest of them
+  wins, then the one nearest the middle of the view (:func:`choose_peak`): a choice that turns on
   where the faces are, not on rounding or on the camera's resolution.
 * The region: the map binarised at ``region_level``·v_M; the 8-connected component holding p_M.
 * Φ_f = exp(-σ) (flatness): a 2D Gaussian ŝ is fitted to the values s of the region's pixels, and σ
@@ -77,6 +77,7 @@ from typing import Literal
 import cv2
 import numpy as np
 
+from robots.camera_geometry import world_height_of_depth
 from robots.interface import RGBDFrame
 
 SigmaMode = Literal["paper", "rms"]
@@ -114,13 +115,11 @@ class PhiConfig:
         peak_floor: lowest value an other peak may have.
         peak_dip: how far below the lower of two peaks in the same region the map must dip on the
             segment between them for them to count as separate peaks.
-        peak_tie: the fraction of v_M within which peaks tie for p_M (:func:`choose_peak`); 0: the
-            plain argmax, first in row-major order on exact ties.  0.1: a face that scores 0.9999 at
-            640 x 480 scores down to ~0.94 at 320 x 240 (the normals' stencil is pixels wide), so a
-            narrower tie still lets the resolution pick the face (``benchmarks/resolution.py``: the
-            same lift point in 60 / 68 / 89 % of maps at 0.01 / 0.03 / 0.1); a face within 10 % of
-            the best is a sealable one (tilted < 10°, analytic map), and v_M's term of Φ moves by
-            at most 0.01.
+        peak_tie: the fraction of v_M within which peaks tie for p_M (:func:`choose_peak`); 0 (the
+            default): the paper's argmax, first in row-major order on exact ties.  0.1 makes the
+            lift point resolution-proof where 0.01 does not: a face that scores 0.9999 at 640 x 480
+            scores down to ~0.94 at 320 x 240 (the normals' stencil is pixels wide).  It is not
+            the default because it costs the cell suction success (README, *Decision resolution*).
         variant: "paper" (the paper's axis-aligned box, flatness alone) or "boundary" (the region in
             its own axes, and Φ_b from the frame; module docstring).
         colour_step: "boundary": a colour difference between 4-neighbours above this, in some RGB
@@ -139,7 +138,7 @@ class PhiConfig:
     peak_window: int = 7
     peak_floor: float = 0.3
     peak_dip: float = 0.1
-    peak_tie: float = 0.1
+    peak_tie: float = 0.0
     variant: PhiVariant = "boundary"
     colour_step: float = 40.0
     depth_step: float = 0.004
@@ -242,11 +241,12 @@ def evaluate_phi(
 
     ``frame`` is the RGB-D capture the map was computed from (same pixel grid); the "boundary" variant
     looks in it for boundaries inside the region, the "paper" variant ignores it.  Without it the
-    "boundary" variant has Φ_b = 1 (the map alone)."""
+    "boundary" variant has Φ_b = 1 (the map alone).  Both read the heights of tied peaks from it
+    (:func:`choose_peak`; without it the position alone breaks the tie)."""
     s = sanitize_affordance(affordance)
     if s.size == 0 or not s.any():
         return PhiResult(0.0, 0.0, 0.0, 0.0, math.inf, None, None, np.zeros((0, 0), bool), (), False)
-    p_max, plateau = choose_peak(s, config.peak_tie)
+    p_max, plateau = choose_peak(s, config.peak_tie, frame)
     v_max = float(s.max())
 
     relative = s / np.float32(v_max)  # in [0, 1] with maximum 1: every level below is a fraction of v_M
@@ -289,16 +289,26 @@ def evaluate_phi(
     )
 
 
-def choose_peak(s: np.ndarray, tie: float) -> tuple[tuple[int, int], np.ndarray]:
+#: Tied faces whose tops lie within this of the highest one's count as equally high (metres): the
+#: step between objects lying on the table and one resting on them is a box's height, ≥ 2 cm.
+HEIGHT_TIE_M = 0.01
+
+
+def choose_peak(s: np.ndarray, tie: float, frame: RGBDFrame | None = None) -> tuple[tuple[int, int], np.ndarray]:
     """p_M of the sanitised map ``s`` (some value positive) and its plateau (bool HxW, True on p_M's
     own near-top pixels, which :func:`_other_peaks` does not count as other peaks).
 
-    The plateaus are the 8-connected components of ``s >= (1 - tie)·v_M``.  Of several, the one whose
-    centroid lies nearest the middle of the image wins (the face farthest from the workspace's
-    walls, seen most squarely): positions differ between faces by centimetres, so the choice is the
-    same at any resolution, where their peak values differ by rounding.  p_M is the plateau's pixel
-    nearest its centroid (its centre, not wherever rounding puts the maximum on a broad face).
-    ``tie`` = 0: the argmax, first in row-major order on ties; its plateau is that pixel."""
+    The plateaus are the 8-connected components of ``s >= (1 - tie)·v_M``.  Of several, the highest
+    wins, as a picker takes a pile from the top (lifting an object from under or beside a taller
+    one topples it): with ``frame`` (the capture of ``s``, same pixel grid), each plateau's height
+    is the median world z of its depth readings, and those within ``HEIGHT_TIE_M`` of the highest
+    stay in the running.  Of these, the one whose centroid lies nearest the middle of the image
+    wins (the face farthest from the workspace's walls, seen most squarely).  Heights and positions
+    differ between faces by centimetres, so the choice is the same at any resolution, where their
+    peak values differ by rounding and by the pixel-wide stencils.  p_M is the plateau's maximum
+    (the middle one of its pixels at the maximum, where several are: the middle of a flat top, not
+    its first pixel).  ``tie`` = 0: the argmax, first in row-major order on ties; its plateau is
+    that pixel."""
     if tie <= 0:
         flat_index = int(np.argmax(s))
         plateau = np.zeros(s.shape, bool)
@@ -306,14 +316,32 @@ def choose_peak(s: np.ndarray, tie: float) -> tuple[tuple[int, int], np.ndarray]
         return divmod(flat_index, s.shape[1]), plateau
     near = s >= s.max() * np.float32(1.0 - tie)
     count, labels, _, centroids = cv2.connectedComponentsWithStats(near.view(np.uint8), connectivity=8)
+    candidates = np.arange(1, count)
+    if frame is not None and count > 2:
+        tops = _plateau_tops(labels, count, frame)
+        if np.isfinite(tops).any():
+            candidates = candidates[tops >= np.nanmax(tops) - HEIGHT_TIE_M]  # NaN (no reading) drops out
     height, width = s.shape
-    offsets = (centroids[1:] - ((width - 1) / 2, (height - 1) / 2)) / width  # (x, y), image widths
-    label = 1 + int(np.argmin(np.einsum("ij,ij->i", offsets, offsets)))
+    offsets = (centroids[candidates] - ((width - 1) / 2, (height - 1) / 2)) / width  # (x, y), image widths
+    label = int(candidates[np.argmin(np.einsum("ij,ij->i", offsets, offsets))])
     plateau = labels == label
     rows, cols = np.nonzero(plateau)
-    cx, cy = centroids[label]
-    nearest = int(np.argmin((cols - cx) ** 2 + (rows - cy) ** 2))
-    return (int(rows[nearest]), int(cols[nearest])), plateau
+    values = s[rows, cols]
+    rows, cols = rows[values == values.max()], cols[values == values.max()]
+    middle = int(np.argmin((rows - rows.mean()) ** 2 + (cols - cols.mean()) ** 2))
+    return (int(rows[middle]), int(cols[middle])), plateau
+
+
+def _plateau_tops(labels: np.ndarray, count: int, frame: RGBDFrame) -> np.ndarray:
+    """(count - 1,) the median world z (metres) of the depth readings of each plateau 1..count-1 of
+    ``labels``; NaN for a plateau without one."""
+    rows, cols = np.nonzero(labels)
+    depth = np.asarray(frame.depth, dtype=np.float64)[rows, cols]
+    read = np.isfinite(depth) & (depth > 0)
+    rows, cols, depth = rows[read], cols[read], depth[read]
+    z = world_height_of_depth(frame.intrinsics, frame.world_T_camera, rows, cols, depth)
+    which = labels[rows, cols]
+    return np.array([np.median(z[which == k]) if np.any(which == k) else np.nan for k in range(1, count)])
 
 
 def push_reward(phi_prev: float, phi_now: float, delta: float = 0.01) -> float:

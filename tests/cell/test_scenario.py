@@ -93,6 +93,8 @@ MALFORMED = [
      "must sum to 1, got 0.75 + 0.15 + 0.2 = 1.1"),
     ("threshold", lambda s: s.update(perception={"phi": {"threshold": 0}}), "perception.phi.threshold",
      "expected a number in (0, 1], got 0"),
+    ("peak tie", lambda s: s.update(perception={"phi": {"peak_tie": 1}}), "perception.phi.peak_tie",
+     "expected a number in [0, 1), got 1"),
     ("unknown policy", lambda s: s.update(policy="dq"), "policy", "unknown policy 'dq' (did you mean 'dqn'?)"),
     ("unknown protocol", lambda s: s.update(protocol="paper"), "protocol", "unknown protocol 'paper'"),
     ("unknown affordance", lambda s: s.update(perception={"affordance": "magic"}), "perception.affordance",
@@ -174,7 +176,7 @@ def test_a_tree_factory_is_checked_and_loaded_only_when_allowed(tmp_path):
 
 
 def test_defaults_and_conversions(tmp_path):
-    data = variant(lambda s: s.update(perception={"phi": {"sigma": "paper"}}, objects=[
+    data = variant(lambda s: s.update(perception={"phi": {"sigma": "paper", "peak_tie": 0.1}}, objects=[
         {**s["objects"][0], "rpy_deg": [0, -40, 90], "position": [0.45, 0.0, 0.03], "mass": 0.2}]))
     data["sort"] = {"default": "right"}
     scenario = load_scenario(write(tmp_path, data))
@@ -184,7 +186,7 @@ def test_defaults_and_conversions(tmp_path):
     assert scenario.objects[0].rpy == pytest.approx((0.0, math.radians(-40), math.radians(90)))
     config = scenario.perception.phi_config()
     assert (config.lambda_f, config.lambda_d, config.lambda_v, config.threshold) == (0.75, 0.15, 0.10, 0.85)
-    assert config.sigma_mode == "paper"
+    assert config.sigma_mode == "paper" and config.peak_tie == 0.1
     (spec,) = scenario.object_specs()
     assert (spec.name, spec.cls, spec.mass, spec.position) == ("a", "red", 0.2, (0.45, 0.0, 0.03))
 

@@ -25,6 +25,7 @@ from skills.perception.synthetic import box_on_table, render_boxes
 
 ROWS, COLS = 120, 160
 PAPER = PhiConfig(variant="paper")
+TIED = PhiConfig(variant="paper", peak_tie=0.1)
 
 
 def hump(center: tuple[float, float], spread_rows: float, spread_cols: float | None = None) -> np.ndarray:
@@ -95,10 +96,10 @@ def test_tied_peaks_choose_the_one_nearest_the_middle_and_the_plain_argmax_does_
     # Two faces within peak_tie (0.1) of each other; the lower one is nearer the image's middle (col 79.5).
     far, near = (60, 30), (60, 95)
     faces = np.maximum(hump(far, 6), 0.95 * hump(near, 6))
-    assert evaluate_phi(faces, PAPER).p_max == near
-    assert evaluate_phi(faces, PhiConfig(variant="paper", peak_tie=0.0)).p_max == far
+    assert evaluate_phi(faces, TIED).p_max == near
+    assert evaluate_phi(faces, PAPER).p_max == far
     # Out of the tie, the maximum wins wherever it is.
-    assert evaluate_phi(np.maximum(hump(far, 6), 0.85 * hump(near, 6)), PAPER).p_max == far
+    assert evaluate_phi(np.maximum(hump(far, 6), 0.85 * hump(near, 6)), TIED).p_max == far
 
 
 def test_the_choice_of_tied_faces_turns_on_position_not_on_rounding():
@@ -108,18 +109,29 @@ def test_the_choice_of_tied_faces_turns_on_position_not_on_rounding():
         rows, cols = np.mgrid[0:ROWS // scale, 0:COLS // scale].astype(np.float32) * scale
         faces = np.maximum(a * np.exp(-0.5 * (((rows - 40) / 6) ** 2 + ((cols - 20) / 6) ** 2)),
                            b * np.exp(-0.5 * (((rows - 70) / 6) ** 2 + ((cols - 100) / 6) ** 2)))
-        chosen = evaluate_phi(faces, PAPER).p_max
+        chosen = evaluate_phi(faces, TIED).p_max
         assert (chosen[0] * scale, chosen[1] * scale) == (70, 100)
-        argmax = evaluate_phi(faces, PhiConfig(variant="paper", peak_tie=0.0)).p_max
+        argmax = evaluate_phi(faces, PAPER).p_max
         assert (argmax[0] * scale, argmax[1] * scale) == ((40, 20) if scale == 1 else (70, 100))
 
 
 def test_p_max_is_the_middle_of_a_broad_top_and_its_top_is_no_other_peak():
     top = ridge((60, 80), 25, 6)  # exactly 1 over 51 columns: the argmax is its first pixel
-    assert evaluate_phi(top, PhiConfig(variant="paper", peak_tie=0.0)).p_max == (60, 55)
-    result = evaluate_phi(top, PAPER)
+    assert evaluate_phi(top, PAPER).p_max == (60, 55)
+    result = evaluate_phi(top, TIED)
     assert result.p_max == (60, 80)
     assert result.other_peaks == () and result.phi_d == 1.0
+
+
+def test_of_tied_faces_the_highest_wins_before_the_one_nearest_the_middle():
+    # A 5 cm cube near the middle of the view and a 9 cm one off to the side: both tops score ~1.
+    frame = render_boxes([box_on_table(0.5, 0.0, (0.05, 0.05, 0.05)), box_on_table(0.42, 0.12, (0.05, 0.05, 0.09))])
+    affordance = analytic_affordance(frame)
+    tall = evaluate_phi(affordance, TIED, frame).p_max
+    assert frame.point_cloud()[tall][2] == pytest.approx(0.09, abs=0.005)
+    # Without the frame (no heights) the one nearest the middle wins.
+    middle = evaluate_phi(affordance, TIED).p_max
+    assert frame.point_cloud()[middle][2] == pytest.approx(0.05, abs=0.005)
 
 
 @pytest.mark.parametrize("directional", [ridge((60, 80), 30, 6), skewed((60, 60), 8)])
