@@ -41,7 +41,7 @@ from cell.training.affordance_labels import seal_outcome  # noqa: E402
 from robots.interface import RGBDFrame, SuctionOutcome  # noqa: E402
 from robots.layout import CameraMount, CellLayout  # noqa: E402
 from robots.pybullet import build_sim_cell  # noqa: E402
-from skills.perception.phi import PhiConfig, choose_peak, evaluate_phi, sanitize_affordance  # noqa: E402
+from skills.perception.phi import PhiConfig, evaluate_phi  # noqa: E402
 from skills.workspace import workspace_mask  # noqa: E402
 
 #: name -> (config, whether Φ is given the frame).
@@ -64,8 +64,8 @@ class Scene(NamedTuple):
 
 def maps(kind: str, count: int, seed: int, affordance, layout: CellLayout | None = None) -> list[Scene]:
     """``count`` scenes of ``kind``: the affordance map, the frame, and whether the seal model would
-    seal with the cup at the map's p_M (:func:`skills.perception.phi.choose_peak`, as the cell lifts;
-    :func:`cell.training.affordance_labels.seal_outcome`)."""
+    seal with the cup at the map's p_M (as the cell lifts: :func:`skills.perception.phi.evaluate_phi`
+    with the default settings; :func:`cell.training.affordance_labels.seal_outcome`)."""
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(count):
@@ -73,8 +73,7 @@ def maps(kind: str, count: int, seed: int, affordance, layout: CellLayout | None
         try:
             frame = cell.robot.camera.capture()
             affordance_map = affordance(frame) * workspace_mask(frame, cell.world.layout)
-            values = sanitize_affordance(affordance_map)
-            p_max = choose_peak(values, PhiConfig().peak_tie, frame)[0] if values.any() else (0, 0)  # the cell's p_M
+            p_max = evaluate_phi(affordance_map, PhiConfig(), frame).p_max or (0, 0)  # the cell's p_M
             sealed = seal_outcome(cell, frame, p_max) == SuctionOutcome.SEALED.value
             out.append(Scene(affordance_map, frame, sealed))
         finally:

@@ -79,6 +79,7 @@ import numpy as np
 
 from robots.camera_geometry import world_height_of_depth
 from robots.interface import RGBDFrame
+from skills.perception.geometry import valid_depth
 
 SigmaMode = Literal["paper", "rms"]
 GaussianShape = Literal["isotropic", "full"]
@@ -327,7 +328,8 @@ def choose_peak(s: np.ndarray, tie: float, frame: RGBDFrame | None = None) -> tu
     plateau = labels == label
     rows, cols = np.nonzero(plateau)
     values = s[rows, cols]
-    rows, cols = rows[values == values.max()], cols[values == values.max()]
+    top = values == values.max()
+    rows, cols = rows[top], cols[top]
     middle = int(np.argmin((rows - rows.mean()) ** 2 + (cols - cols.mean()) ** 2))
     return (int(rows[middle]), int(cols[middle])), plateau
 
@@ -337,7 +339,7 @@ def _plateau_tops(labels: np.ndarray, count: int, frame: RGBDFrame) -> np.ndarra
     ``labels``; NaN for a plateau without one."""
     rows, cols = np.nonzero(labels)
     depth = np.asarray(frame.depth, dtype=np.float64)[rows, cols]
-    read = np.isfinite(depth) & (depth > 0)
+    read = valid_depth(depth)
     rows, cols, depth = rows[read], cols[read], depth[read]
     z = world_height_of_depth(frame.intrinsics, frame.world_T_camera, rows, cols, depth)
     which = labels[rows, cols]
