@@ -1,6 +1,6 @@
-"""Seeing and judging: capture, affordance, Φ, the lift/push decision, classification, emptiness.
+"""Seeing and judging: the observation pose, capture, affordance, Φ, the lift/push decision, emptiness.
 
-Capture, the emptiness check, the affordance map, Φ and the lift point are :class:`~behaviours.base.JobBehaviour` s:
+Capture, the emptiness check, the affordance map and Φ are :class:`~behaviours.base.JobBehaviour` s:
 their work runs on the cell's executor, off the tick on hardware; what they write and send is
 written and sent on the ticking thread when the result is there.
 """
@@ -18,15 +18,14 @@ from behaviours.base import (
     AFFORDANCE,
     FAILED_SUCTION_SPOTS,
     FRAME,
-    LIFT_POINT,
-    OBJECT_CLASS,
     PHI,
     CellBehaviour,
     JobBehaviour,
+    StepBehaviour,
 )
-from skills.classify import class_mask, classify_colour
-from skills.grasp import GraspError, lift_point_from_pixel
+from skills.classify import class_mask
 from skills.perception.phi import evaluate_phi
+from skills.steps import Step
 from skills.workspace import occupied_area, workspace_mask
 
 #: Below this occupied table area (m²) the workspace counts as empty (a 2.5 cm cube covers 6.25 cm²).
@@ -43,6 +42,14 @@ def class_pixels(frame, layout, classes: tuple[str, ...]) -> np.ndarray:
         mask |= class_mask(frame.rgb, cls)
     mask &= workspace_mask(frame, layout)
     return cv2.dilate(mask.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+
+
+class MoveToObservePose(StepBehaviour):
+    """Take the arm to its observation pose, out of the camera's view."""
+
+    def make_step(self) -> Step:
+        services = self.services
+        return services.motions.to_joints("move to the observation pose", np.asarray(services.layout.home_joints))
 
 
 class Capture(JobBehaviour):
@@ -180,44 +187,3 @@ class PhiAboveThreshold(CellBehaviour):
         result = self.read(PHI)
         self.feedback_message = f"phi {result.phi:.3f} vs {self.services.phi.threshold:.2f}"
         return Status.SUCCESS if result.above_threshold else Status.FAILURE
-
-
-class ChooseLiftPoint(JobBehaviour):
-    """Turn p_M into a 3D lift point with its surface normal (the surface fit runs on the executor);
-    FAILURE if there is no depth there."""
-
-    reads = (FRAME, PHI)
-    writes = (LIFT_POINT,)
-
-    def make_job(self) -> Callable[[], Any]:
-        geometry, frame, p_max = self.services.robot.hand.geometry, self.read(FRAME), self.read(PHI).p_max
-
-        def job():
-            if p_max is None:
-                return "the affordance map is zero everywhere: no lift point"
-            try:
-                return lift_point_from_pixel(frame, p_max, geometry.cup_radius, geometry.max_seal_angle)
-            except GraspError as exc:
-                return str(exc)
-        return job
-
-    def on_result(self, lift) -> Status:
-        if isinstance(lift, str):  # why there is none
-            self.feedback_message = lift
-            return Status.FAILURE
-        self.write(LIFT_POINT, lift)
-        self.feedback_message = f"lift at {lift.position.round(3).tolist()} m"
-        return Status.SUCCESS
-
-
-class Classify(CellBehaviour):
-    """The object's sort class from the colour around the lift pixel (the image only)."""
-
-    reads = (FRAME, LIFT_POINT)
-    writes = (OBJECT_CLASS,)
-
-    def update(self) -> Status:
-        result = classify_colour(self.read(FRAME).rgb, self.read(LIFT_POINT).pixel)
-        self.write(OBJECT_CLASS, result.cls)
-        self.feedback_message = f"class {result.cls} ({result.confidence:.0%} of {result.votes} px)"
-        return Status.SUCCESS

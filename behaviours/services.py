@@ -13,7 +13,7 @@ it, so a hook sees the record already updated.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,12 +24,15 @@ from robots.interface import RGBDFrame, Robot
 from robots.layout import CellLayout
 from skills.executor import Executor, InlineExecutor
 from skills.grasp import GraspSkill
+from skills.grasp_modes import GraspMode
 from skills.motion import ArmMotions
 from skills.perception.phi import PhiConfig
 from skills.policy.policies import PushPolicy
 from skills.push import PushSkill
 
 AffordanceModel = Callable[[RGBDFrame], np.ndarray]
+#: The mode a lift event is counted under when it names none (the cell's own behaviours always do).
+UNSPECIFIED_MODE = "unspecified"
 EventHook = Callable[[dict], None]
 
 
@@ -57,11 +60,14 @@ class RunRecord:
     Events counted (:meth:`observe`): ``push`` and ``lift_attempt`` (an operation each),
     ``removed`` (an operation; a lift when it names an object), ``lift_succeeded``, ``placed``
     (``bin``, ``object_class``), ``phi`` (``phi``), ``goal_reached`` (the run is finished),
-    ``stopped`` (``reason``: the run ended early).
+    ``stopped`` (``reason``: the run ended early).  Lift events carry their grasp ``mode``
+    (``skills.grasp_modes``); the counts per mode are kept too.
 
     Attributes:
         operations: pushes + lift attempts (+ removals in the paper-sim protocol).
         pushes, lift_attempts, lifts_succeeded: counts.
+        lift_attempts_by_mode, lifts_succeeded_by_mode: the same, per grasp mode (only the modes
+            that made an attempt).
         placed: object classes placed, per bin name (the hand's view: what it released where).
         removed: names of the objects removed (paper-sim protocol).
         phi_history: Φ of every evaluated map, in order.
@@ -75,6 +81,8 @@ class RunRecord:
     pushes: int = 0
     lift_attempts: int = 0
     lifts_succeeded: int = 0
+    lift_attempts_by_mode: dict[str, int] = field(default_factory=dict)
+    lifts_succeeded_by_mode: dict[str, int] = field(default_factory=dict)
     placed: dict[str, list[str]] = field(default_factory=dict)
     removed: list[str] = field(default_factory=list)
     phi_history: list[float] = field(default_factory=list)
@@ -93,8 +101,10 @@ class RunRecord:
         elif kind == "lift_attempt":
             self.operations += 1
             self.lift_attempts += 1
+            _count(self.lift_attempts_by_mode, entry.get("mode", UNSPECIFIED_MODE))
         elif kind == "lift_succeeded":
             self.lifts_succeeded += 1
+            _count(self.lifts_succeeded_by_mode, entry.get("mode", UNSPECIFIED_MODE))
         elif kind == "removed":
             self.operations += 1
             if entry.get("object") is not None:
@@ -116,6 +126,10 @@ class RunRecord:
         return placed + (len(self.removed) if goal.classes is None else 0)
 
 
+def _count(counts: dict[str, int], key: str) -> None:
+    counts[key] = counts.get(key, 0) + 1
+
+
 @dataclass
 class CellServices:
     """Devices, skills, models and settings used by the behaviours of one cell.
@@ -124,6 +138,7 @@ class CellServices:
         robot: the devices.
         layout: table, workspace and bins.
         motions, grasp, push: the skills.
+        grasp_modes: the cell's instance of every registered grasp mode, by name (``skills.grasp_modes``).
         affordance: maps an RGB-D frame to a [0, 1] suction affordance map (H x W).
         affordance_name: its name for reports ("analytic", "convnet").
         phi: the Φ metric's weights and threshold.
@@ -150,6 +165,7 @@ class CellServices:
     motions: ArmMotions
     grasp: GraspSkill
     push: PushSkill
+    grasp_modes: Mapping[str, GraspMode]
     affordance: AffordanceModel
     affordance_name: str
     phi: PhiConfig

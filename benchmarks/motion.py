@@ -33,8 +33,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robots.description import ARM_JOINTS, TOOL_FRAME, arm_with_hand_urdf  # noqa: E402
 from robots.pybullet import ObjectSpec, build_sim_cell  # noqa: E402
-from skills.grasp import GraspSkill, lift_point_from_pixel  # noqa: E402
+from skills.grasp import GraspSkill  # noqa: E402
+from skills.grasp_modes.suction import SuctionMode  # noqa: E402
 from skills.kinematics import Kinematics  # noqa: E402
+from skills.lift_point import lift_point_from_pixel  # noqa: E402
 from skills.motion import ArmMotions, pose  # noqa: E402
 from skills.steps import ArmMotionStep, ParallelStep, SequenceStep, Step, run_steps  # noqa: E402
 from skills.trajectory import MotionLimits  # noqa: E402
@@ -112,7 +114,8 @@ def pick_cycle(kin: Kinematics) -> dict:
         row, col = frame.project(np.array([0.5, 0.0, 0.05]))
         lift = lift_point_from_pixel(frame, (int(round(row)), int(round(col))), robot.hand.geometry.cup_radius,
                                      robot.hand.geometry.max_seal_angle)
-        steps = grasp.pick_steps(lift) + grasp.place_steps(left)
+        suction = SuctionMode(grasp)
+        steps = suction.pick_steps(lift) + suction.place_steps(suction.placement(lift, left))
         start = time.perf_counter()
         report = run_steps(robot, steps)
         wall = time.perf_counter() - start

@@ -60,7 +60,7 @@ from robots.interface import RGBDFrame
 from robots.layout import CameraMount
 from robots.objects import CLASS_COLOURS, ObjectSpec
 from robots.sensor_model import PRESETS
-from skills.grasp import GraspError, lift_point_from_pixel
+from skills.lift_point import GraspError, lift_point_from_pixel
 from skills.perception import depth_filter
 from skills.perception.analytic import AnalyticConfig, analytic_affordance
 from skills.perception.convnet import AffordanceConvNet

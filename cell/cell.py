@@ -60,6 +60,7 @@ from cell.trees import build_tree
 from robots.display import display_problem
 from skills.executor import Executor, InlineExecutor, ThreadExecutor
 from skills.grasp import GraspSkill
+from skills.grasp_modes import build_grasp_modes
 from skills.kinematics import Kinematics
 from skills.motion import ArmMotions
 from skills.policy.policies import PushPolicy
@@ -166,9 +167,10 @@ class Cell:
             motions = ArmMotions(self.robot, kinematics, self.limits)
             limits = scenario.limits
             self.namespace = f"/cell_{next(_CELL_NUMBERS)}"
+            grasp = GraspSkill(self.robot, motions)
             self.services = CellServices(
-                robot=self.robot, layout=scenario.layout(), motions=motions, grasp=GraspSkill(self.robot, motions),
-                push=PushSkill(self.robot, motions),
+                robot=self.robot, layout=scenario.layout(), motions=motions, grasp=grasp,
+                push=PushSkill(self.robot, motions), grasp_modes=build_grasp_modes(grasp),
                 affordance=make_affordance(self.affordance_name, scenario.perception.weights.affordance),
                 affordance_name=self.affordance_name, phi=scenario.perception.phi_config(),
                 policy=push_policy, sort_rule=dict(scenario.sort), namespace=self.namespace,
@@ -443,9 +445,6 @@ class Cell:
         success, judged = self.judge_goal(objects)
         success = success and record.finished
         stop_reason = "" if success else (record.stop_reason or judged or "not finished (the run is still going)")
-        from cell.evaluation import lifts_by_mode  # here: cell.evaluation imports the cell through cell.envs
-
-        attempts_by_mode, succeeded_by_mode = lifts_by_mode(record.events)
         return {
             "scenario": self.scenario.source,
             "scenario_name": self.scenario.name,
@@ -465,8 +464,9 @@ class Cell:
             "pushes": record.pushes,
             "lift_attempts": record.lift_attempts,
             "lifts_succeeded": record.lifts_succeeded,
-            "lift_attempts_by_mode": attempts_by_mode,
-            "lifts_succeeded_by_mode": succeeded_by_mode,
+            "lift_attempts_by_mode": {**dict.fromkeys(self.services.grasp_modes, 0), **record.lift_attempts_by_mode},
+            "lifts_succeeded_by_mode": {**dict.fromkeys(self.services.grasp_modes, 0),
+                                        **record.lifts_succeeded_by_mode},
             "objects_total": len(objects),
             "objects_picked": picked,
             "objects_removed": removed,

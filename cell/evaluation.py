@@ -19,10 +19,10 @@ episode is one run of the real behaviour tree through :class:`~cell.cell.Cell`.
 Beside the paper's, the metrics push-grasp benchmarks report (both protocols, pooled over the
 tests): ``completion_rate`` (tests whose every object ended in a bin, or was removed),
 ``grasp_success_rate`` (lifts succeeded / lift attempts, both grasp modes) and
-``grasp_success_rate_by_mode`` (suction and fingers apart; ``suction_success_rate`` is the suction
-mode's), and ``action_efficiency`` (objects picked / operations).  The counts per grasp mode come
-from the run's events (:func:`lifts_by_mode`), the report's ``lift_attempts_by_mode`` and
-``lifts_succeeded_by_mode``.
+``grasp_success_rate_by_mode`` (every grasp mode of ``skills.grasp_modes`` apart;
+``suction_success_rate`` is the suction mode's), and ``action_efficiency`` (objects picked /
+operations).  The counts per grasp mode are the run record's (the report's
+``lift_attempts_by_mode`` and ``lifts_succeeded_by_mode``).
 
 ``--out DIR`` receives ``summary.json`` (README, *Contracts*: ``protocol`` and one row per policy),
 ``episodes.json`` (one row per episode) and ``phi.png`` (mean Φ at each evaluated map, the paper's
@@ -49,9 +49,8 @@ from cell.errors import UserError
 from cell.registry import EVAL_PROTOCOLS
 from cell.report import plot_phi, write_json
 from cell.scenario import Weights, at_resolution, load_scenario
+from skills.grasp_modes import grasp_mode_names
 
-#: The hand's grasp modes, as the ``mode`` of the lift events (an event without one is a suction lift).
-GRASP_MODES = ("suction", "fingers")
 #: Names the command accepts for a policy -> the name the cell knows.
 POLICY_ALIASES = {"static": "none", "none": "none", "random": "random", "dqn": "dqn"}
 #: How a policy is reported (the cell's name -> the paper's).
@@ -124,23 +123,6 @@ def phi_increments(events: Iterable[dict]) -> list[float]:
     return increments
 
 
-def lifts_by_mode(events: Iterable[dict]) -> tuple[dict[str, int], dict[str, int]]:
-    """(lift attempts, lifts succeeded) per grasp mode, counted from a run's ``lift_attempt`` and
-    ``lift_succeeded`` events (their ``mode``, "suction" where it has none)."""
-    attempts, succeeded = dict.fromkeys(GRASP_MODES, 0), dict.fromkeys(GRASP_MODES, 0)
-    for event in events:
-        counts = {"lift_attempt": attempts, "lift_succeeded": succeeded}.get(event["event"])
-        if counts is not None:
-            mode = event.get("mode", "suction")
-            counts[mode] = counts.get(mode, 0) + 1
-    return attempts, succeeded
-
-
-def _by_mode(row: dict, key: str, total_key: str) -> dict[str, int]:
-    """A row's counts per mode (a row without them counts every lift as suction)."""
-    return row.get(key) or {"suction": row[total_key]}
-
-
 def _rate(succeeded: int, attempts: int) -> float | None:
     return round(succeeded / attempts, 4) if attempts else None
 
@@ -149,12 +131,12 @@ def grasp_metrics(rows: Sequence[dict]) -> dict:
     """The push-grasp benchmark metrics of a policy's episode rows, pooled over the tests:
     ``completion_rate``, ``grasp_success_rate`` (and ``..._by_mode``), ``action_efficiency``,
     and the suction mode's ``suction_success_rate``."""
-    attempts = {mode: 0 for mode in GRASP_MODES}
+    attempts = dict.fromkeys(grasp_mode_names(), 0)
     succeeded = dict(attempts)
     for row in rows:
-        for mode, n in _by_mode(row, "lift_attempts_by_mode", "lift_attempts").items():
+        for mode, n in row["lift_attempts_by_mode"].items():
             attempts[mode] = attempts.get(mode, 0) + n
-        for mode, n in _by_mode(row, "lifts_succeeded_by_mode", "lifts_succeeded").items():
+        for mode, n in row["lifts_succeeded_by_mode"].items():
             succeeded[mode] = succeeded.get(mode, 0) + n
     picked = [row["objects_picked"] + row["objects_removed"] for row in rows]
     operations = sum(row["operations"] for row in rows)
@@ -164,7 +146,7 @@ def grasp_metrics(rows: Sequence[dict]) -> dict:
         "completion_rate": _mean(completed) if completed else None,
         "grasp_success_rate": _rate(sum(succeeded.values()), sum(attempts.values())),
         "grasp_success_rate_by_mode": {mode: _rate(succeeded.get(mode, 0), n) for mode, n in attempts.items()},
-        "suction_success_rate": _rate(succeeded.get("suction", 0), attempts["suction"]),
+        "suction_success_rate": _rate(succeeded.get("suction", 0), attempts.get("suction", 0)),
         "action_efficiency": round(sum(picked) / operations, 4) if operations else None,
         "lift_attempts_by_mode": attempts,
         "lifts_succeeded_by_mode": succeeded,
@@ -211,7 +193,7 @@ def format_table(protocol: str, summary_rows: Sequence[dict]) -> str:
     else:
         title = "ROBOTIC EXPERIMENT: STATIC AFFORDANCE VS ACTIVE EXPLORATION"
         columns = ("Objects grasped per test", "Suction success rate", "Test success rate", "Completion",
-                   "Grasp success (suction / fingers)", "Objects / operation")
+                   f"Grasp success ({' / '.join(grasp_mode_names())})", "Objects / operation")
         cells = [(f"{r['objects_per_test']:.2f}", _number(r["suction_success_rate"], "{:.1%}"),
                   f"{r['success_rate']:.1%}", _number(r.get("completion_rate"), "{:.1%}"), _grasp_cell(r),
                   _number(r.get("action_efficiency"), "{:.2f}")) for r in summary_rows]
@@ -226,7 +208,7 @@ def format_table(protocol: str, summary_rows: Sequence[dict]) -> str:
 def _grasp_cell(row: dict) -> str:
     """"overall (suction / fingers)" grasp success, "-" where a mode made no attempt."""
     by_mode = row.get("grasp_success_rate_by_mode") or {}
-    modes = " / ".join(_number(by_mode.get(mode), "{:.0%}") for mode in GRASP_MODES)
+    modes = " / ".join(_number(by_mode.get(mode), "{:.0%}") for mode in grasp_mode_names())
     return f"{_number(row.get('grasp_success_rate'), '{:.1%}')} ({modes})"
 
 

@@ -123,7 +123,7 @@ class RunRecorder:
     def _finger_pixels(self, event: dict) -> tuple | None:
         """Where the finger pads close in the judged frame, for a suction lift that turns the fingers
         to the face (``closing_yaw_deg``): half the face's width plus FINGER_MARK_MARGIN either side."""
-        if "closing_yaw_deg" not in event or event.get("mode") is not None or event.get("position") is None:
+        if "closing_yaw_deg" not in event or event.get("position") is None:
             return None
         frame, yaw = self._pending[1], math.radians(float(event["closing_yaw_deg"]))
         half = float(event.get("face_width", 0.05)) / 2 + FINGER_MARK_MARGIN

@@ -36,36 +36,23 @@ from py_trees.behaviour import Behaviour
 from py_trees.composites import Selector, Sequence
 from py_trees.decorators import FailureIsSuccess, Inverter
 
-from behaviours.finger import (
-    AbortFingerGrasp,
-    BeginFingerLift,
-    CarryPinchedToBin,
-    ChooseFingerGrasp,
-    ExecuteFingerGrasp,
-    FingerGraspGood,
-    FingerLiftSucceeded,
-)
+from behaviours.finger import FingerGraspGood
 from behaviours.goal import Goal
-from behaviours.grasping import (
+from behaviours.guards import EnoughObjects, GoalReached, LiftFailureGuard, OperationsBudget
+from behaviours.lifting import (
     AbortLift,
     BeginLift,
-    CheckSeal,
-    ExtendSuction,
-    Lift,
+    CarryToBin,
+    ChooseGrasp,
     LiftSucceeded,
-    MoveToBin,
-    MoveToLiftPoint,
-    MoveToObservePose,
     Release,
     RemoveAtLiftPoint,
-    VacuumOn,
+    pick_stages,
 )
-from behaviours.guards import EnoughObjects, GoalReached, LiftFailureGuard, OperationsBudget
 from behaviours.perception import (
     Capture,
-    ChooseLiftPoint,
-    Classify,
     EvaluatePhi,
+    MoveToObservePose,
     PhiAboveThreshold,
     ScoreAffordance,
     WorkspaceEmpty,
@@ -110,39 +97,36 @@ def finished(goal_objects: int | None = None, done: Behaviour | None = None) -> 
     return Selector("finished?", memory=False, children=[EnoughObjects(goal_objects), done_now])
 
 
+def lift(mode: str) -> Behaviour:
+    """A lift by grasp ``mode`` (``skills.grasp_modes``): choose the grasp (and the object's class),
+    send ``lift_attempt``, run the mode's pick stage by stage, then carry to the class's bin and
+    release.  A failure anywhere aborts the lift (the mode's abort: vent, retract, open) and counts
+    toward the same-object rule; the operation itself then ends normally."""
+    return Sequence(f"{mode} lift", memory=True, children=[ChooseGrasp(mode), *_attempt(mode)])
+
+
+def _attempt(mode: str) -> list[Behaviour]:
+    """``lift_attempt``, then the pick, carry and release, or the abort."""
+    attempt = Sequence(f"{mode} pick and place", memory=True, children=[
+        *pick_stages(mode), LiftSucceeded(mode), CarryToBin(mode), Release(mode)])
+    return [BeginLift(mode), Selector(f"{mode} lift or abort", memory=True, children=[attempt, AbortLift(mode)])]
+
+
 def pick_and_place() -> Behaviour:
     """The paper's grasp: suction lift, retract between the fingers, close, lift, carry, release.
 
     Without stops between segments (``skills.grasp``, *Cycle time*): the fingers open during the
     approach, the rod retracts during the lift and the fingers close during the lift and the carry,
-    and the arm passes its via points at speed.  A failure anywhere aborts the lift (vent, retract,
-    open) and counts toward the same-object rule; the operation itself then ends normally.
+    and the arm passes its via points at speed (the stages of ``skills.grasp_modes.suction``).
     """
-    attempt = Sequence("pick and place", memory=True, children=[
-        MoveToLiftPoint(), ExtendSuction(), VacuumOn(), CheckSeal(), Lift(), LiftSucceeded(), MoveToBin(),
-        Release()])
-    return Sequence("lift", memory=True, children=[
-        ChooseLiftPoint(), Classify(), BeginLift(), Selector("lift or abort", memory=True, children=[
-            attempt, AbortLift()])])
-
-
-def finger_pick_and_place() -> Behaviour:
-    """The fingers alone (rod in, vacuum off): pinch at the chosen finger grasp, lift, carry, release.
-
-    A failure anywhere aborts (vent, retract, open) and counts toward the same-object rule, as
-    :func:`pick_and_place` does; the operation itself then ends normally.
-    """
-    attempt = Sequence("finger pick and place", memory=True, children=[
-        ExecuteFingerGrasp(), FingerLiftSucceeded(), CarryPinchedToBin(), Release()])
-    return Sequence("finger lift", memory=True, children=[
-        BeginFingerLift(), Selector("finger lift or abort", memory=True, children=[attempt, AbortFingerGrasp()])])
+    return lift("suction")
 
 
 def pinch_when_suction_cannot() -> Behaviour:
     """Pinch with the fingers when the suction map is not good (Φ below the threshold, or the last
     suction lift failed) and the finger grasp map has a grasp good enough; FAILURE otherwise."""
     return Sequence("pinch when the cup cannot lift", memory=True, children=[
-        Inverter("map not good", _map_good()), ChooseFingerGrasp(), FingerGraspGood(), finger_pick_and_place()])
+        Inverter("map not good", _map_good()), ChooseGrasp("fingers"), FingerGraspGood(), *_attempt("fingers")])
 
 
 def _map_good() -> Behaviour:
@@ -200,7 +184,7 @@ def active_pick_and_sort(goal_objects: int | None = None) -> Behaviour:
 def paper_sim(goal_objects: int | None = 5) -> Behaviour:
     """The paper's simulation protocol: remove the object at p_M when Φ passes, else push."""
     decide = Selector("remove or push", memory=True, children=[
-        Sequence("good map: remove", memory=True, children=[PhiAboveThreshold(), ChooseLiftPoint(),
+        Sequence("good map: remove", memory=True, children=[PhiAboveThreshold(), ChooseGrasp("suction"),
                                                             RemoveAtLiftPoint()]),
         push(),
     ])

@@ -30,7 +30,7 @@ from cell.training.affordance_scenes import HELDOUT_SCENES, SEEDS_PER_RUN, build
 from robots.description import COMPOSITE_HAND
 from robots.interface import RGBDFrame, SuctionOutcome
 from robots.pybullet.cell import SimCell
-from skills.grasp import GraspError, lift_point_from_pixel
+from skills.lift_point import GraspError, lift_point_from_pixel
 from skills.perception.analytic import analytic_affordance
 from skills.perception.convnet import ConvNetConfig, preprocess
 from skills.weights import atomic_write

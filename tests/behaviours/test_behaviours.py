@@ -18,25 +18,12 @@ from behaviours.base import (
     PUSHES_SINCE_LIFT,
 )
 from behaviours.goal import Goal
-from behaviours.grasping import (
-    AbortLift,
-    BeginLift,
-    CheckSeal,
-    ExtendSuction,
-    Lift,
-    LiftSucceeded,
-    MoveToBin,
-    MoveToLiftPoint,
-    MoveToObservePose,
-    Release,
-    VacuumOn,
-)
 from behaviours.guards import EnoughObjects, LiftFailureGuard, OperationsBudget
+from behaviours.lifting import AbortLift, BeginLift, CarryToBin, ChooseGrasp, LiftSucceeded, Release, pick_stages
 from behaviours.perception import (
     Capture,
-    ChooseLiftPoint,
-    Classify,
     EvaluatePhi,
+    MoveToObservePose,
     PhiAboveThreshold,
     ScoreAffordance,
     WorkspaceEmpty,
@@ -104,9 +91,8 @@ def test_perception_behaviours_fill_the_blackboard(cells):
     phi = bb.get(PHI)
     assert phi.p_max is not None and cell.record.phi_history == [round(phi.phi, 4)]
     assert run(cell, PhiAboveThreshold()) is Status.SUCCESS, "an isolated box is a good map"
-    assert run(cell, ChooseLiftPoint()) is Status.SUCCESS
+    assert run(cell, ChooseGrasp("suction")) is Status.SUCCESS
     assert bb.get(LIFT_POINT).position == pytest.approx([0.5, 0.0, 0.05], abs=0.01)
-    assert run(cell, Classify()) is Status.SUCCESS
     assert bb.get(OBJECT_CLASS) == "red"
     assert run(cell, WorkspaceEmpty()) is Status.FAILURE
 
@@ -120,10 +106,9 @@ def test_gathered_pair_is_below_the_threshold(cells):
 def test_grasp_behaviours_pick_and_place_a_box(cells):
     cell = cells([BOX])
     observe(cell)
-    run(cell, ChooseLiftPoint())
-    run(cell, Classify())
-    sequence = [BeginLift(), MoveToLiftPoint(), ExtendSuction(), VacuumOn(), CheckSeal(), Lift(), LiftSucceeded(),
-                MoveToBin(), Release()]
+    run(cell, ChooseGrasp("suction"))
+    sequence = [BeginLift("suction"), *pick_stages("suction"), LiftSucceeded("suction"), CarryToBin("suction"),
+                Release("suction")]
     for behaviour in sequence:
         assert run(cell, behaviour) is Status.SUCCESS, f"{behaviour.name}: {behaviour.feedback_message}"
     cell.robot.clock.advance(1.0)
@@ -136,13 +121,15 @@ def test_grasp_behaviours_pick_and_place_a_box(cells):
 def test_check_seal_fails_with_the_reason_and_abort_counts_it(cells):
     cell = cells(PAIR)
     observe(cell)
-    run(cell, ChooseLiftPoint())
-    for behaviour in (MoveToLiftPoint(), ExtendSuction(), VacuumOn()):
+    run(cell, ChooseGrasp("suction"))
+    move, extend, vacuum, check, _ = pick_stages("suction")
+    assert [b.name for b in (move, extend, vacuum, check)] == ["MoveToLiftPoint", "ExtendSuction", "VacuumOn",
+                                                                "CheckSeal"]
+    for behaviour in (move, extend, vacuum):
         assert run(cell, behaviour) is Status.SUCCESS
-    check = CheckSeal()
     assert run(cell, check) is Status.FAILURE
     assert "rim over two objects" in check.feedback_message
-    assert run(cell, AbortLift()) is Status.SUCCESS
+    assert run(cell, AbortLift("suction")) is Status.SUCCESS
     assert cell.blackboard.get(FAILED_LIFTS) == 1
     assert not cell.robot.hand.vacuum_on()
     assert cell.robot.hand.rod_extension() < 0.005
@@ -180,8 +167,8 @@ def test_interrupting_a_motion_stops_the_arm(cells):
     cell = cells([BOX])
     observe(cell)
     # go somewhere far, then interrupt mid-motion as a parent's guard would
-    run(cell, ChooseLiftPoint())
-    behaviour = MoveToLiftPoint()
+    run(cell, ChooseGrasp("suction"))
+    behaviour = pick_stages("suction")[0]
     behaviour.setup(services=cell.services)
     behaviour.tick_once()
     for _ in range(10):
@@ -203,7 +190,7 @@ def test_guards(cells):
     assert run(cell, OperationsBudget()) is Status.SUCCESS
     cell.services.emit("push", direction=0, start=[0.5, 0.0], distance=0.05)
     assert run(cell, OperationsBudget()) is Status.SUCCESS and not cell.done
-    cell.services.emit("lift_attempt", position=[0.5, 0.0, 0.05], pixel=[0, 0], object_class="red")
+    cell.services.emit("lift_attempt", mode="suction", position=[0.5, 0.0, 0.05], pixel=[0, 0], object_class="red")
     assert record.operations == 2
     assert run(cell, OperationsBudget()) is Status.FAILURE
     assert "budget of 2" in record.stop_reason and cell.done

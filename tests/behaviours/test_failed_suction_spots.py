@@ -7,14 +7,14 @@ import py_trees
 from py_trees.common import Status
 
 from behaviours.base import AFFORDANCE, FAILED_SUCTION_SPOTS, FRAME, LIFT_POINT, OBJECT_CLASS, PHI
-from behaviours.grasping import LiftSucceeded
-from behaviours.perception import Capture, ChooseLiftPoint, EvaluatePhi, ScoreAffordance
+from behaviours.lifting import ChooseGrasp, LiftSucceeded
+from behaviours.perception import Capture, EvaluatePhi, ScoreAffordance
 from tests.behaviours.test_job_behaviours import make_cell
 
 
 def perceive(cell) -> None:
     sequence = py_trees.composites.Sequence("perceive", memory=True, children=[
-        Capture(), ScoreAffordance(), EvaluatePhi(), ChooseLiftPoint()])
+        Capture(), ScoreAffordance(), EvaluatePhi(), ChooseGrasp("suction")])
     for behaviour in sequence.children:
         behaviour.setup(services=cell.services)
     sequence.tick_once()
@@ -44,7 +44,7 @@ def test_a_lift_that_succeeds_nearby_makes_the_cell_forget_the_failed_spot_there
         near, far = taken + np.array([0.03, 0.0, 0.0]), taken + np.array([0.0, 0.2, 0.0])
         cell.blackboard.set(FAILED_SUCTION_SPOTS, (near, far))
         cell.blackboard.set(OBJECT_CLASS, "red")
-        succeeded = LiftSucceeded()
+        succeeded = LiftSucceeded("suction")
         succeeded.setup(services=cell.services)
         succeeded.tick_once()
         (kept,) = cell.blackboard.get(FAILED_SUCTION_SPOTS)

@@ -6,15 +6,9 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.base import FAILED_LIFTS, FINGER_GRASP, LAST_FAILED_LIFT, PUSHES_SINCE_LIFT
-from behaviours.finger import (
-    FINGER_GRASP_THRESHOLD,
-    AbortFingerGrasp,
-    BeginFingerLift,
-    ChooseFingerGrasp,
-    FingerGraspGood,
-)
-from behaviours.grasping import MoveToObservePose
-from behaviours.perception import Capture
+from behaviours.finger import FINGER_GRASP_THRESHOLD, FingerGraspGood
+from behaviours.lifting import AbortLift, BeginLift, ChooseGrasp
+from behaviours.perception import Capture, MoveToObservePose
 from cell.cell import Cell
 from cell.scenario import parse_scenario
 
@@ -78,15 +72,15 @@ def test_finger_grasp_good_needs_the_threshold_and_no_failed_lift_there_since_th
     cell = cells([THIN])
     for behaviour in (MoveToObservePose(), Capture()):
         assert run(cell, behaviour) is Status.SUCCESS
-    assert run(cell, ChooseFingerGrasp()) is Status.SUCCESS
+    assert run(cell, ChooseGrasp("fingers")) is Status.SUCCESS
     bb = cell.blackboard
     grasp = bb.get(FINGER_GRASP)
     assert grasp.score >= FINGER_GRASP_THRESHOLD
     assert run(cell, FingerGraspGood()) is Status.SUCCESS
     assert run(cell, FingerGraspGood(threshold=min(1.0, grasp.score + 0.01))) is Status.FAILURE
     # a pinch that failed (counted by the abort) is not tried again at the same place before a push
-    assert run(cell, BeginFingerLift()) is Status.SUCCESS
-    assert run(cell, AbortFingerGrasp()) is Status.SUCCESS
+    assert run(cell, BeginLift("fingers")) is Status.SUCCESS
+    assert run(cell, AbortLift("fingers")) is Status.SUCCESS
     assert bb.get(FAILED_LIFTS) == 1
     failed = [e for e in cell.record.events if e["event"] == "lift_failed"]
     assert failed and failed[-1]["mode"] == "fingers"
@@ -103,5 +97,5 @@ def test_a_block_as_wide_as_the_opening_is_not_pinched(cells):
     cell = cells([wide])
     for behaviour in (MoveToObservePose(), Capture()):
         assert run(cell, behaviour) is Status.SUCCESS
-    run(cell, ChooseFingerGrasp())
+    run(cell, ChooseGrasp("fingers"))
     assert run(cell, FingerGraspGood()) is Status.FAILURE

@@ -1,5 +1,5 @@
 """Interrupting the pick-and-place at every tick leaves the arm still and the hand in its
-documented state (``behaviours/grasping.py``): vacuum kept while an object is held, vented
+documented state (``behaviours/lifting.py``): vacuum kept while an object is held, vented
 otherwise; fingers and rod holding where they stopped.
 
 One cell runs the operation; at every tick where a step behaviour is running, the process forks and
@@ -143,4 +143,4 @@ def test_interrupting_a_failed_lift_at_every_tick():
     interrupted, problems = sweep(PAIR)
     assert not problems, "\n".join(problems)
     assert interrupted.get("CheckSeal", 0) >= 5, f"the seal check was not interrupted while waiting: {interrupted}"
-    assert interrupted.get("AbortLift", 0) >= 1, interrupted
+    assert interrupted.get("AbortSuctionLift", 0) >= 1, interrupted

@@ -17,8 +17,8 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.base import AFFORDANCE, FINGER_GRASP, FRAME, LIFT_POINT, PHI
-from behaviours.finger import ChooseFingerGrasp
-from behaviours.perception import Capture, ChooseLiftPoint, EvaluatePhi, ScoreAffordance
+from behaviours.lifting import ChooseGrasp
+from behaviours.perception import Capture, EvaluatePhi, ScoreAffordance
 from cell.cell import Cell
 from cell.scenario import parse_scenario
 from skills.executor import InlineExecutor, JobHandle, ThreadExecutor
@@ -69,7 +69,7 @@ def wait_no_threads(executor: ThreadExecutor, timeout: float = 5.0) -> bool:
 def test_inline_job_behaviours_end_in_their_first_tick_without_simulated_time():
     with make_cell() as cell:
         perceive = py_trees.composites.Sequence("perceive", memory=True, children=[
-            Capture(), ScoreAffordance(), EvaluatePhi(), ChooseLiftPoint(), ChooseFingerGrasp()])
+            Capture(), ScoreAffordance(), EvaluatePhi(), ChooseGrasp("suction"), ChooseGrasp("fingers")])
         for behaviour in perceive.children:
             behaviour.setup(services=cell.services)
         assert isinstance(cell.services.executor, InlineExecutor)

@@ -1,17 +1,21 @@
-"""Lifts per grasp mode from the events, and the push-grasp benchmark metrics of the summary."""
+"""Lifts per grasp mode in the run record, and the push-grasp benchmark metrics of the summary."""
 
 from __future__ import annotations
 
-from cell.evaluation import format_table, grasp_metrics, lifts_by_mode, summarise
+from behaviours.services import RunRecord
+from cell.evaluation import format_table, grasp_metrics, summarise
 
 
 def test_lifts_are_counted_per_mode_from_the_events():
-    events = [{"event": "lift_attempt"}, {"event": "lift_failed"}, {"event": "push"},
-              {"event": "lift_attempt", "mode": "fingers"}, {"event": "lift_succeeded", "mode": "fingers"},
-              {"event": "lift_attempt", "mode": "suction"}, {"event": "lift_succeeded"}]
-    attempts, succeeded = lifts_by_mode(events)
-    assert attempts == {"suction": 2, "fingers": 1}
-    assert succeeded == {"suction": 1, "fingers": 1}
+    record = RunRecord()
+    for event in [{"event": "lift_attempt", "mode": "suction"}, {"event": "lift_failed", "mode": "suction"},
+                  {"event": "push"}, {"event": "lift_attempt", "mode": "fingers"},
+                  {"event": "lift_succeeded", "mode": "fingers"}, {"event": "lift_attempt", "mode": "suction"},
+                  {"event": "lift_succeeded", "mode": "suction"}]:
+        record.observe(event)
+    assert record.lift_attempts_by_mode == {"suction": 2, "fingers": 1}
+    assert record.lifts_succeeded_by_mode == {"suction": 1, "fingers": 1}
+    assert (record.lift_attempts, record.lifts_succeeded, record.operations) == (3, 2, 4)
 
 
 def row(picked, total, operations, attempts, succeeded, success=False):
@@ -34,10 +38,9 @@ def test_completion_grasp_success_per_mode_and_action_efficiency():
     assert metrics["action_efficiency"] == round(4 / 16, 4), "objects picked / operations, pooled"
 
 
-def test_a_mode_never_tried_has_no_rate_and_rows_without_modes_count_as_suction():
-    old = [{**ROWS[1]}]
-    del old[0]["lift_attempts_by_mode"], old[0]["lifts_succeeded_by_mode"]
-    metrics = grasp_metrics(old)
+def test_a_mode_never_tried_has_no_rate():
+    only_suction = [{**ROWS[1], "lift_attempts_by_mode": {"suction": 4}, "lifts_succeeded_by_mode": {"suction": 1}}]
+    metrics = grasp_metrics(only_suction)
     assert metrics["grasp_success_rate_by_mode"] == {"suction": 0.25, "fingers": None}
     assert metrics["grasp_success_rate"] == 0.25
 

@@ -35,7 +35,7 @@ from cell.scenes.settle import settle_check
 from cell.scenes.toy_blocks import finger_only
 from robots.description import COMPOSITE_HAND
 from robots.interface import SuctionOutcome
-from skills.grasp import lift_point_from_pixel
+from skills.lift_point import lift_point_from_pixel
 from skills.perception.analytic import analytic_affordance
 from skills.perception.phi import PhiConfig, evaluate_phi
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from robots.pybullet import ObjectSpec
-from skills.finger_grasp import FingerGraspSkill
 from skills.grasp import GraspSkill
+from skills.grasp_modes.fingers import FingerMode
 from skills.kinematics import Kinematics
 from skills.motion import ArmMotions
 from skills.perception.finger_map import FingerGrasp, finger_grasp_map
@@ -20,8 +20,8 @@ def kin() -> Kinematics:
     return Kinematics()
 
 
-def skill_for(cell, kin) -> FingerGraspSkill:
-    return FingerGraspSkill(GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast())))
+def skill_for(cell, kin) -> FingerMode:
+    return FingerMode(GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast())))
 
 
 def test_a_thin_box_is_pinched_and_carried_into_its_bin(make_cell, kin):
@@ -37,7 +37,7 @@ def test_a_thin_box_is_pinched_and_carried_into_its_bin(make_cell, kin):
     assert cell.hand.finger_width() == pytest.approx(0.025, abs=0.004), "stopped on the box's faces"
     assert cell.ground_truth()[0].pose[2, 3] > 0.025 + 0.08, "lifted by the fingers alone"
     bin_ = cell.world.layout.bin("right")
-    report = run_steps(cell.robot, skill.place_steps(target, bin_))
+    report = run_steps(cell.robot, skill.place_steps(skill.placement(target, bin_)))
     assert report.success, report.message
     cell.world.advance(1.0)
     assert cell.ground_truth()[0].location == "bin:right"

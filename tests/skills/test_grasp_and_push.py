@@ -7,15 +7,11 @@ import pytest
 
 from robots.layout import Bin
 from robots.pybullet import ObjectSpec
-from skills.grasp import (
-    RELEASE_CLEARANCE,
-    GraspError,
-    GraspSkill,
-    bin_slots,
-    lift_point_from_pixel,
-    release_yaw,
-)
+from skills.bins import bin_slots, release_yaw
+from skills.grasp import RELEASE_CLEARANCE, GraspSkill
+from skills.grasp_modes.suction import SuctionMode
 from skills.kinematics import Kinematics
+from skills.lift_point import GraspError, lift_point_from_pixel
 from skills.motion import ArmMotions, pose
 from skills.push import (
     LANDING_CLEARANCE,
@@ -47,12 +43,12 @@ def lift_point_at(cell, point):
 
 def test_grasp_skill_picks_an_isolated_box_into_the_bin(make_cell, kin):
     cell = make_cell(objects=[BOX])
-    grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
+    suction = SuctionMode(GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast())))
     lift = lift_point_at(cell, [0.5, 0.0, 0.05])
     assert lift.position == pytest.approx([0.5, 0.0, 0.05], abs=0.004)
     assert lift.normal[2] > 0.99
     target = cell.world.layout.bin("right")
-    report = run_steps(cell.robot, grasp.pick_steps(lift) + grasp.place_steps(target))
+    report = run_steps(cell.robot, suction.pick_steps(lift) + suction.place_steps(suction.placement(lift, target)))
     assert report.success, report.message
     cell.world.advance(1.0)
     (state,) = cell.ground_truth()
@@ -76,7 +72,7 @@ def test_the_fingers_close_across_the_narrow_side_of_the_face_under_the_cup(make
     closing_axis = lift.cup_pose(0.1)[:3, 0]
     assert abs(closing_axis @ [np.cos(short_axis), np.sin(short_axis), 0.0]) > 0.99
     grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
-    report = run_steps(cell.robot, grasp.pick_steps(lift))
+    report = run_steps(cell.robot, SuctionMode(grasp).pick_steps(lift))
     assert report.success, report.message
 
 
@@ -113,7 +109,7 @@ def test_the_object_is_lowered_into_its_place_before_release(make_cell, kin):
     cell = make_cell(objects=[BOX])
     grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
     target = cell.world.layout.bin("left")
-    pick = grasp.pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05]))
+    pick = SuctionMode(grasp).pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05]))
     place = bin_slots(target)[2]
     assert run_steps(cell.robot, pick + [grasp.move_to_bin(target, place, held_height=0.05)]).success
     state = cell.ground_truth()[0]
@@ -130,7 +126,7 @@ def test_grasp_reports_the_failed_step_and_why(make_cell, kin):
             ObjectSpec("b", "box", (0.05, 0.05, 0.05), "red", (0.5, 0.025, None))]
     cell = make_cell(objects=pair)
     grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin))
-    report = run_steps(cell.robot, grasp.pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05])))
+    report = run_steps(cell.robot, SuctionMode(grasp).pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05])))
     assert not report.success
     assert report.message.startswith("check the seal")
     assert "rim over two objects" in report.message

@@ -10,7 +10,7 @@ import pytest
 from robots.interface import RGBDFrame
 from robots.layout import CameraMount
 from robots.sensor_model import D435, IDEAL, pose_error_transform
-from skills.grasp import GraspError, lift_point_from_pixel
+from skills.lift_point import GraspError, lift_point_from_pixel
 from skills.perception.analytic import analytic_affordance
 from skills.perception.depth_filter import (
     DEFAULT_FILTER,
