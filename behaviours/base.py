@@ -76,7 +76,7 @@ def cell_blackboard(namespace: str, name: str = "cell") -> py_trees.blackboard.C
 
 
 def leave_hand_safe(hand: Hand) -> None:
-    """The hand's state after an interrupt (see ``behaviours/grasping.py``): the vacuum stays on
+    """The hand's state after an interrupt (see ``behaviours/lifting.py``): the vacuum stays on
     only while the cup holds a seal or the fingers hold an object, otherwise it is vented; the
     fingers and the rod are left holding where their cancelled motion stopped them."""
     if hand.vacuum_on() and not (hand.vacuum_sealed() or hand.holding()):

@@ -8,7 +8,7 @@ pre-empted running work (an eternal guard at the root) would have to stop the ar
 object held, which is what a budget must not do; the budgets here count operations, so nothing is
 lost by waiting for the operation to end.  What must cut in at once is not a budget but a stop:
 ``Cell.stop`` (the host, an operator) and the simulated-time limit (the watchdog against a pass
-that never ends) halt the tree where it is, leaving the hand as ``behaviours/grasping.py`` says.
+that never ends) halt the tree where it is, leaving the hand as ``behaviours/lifting.py`` says.
 
 A guard that ends the run sends the ``stopped`` event with its reason (the run record keeps it as
 ``stop_reason``) and fails, which ends the pass.

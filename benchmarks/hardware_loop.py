@@ -130,7 +130,7 @@ def demo_run(path: str) -> dict:
     from cell.cell import Cell
     from cell.scenario import load_scenario
 
-    cell = Cell(load_scenario(path), backend="ur-emulated")
+    cell = Cell.from_scenario(load_scenario(path), backend="ur-emulated")
     bare = BareLoop(cell.robot.clock.period)
     try:
         emu, clock = cell.parts.emulator, cell.robot.clock

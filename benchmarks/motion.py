@@ -37,9 +37,9 @@ from skills.grasp import GraspSkill  # noqa: E402
 from skills.grasp_modes.suction import SuctionMode  # noqa: E402
 from skills.kinematics import Kinematics  # noqa: E402
 from skills.lift_point import lift_point_from_pixel  # noqa: E402
+from skills.limits import MotionLimits  # noqa: E402
 from skills.motion import ArmMotions, pose  # noqa: E402
 from skills.steps import ArmMotionStep, ParallelStep, SequenceStep, Step, run_steps  # noqa: E402
-from skills.trajectory import MotionLimits  # noqa: E402
 
 
 def ik_ms(kin: Kinematics, n: int = 2000) -> float:

@@ -18,7 +18,7 @@ Run from the repository root: ``python benchmarks/policy.py``.  Everything runs 
   ``physics_bound_steps_per_s``: 1000 / ``physics_ms_per_step``, the step rate if everything but the
   physics took no time: the most that cheaper capture, maps, planning or ticking can give;
 - ``env_steps_per_s_parallel``: the fast path with two environments in worker processes
-  (:class:`cell.training.collect.ProcessCollectors`, what ``pickcell train-push --envs 2
+  (:class:`cell.training.collectors.ProcessCollectors`, what ``pickcell train-push --envs 2
   --round-episodes 4`` runs: 8 episodes, each to the next free process), pushes of both per second
   of wall time, process start-up excluded;
 - ``step_breakdown``: the share of a step's time per stage (:mod:`cell.profiling`: capture, point
@@ -50,7 +50,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from cell.cell import Cell  # noqa: E402
 from cell.envs import PUSH_TO_PICK_ID, PushToPickEnv  # noqa: E402
 from cell.profiling import StepProfiler  # noqa: E402
-from cell.training.collect import ENV_STREAM, EpisodeTask, ProcessCollectors, seed_of  # noqa: E402
+from cell.training.collectors import ENV_STREAM, CollectorSettings, ProcessCollectors, seed_of  # noqa: E402
+from cell.training.episodes import EpisodeTask  # noqa: E402
 from robots.pybullet.world import PHYSICS_HZ, SimWorld  # noqa: E402
 from skills.perception.phi import evaluate_phi  # noqa: E402
 from skills.policy.patch import extract_patch  # noqa: E402
@@ -141,7 +142,7 @@ def env_steps_per_s_parallel(envs: int = 2, episodes: int = 8, pushes: int = 10)
     episodes of at most ``pushes`` random pushes, each to the next free process (one round of
     ``--round-episodes episodes / envs``; resets included, process start-up excluded)."""
     factory = functools.partial(PushToPickEnv, "mixed", resolution=FAST_RESOLUTION)
-    collectors = ProcessCollectors(envs, factory, base_channels=8)
+    collectors = ProcessCollectors(CollectorSettings(size=envs), factory, base_channels=8)
     try:
         collectors.play([EpisodeTask(-1 - i, i, i, 1.0, 1) for i in range(envs)])  # start-up and imports
         start = time.perf_counter()

@@ -3,7 +3,7 @@
 Run from the repository root: ``python benchmarks/resolution.py [--maps N] [--seed S] [--low WxH]
 [--peak-tie T]`` (``--low``: the resolution compared with 640 x 480, default 320x240; ``--peak-tie``:
 ``perception.phi.peak_tie`` of every scene, default the scenes' own, 0: the argmax).  Each of N
-scenes is drawn from the procedural generators (``cell.envs.scenes``, source ``procedural``,
+scenes is drawn from the procedural generators (``cell.scenes.sources``, source ``procedural``,
 seeded; never the shipped scenario files) and built twice, once per resolution
 (``cell.camera.width/height``; same scene, same seed, same camera pose).  The first capture of each
 goes through the decision of the paper's tree (the skills its behaviours call:
@@ -50,8 +50,8 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from cell.cell import Cell  # noqa: E402
-from cell.envs.scenes import procedural_source  # noqa: E402
 from cell.scenario import Scenario, parse_resolution  # noqa: E402
+from cell.scenes.sources import procedural_source  # noqa: E402
 from skills.lift_point import GraspError, lift_point_from_pixel  # noqa: E402
 from skills.perception.phi import evaluate_phi  # noqa: E402
 from skills.workspace import table_point, workspace_mask  # noqa: E402
@@ -109,7 +109,8 @@ def compare_map(scenario: Scenario, seed: int, resolutions=RESOLUTIONS) -> dict:
     """Both ``resolutions``' decisions on the first capture of ``scenario``, and their timings (ms)."""
     decisions, decision_ms, capture_ms = [], [], []
     for width, height in resolutions:
-        with Cell(scenario, seed=seed, policy="dqn", protocol="paper-sim", resolution=(width, height)) as cell:
+        with Cell.from_scenario(scenario, seed=seed, policy="dqn", protocol="paper-sim",
+                                resolution=(width, height)) as cell:
             start = time.perf_counter()
             frame = cell.robot.camera.capture()
             capture_ms.append((time.perf_counter() - start) * 1e3)

@@ -67,7 +67,7 @@ def operation_cost(objects: int) -> dict:
     from skills.workspace import workspace_mask
 
     torch.set_num_threads(1)
-    with Cell(scene(objects), policy="dqn", protocol="paper-sim") as cell:
+    with Cell.from_scenario(scene(objects), policy="dqn", protocol="paper-sim") as cell:
         services, rng = cell.services, np.random.default_rng(0)
 
         def operation() -> None:

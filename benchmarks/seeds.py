@@ -25,7 +25,6 @@ the weight files of each metric; the last line is one JSON object: ``{experiment
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import statistics
 import sys
@@ -34,9 +33,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from cell.envs.scenes import scenario_files  # noqa: E402
 from cell.evaluation import evaluate, plan_episodes, summarise  # noqa: E402
-from cell.scenario import Weights  # noqa: E402
+from cell.scenario import WeightFiles  # noqa: E402
+from cell.scenes.sources import scenario_files  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 #: name -> (scenario folder, protocol, episodes, jitter, metrics of the summary row reported).
@@ -52,10 +51,9 @@ def run_experiment(name: str, weights: Path, workers: int) -> dict:
     """The DQN's summary row (``cell.evaluation.summarise``) of experiment ``name`` with ``weights``."""
     folder, protocol, episodes, jitter, _ = EXPERIMENTS[name]
     paths = scenario_files([str(ROOT / folder)])
-    planned = plan_episodes(paths, ["dqn"], episodes, 0, protocol, jitter)
-    chosen = Weights(policy=weights.resolve())
-    return summarise(evaluate([dataclasses.replace(e, weights=chosen) for e in planned], workers,
-                              show_progress=False))
+    chosen = WeightFiles(policy=weights.resolve())
+    planned = plan_episodes(paths, ["dqn"], episodes, 0, protocol, jitter, {"weights": chosen})
+    return summarise(evaluate(planned, workers, show_progress=False))
 
 
 def mean_and_sd(values: list[float]) -> dict:

@@ -1,4 +1,4 @@
-"""``pickcell calibrate``: find where the camera is, from views of a chessboard on the flange.
+"""Camera-to-robot calibration (``pickcell calibrate``): where the camera is, from views of a chessboard on the flange.
 
 The arm carries a chessboard fixed to ``tool0`` through N poses in front of the camera; at each
 it stops, the camera takes a picture, and the board's corners are found (views where the whole
@@ -26,7 +26,6 @@ is refused and skipped).
 
 from __future__ import annotations
 
-import argparse
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -34,17 +33,15 @@ from typing import Any
 
 import numpy as np
 
-from cell.errors import UserError
+from cell.backends import backend, build_backend
 from robots.interface import CameraIntrinsics, Robot
 from robots.layout import CellLayout
 from skills.calibration import (
     BoardView,
-    CalibrationError,
     CalibrationResult,
     Chessboard,
     find_corners,
     solve_eye_to_hand,
-    write_calibration,
 )
 from skills.kinematics import Kinematics
 from skills.motion import ArmMotions
@@ -130,8 +127,10 @@ def collect_views(robot: Robot, kinematics: Kinematics, board: Chessboard, targe
 
 
 @dataclass(frozen=True)
-class SimCalibration:
-    """The outcome of a calibration in the simulated cell, with the truth to compare."""
+class CalibrationOutcome:
+    """The outcome of a calibration: the solution, the pose it gives, and the pose to compare it
+    with -- the camera's true pose where the backend knows it (``truth_known``), else the layout's
+    nominal mount."""
 
     result: CalibrationResult
     world_T_camera: np.ndarray
@@ -139,6 +138,7 @@ class SimCalibration:
     collection: Collection
     world_T_base: np.ndarray
     intrinsics: CameraIntrinsics
+    truth_known: bool
 
     @property
     def position_error_m(self) -> float:
@@ -152,7 +152,7 @@ class SimCalibration:
 
 def calibrate_robot(robot: Robot, layout: CellLayout, board: Chessboard, poses: int, seed: int = 0,
                     rough_offset: np.ndarray | None = None,
-                    true_world_T_camera: np.ndarray | None = None) -> SimCalibration:
+                    true_world_T_camera: np.ndarray | None = None) -> CalibrationOutcome:
     """Collect ``poses`` views of ``board`` (mounted as :func:`board_mount` says) with ``robot`` and solve.
 
     The targets are planned from the layout's camera mount (moved by ``rough_offset``, 4x4, if
@@ -165,70 +165,26 @@ def calibrate_robot(robot: Robot, layout: CellLayout, board: Chessboard, poses: 
     targets = calibration_poses(poses, rough, tool_T_board, board, np.random.default_rng(seed))
     collection = collect_views(robot, Kinematics(), board, targets)
     result = solve_eye_to_hand(collection.views, board, robot.camera.intrinsics)
-    return SimCalibration(result, robot.world_T_base @ result.base_T_camera,
-                          nominal if true_world_T_camera is None else true_world_T_camera, collection,
-                          robot.world_T_base.copy(), robot.camera.intrinsics)
+    return CalibrationOutcome(result, robot.world_T_base @ result.base_T_camera,
+                              nominal if true_world_T_camera is None else true_world_T_camera, collection,
+                              robot.world_T_base.copy(), robot.camera.intrinsics, true_world_T_camera is not None)
 
 
-def calibrate_sim(layout: CellLayout, poses: int, seed: int = 0, board: Chessboard | None = None,
-                  rough_offset: np.ndarray | None = None) -> SimCalibration:
-    """Calibrate the simulated cell of ``layout`` with ``poses`` views (an empty table; seeded poses).
+def calibrate_cell(scenario: Any, poses: int, seed: int = 0, board: Chessboard | None = None,
+                   rough_offset: np.ndarray | None = None) -> CalibrationOutcome:
+    """Calibrate the scenario's cell on its backend (``scenario.backend``): the backend shows the
+    board to its camera (drawn in a simulated camera's view, or mounted by hand on a real cell) and
+    says the camera's true pose where it knows it (``cell.backends.Backend.show_board``).
 
     ``rough_offset`` (4x4) moves the rough camera pose the targets are planned from (default: none)."""
-    from robots.description import TOOL_FRAME
-    from robots.pybullet import build_sim_cell
-    from robots.pybullet.board import attach_board
-
-    board = board or Chessboard()
-    sim = build_sim_cell(layout, (), seed=seed, settle=0.0)
-    try:
-        attach_board(sim.world, sim.robot_body, sim.links[TOOL_FRAME], board.image(), board.size, board_mount(board))
-        return calibrate_robot(sim.robot, layout, board, poses, seed, rough_offset, layout.camera.world_T_camera())
-    finally:
-        sim.close()
-
-
-def calibrate_on_backend(scenario: Any, kind: str, poses: int, seed: int = 0,
-                         board: Chessboard | None = None) -> SimCalibration:
-    """Calibrate the scenario's cell on ``kind`` (``ur-emulated``: the board is drawn in the emulated
-    camera's images and the truth is known; ``ur``: a real cell, the board mounted by hand)."""
-    from cell.backends import make_backend
-
     board = board or Chessboard()
     layout = scenario.layout()
-    parts = make_backend(scenario, kind, seed, calibrating=True)
+    plugin = backend(scenario.backend.kind)
+    parts = build_backend(scenario, seed, calibrating=True)
     try:
         truth = None
-        if kind == "ur-emulated":
-            parts.robot.camera.attach_board(board.image(), board.size, board_mount(board))
-            truth = layout.camera.world_T_camera()
-        return calibrate_robot(parts.robot, layout, board, poses, seed, None, truth)
+        if plugin.show_board is not None:
+            truth = plugin.show_board(parts, layout, board.image(), board.size, board_mount(board))
+        return calibrate_robot(parts.robot, layout, board, poses, seed, rough_offset, truth)
     finally:
         parts.closer()
-
-
-def calibrate_command(args: argparse.Namespace) -> int:
-    """``pickcell calibrate SCENARIO.yaml [--backend KIND] --poses N --out FILE``: calibrate the scenario's cell."""
-    from cell.scenario import load_scenario
-
-    scenario = load_scenario(args.scenario)
-    board = Chessboard()
-    kind = getattr(args, "backend", None) or "sim"
-    try:
-        if kind == "sim":
-            outcome = calibrate_sim(scenario.layout(), args.poses, seed=args.seed, board=board)
-        else:
-            outcome = calibrate_on_backend(scenario, kind, args.poses, seed=args.seed, board=board)
-    except CalibrationError as error:
-        raise UserError(f"pickcell calibrate {args.scenario}: {error}") from None
-    for line in outcome.collection.skipped:
-        print(f"  skipped {line}")
-    path = write_calibration(args.out, outcome.result, outcome.world_T_base, board, outcome.intrinsics)
-    print(f"calibration: {outcome.result.summary()}")
-    error = (f"{outcome.position_error_m * 1000:.2f} mm, {math.degrees(outcome.rotation_error_rad):.3f} deg")
-    if kind == "ur":
-        print(f"  distance from the cell file's nominal camera mount: {error}")
-    else:
-        print(f"  {'simulated' if kind == 'sim' else 'emulated'} cell, error against the true camera pose: {error}")
-    print(f"  wrote {path}")
-    return 0

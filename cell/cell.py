@@ -10,10 +10,10 @@ Embedding API for a host controller::
     cell.close()
 
 or simply ``report = cell.run()``.  The cell runs on any backend's :class:`robots.interface.Robot`
-(``Cell(scenario, backend="sim" | "ur-emulated" | "ur")``, built by :mod:`cell.backends`, or a
-host's own ``parts=``); where the backend has an oracle (the simulator, the emulator) a
-:class:`cell.judge.SimJudge` gives the report's object verdicts, elsewhere the report says
-"unknown".  A backend that can fail (a UR arm: protective stop, dropped link) is checked after
+(the scenario's ``backend``, or ``Cell.from_scenario(path, backend="ur-emulated")``, built by its
+registration in :mod:`cell.backends`, or a host's own ``parts=``); where the backend has an oracle
+(the simulator, the emulator) a :class:`cell.judge.SimJudge` gives the report's object verdicts,
+elsewhere the report says "unknown".  A backend that can fail (a UR arm: protective stop, dropped link) is checked after
 every tick and its fault stops the run.  The runner owns time: each tick advances the robot's clock by one
 control period after ticking the tree; behaviours never block.
 
@@ -31,9 +31,9 @@ import itertools
 import os
 import threading
 import time
-from collections.abc import Callable, Mapping
-from dataclasses import fields, replace
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import py_trees
@@ -42,7 +42,7 @@ from py_trees.common import Status
 from behaviours.base import CellBehaviour, StepBehaviour, cell_blackboard, leave_hand_safe
 from behaviours.goal import Goal
 from behaviours.services import CellServices, EventHook, RunRecord
-from cell.backends import BackendParts, make_backend
+from cell.backends import BackendParts, backend, build_backend
 from cell.errors import UserError
 from cell.judge import (
     DONE_VERDICTS,
@@ -55,18 +55,18 @@ from cell.judge import (
     check_goal,
 )
 from cell.models import make_affordance, make_policy
-from cell.scenario import Scenario, Weights, at_resolution, load_scenario
+from cell.scenario import Scenario, load_scenario
 from cell.trees import build_tree
 from robots.display import display_problem
-from skills.executor import Executor, InlineExecutor, ThreadExecutor
+from skills.executor import Executor, InlineExecutor
 from skills.grasp import GraspSkill
 from skills.grasp_modes import build_grasp_modes
 from skills.kinematics import Kinematics
+from skills.limits import MotionLimits
 from skills.motion import ArmMotions
 from skills.policy.policies import PushPolicy
 from skills.push import PushSkill
 from skills.steps import brake
-from skills.trajectory import MotionLimits
 
 #: A tree pass failing this many times in a row (not by a guard) ends the run.
 MAX_FAILED_PASSES = 5
@@ -81,6 +81,8 @@ SETTLE_TIMEOUT = 2.0
 FAULT_GRACE = 0.5
 
 _CELL_NUMBERS = itertools.count(1)
+#: The keywords of :meth:`Cell.from_scenario` that change the scenario (:meth:`Scenario.with_overrides`).
+OVERRIDES = ("goal", "sensor", "resolution", "weights", "backend", "backend_settings", "affordance", "protocol")
 
 
 __all__ = ["DONE_VERDICTS", "IN_ANOTHER_BIN", "IN_A_BIN", "IN_ITS_BIN", "VERDICT_OF_LOCATION", "Cell"]
@@ -89,75 +91,52 @@ __all__ = ["DONE_VERDICTS", "IN_ANOTHER_BIN", "IN_A_BIN", "IN_ITS_BIN", "VERDICT
 class Cell:
     """One pick cell running one scenario's tree on any backend's robot."""
 
-    def __init__(self, scenario: Scenario, seed: int | None = None, gui: bool = False,
-                 policy: str | PushPolicy | None = None, affordance: str | None = None,
-                 protocol: str | None = None, goal: Goal | Mapping | None = None,
-                 sensor: str | None = None, executor: Executor | None = None, backend: str | None = None,
-                 backend_settings: Mapping | None = None, parts: BackendParts | None = None,
-                 tree: py_trees.behaviour.Behaviour | None = None, weights: Weights | None = None,
-                 resolution: tuple[int, int] | None = None) -> None:
+    def __init__(self, scenario: Scenario, seed: int | None = None, *, policy: PushPolicy | None = None,
+                 tree: py_trees.behaviour.Behaviour | None = None, parts: BackendParts | None = None,
+                 executor: Executor | None = None, gui: bool = False) -> None:
         """Build the cell of ``scenario`` on its backend and its tree.
 
+        What to run is the scenario's: change it with :meth:`Scenario.with_overrides` (the sensor,
+        the decision resolution, weight files, the backend, the policy's name, the goal, ...), or
+        with the same keywords of :meth:`from_scenario`.
+
         Args:
-            scenario: the scene, tree, limits and defaults.
+            scenario: the scene, tree, policy, goal, limits and backend.
             seed: the run's seed (default the scenario's): object drops, camera noise, policies.
-            gui: open a PyBullet window.
-            policy: the push policy: a name ("dqn", "random", "none"), a
-                :class:`~skills.policy.policies.PushPolicy` instance (a host's own, or an
-                ``ExternalPushPolicy``), or None for the scenario's.
-            affordance: the affordance model's name (default the scenario's).
-            protocol: the success rule (default the scenario's).
-            goal: what done means (:class:`~behaviours.goal.Goal` or a mapping with ``objects``
-                and/or ``classes``); default the scenario's ``goal``, else the tree's own
-                (``root.goal``), else the protocol's (every object; 5 removals for paper-sim).
-            sensor: the camera's sensor preset (``robots.sensor_model.PRESETS``) instead of the scenario's.
-            executor: where the behaviours' heavy work runs (``skills.executor``); default inline on the simulated
-                backend (deterministic runs), a worker thread on the others (the tick keeps its period).
-            backend: where it runs, ``sim``, ``ur-emulated`` or ``ur`` (default the scenario's
-                ``backend.kind``; see :mod:`cell.backends`).
-            backend_settings: override the scenario's ``backend.settings`` key by key.
-            parts: an already built backend (a host's own Robot, with a judge or None); the cell
-                closes it.  The cell's layout is the scenario's either way.
+            policy: a push policy object instead of the scenario's named one (a host's own, or an
+                :class:`~skills.policy.policies.ExternalPushPolicy` the host feeds).
             tree: an already built tree to run instead of building the scenario's (the same object may
                 run in one cell after another, on any backend: the cell sets it up with its services).
-            weights: weight files instead of the scenario's ``perception.weights`` (a
-                :class:`~cell.scenario.Weights`; its None fields keep the scenario's or the committed ones).
-            resolution: (width, height) px the camera renders and the cell decides at instead of the
-                scenario's ``cell.camera`` (the decision resolution, :func:`cell.scenario.at_resolution`).
+            parts: an already built backend (a host's own Robot, with a judge or None); the cell
+                closes it.  The cell's layout is the scenario's either way.
+            executor: where the behaviours' heavy work runs (``skills.executor``); default the
+                backend's (inline on a simulated clock: deterministic runs; a worker thread on a
+                real-time one: the tick keeps its period).
+            gui: open the simulator's window (a backend that has one).
+
+        The goal (what done means) is the scenario's ``goal``, else the tree's own (``root.goal``),
+        else the protocol's (every object; 5 removals for paper-sim).
         """
         if gui and (problem := display_problem(os.environ.get("DISPLAY"))) is not None:
             raise UserError(f"--gui needs a display ({problem}); run without --gui for a headless run")
-        if weights is not None:  # the host's weight files win over the scenario's, file by file
-            given = {f.name: getattr(weights, f.name) for f in fields(Weights) if getattr(weights, f.name) is not None}
-            perception = replace(scenario.perception, weights=replace(scenario.perception.weights, **given))
-            scenario = replace(scenario, perception=perception)
-
-        if sensor is not None:
-            camera = replace(scenario.cell.camera, sensor=sensor)
-            scenario = replace(scenario, cell=replace(scenario.cell, camera=camera))
-        if resolution is not None:
-            scenario = at_resolution(scenario, resolution)
         self.scenario = scenario
         self.seed = scenario.seed if seed is None else int(seed)
-        self.protocol = protocol or scenario.protocol
-        try:
-            given = Goal.from_value(goal if goal is not None else getattr(scenario, "goal", None))
-        except (TypeError, ValueError) as exc:
-            raise UserError(f"{scenario.source}: {exc}") from None
-        if isinstance(policy, PushPolicy):
+        self.protocol = scenario.protocol
+        if policy is not None:
             push_policy, self.policy_name = policy, policy.name
         else:
-            self.policy_name = policy or scenario.policy
+            self.policy_name = scenario.policy
             push_policy = make_policy(self.policy_name, scenario.perception.weights.policy)
-        self.affordance_name = affordance or scenario.perception.affordance
-        if self.protocol == "paper-sim" and parts is None and (backend or scenario.backend.kind) == "ur":
+        self.affordance_name = scenario.perception.affordance
+        if self.protocol == "paper-sim" and parts is None and not backend(scenario.backend.kind).judged:
             raise UserError(f"{scenario.source}: the paper-sim protocol removes objects by the simulator's "
-                            "oracle; a real cell (backend ur) has none")
+                            f"oracle; the {scenario.backend.kind} backend has none")
+        given = scenario.goal
         protocol_goal = PROTOCOL_GOALS.get(self.protocol)
         goal_objects = given.objects if given is not None and given.objects is not None else protocol_goal
         self.root = tree if tree is not None else build_tree(scenario.tree, self.protocol, goal_objects,
                                                              search=(scenario.folder,))
-        self.parts = parts or make_backend(scenario, backend, self.seed, gui, backend_settings)
+        self.parts = parts or build_backend(scenario, self.seed, gui)
         try:
             self.backend = self.parts.kind
             self.judge: SimJudge | None = self.parts.judge
@@ -168,17 +147,19 @@ class Cell:
             limits = scenario.limits
             self.namespace = f"/cell_{next(_CELL_NUMBERS)}"
             grasp = GraspSkill(self.robot, motions)
+            if executor is None:
+                executor = self.parts.backend.make_executor() if self.parts.backend is not None else InlineExecutor()
             self.services = CellServices(
                 robot=self.robot, layout=scenario.layout(), motions=motions, grasp=grasp,
                 push=PushSkill(self.robot, motions), grasp_modes=build_grasp_modes(grasp),
                 affordance=make_affordance(self.affordance_name, scenario.perception.weights.affordance),
-                affordance_name=self.affordance_name, phi=scenario.perception.phi_config(),
+                affordance_name=self.affordance_name, phi=scenario.perception.phi.config(),
                 policy=push_policy, sort_rule=dict(scenario.sort), namespace=self.namespace,
                 max_operations=limits.max_operations, max_failed_lifts=limits.max_failed_lifts_same_object,
-                max_pushes_before_lift=limits.max_pushes_before_lift, rng=np.random.default_rng(self.seed),
+                max_pushes_before_lift=limits.push_cap, rng=np.random.default_rng(self.seed),
                 remove_object_at=(self.judge.remove_object_at if self.protocol == "paper-sim" and self.judge is not None
                                   else None),
-                executor=executor or (InlineExecutor() if self.backend == "sim" else ThreadExecutor()),
+                executor=executor,
             )
             self.max_sim_seconds = limits.max_sim_seconds
             self.blackboard = cell_blackboard(self.namespace, name=f"cell{self.namespace}")
@@ -204,10 +185,22 @@ class Cell:
         self._closed = False
 
     @classmethod
-    def from_scenario(cls, path: str | Path | Scenario, **options) -> Cell:
-        """Load (and validate) a scenario file and build its cell; ``options`` as in :class:`Cell`."""
+    def from_scenario(cls, path: str | Path | Scenario, seed: int | None = None, **options: Any) -> Cell:
+        """Load (and validate) a scenario file and build its cell.
+
+        ``options`` are :class:`Cell`'s keywords (``policy`` as an object, ``tree``, ``parts``,
+        ``executor``, ``gui``) and :meth:`Scenario.with_overrides`'s (``goal``, ``sensor``,
+        ``resolution``, ``weights``, ``backend``, ``backend_settings``, ``policy`` as a name,
+        ``affordance``, ``protocol``, ``tree`` as a name), e.g.
+        ``Cell.from_scenario("scenarios/demo.yaml", seed=3, goal=Goal(objects=3))``."""
         scenario = path if isinstance(path, Scenario) else load_scenario(path)
-        return cls(scenario, **options)
+        overrides = {key: options.pop(key) for key in list(options) if key in OVERRIDES}
+        for key in ("policy", "tree"):  # a name is the scenario's, an object the cell's
+            if isinstance(options.get(key), str):
+                overrides[key] = options.pop(key)
+        if overrides:
+            scenario = scenario.with_overrides(**overrides)
+        return cls(scenario, seed, **options)
 
     # -- driving ------------------------------------------------------------------------------------
     @property
@@ -316,7 +309,7 @@ class Cell:
     # -- stop, pause, resume ------------------------------------------------------------------------------
     def stop(self, reason: str = "stopped by the host") -> None:
         """End the run: halt the tree (every running behaviour's ``terminate``: the arm brakes, the
-        hand is left as ``behaviours/grasping.py`` says), let the clock run until the arm is still,
+        hand is left as ``behaviours/lifting.py`` says), let the clock run until the arm is still,
         send ``stopped`` with ``reason``; ``done`` is then True and the report's ``stop_reason`` is
         ``reason``.  On a run that is already over it only makes sure nothing moves.
 
@@ -368,8 +361,10 @@ class Cell:
         return [b for b in self.root.iterate() if isinstance(b, StepBehaviour) and b.status is Status.RUNNING]
 
     def _halt(self, reason: str | None, settle: bool = True) -> None:
-        """Interrupt the tree, brake the arm, leave the hand safe; ``reason``: end the run with
-        ``stopped`` (ignored when it is already over).  ``settle``: run the clock until the arm is still."""
+        """Interrupt the tree, brake the arm, leave the hand safe; ``settle``: run the clock until the
+        arm is still; then, with ``reason``, end the run with ``stopped`` (ignored when it is already
+        over): a hook that hears ``stopped`` finds the arm still."""
+        ending = bool(reason) and not self.done
         self.root.stop(Status.INVALID)
         self.paused = False
         try:
@@ -379,14 +374,14 @@ class Cell:
             if self.parts.health is None or not self.parts.health():
                 raise
             self.services.emit("halt_incomplete", reason=str(exc))
-        if reason and not self.done:
-            self.services.emit("stopped", reason=reason)
         self._attention = True
         if settle:
             clock, arm = self.robot.clock, self.robot.arm
             deadline = clock.now() + SETTLE_TIMEOUT
             while np.abs(arm.joint_velocities()).max() > STILL_SPEED and clock.now() < deadline:
                 clock.advance(self.robot.control_period)
+        if ending:
+            self.services.emit("stopped", reason=reason)
 
     def close(self) -> None:
         """Halt what runs (a pending stop is served first), free the cell's blackboard keys and

@@ -15,7 +15,9 @@ import sys
 from collections.abc import Callable, Sequence
 
 from cell import registry
-from cell.errors import ScenarioError, UserError
+from cell.backends import backend_names, registered
+from cell.commands.options import natural, positive, resolution, weight_file
+from cell.errors import UserError
 from cell.registry import AFFORDANCES, EVAL_PROTOCOLS, POLICIES
 
 EXIT_USER_ERROR = 2
@@ -23,15 +25,15 @@ EXIT_INTERRUPTED = 130
 
 #: subcommand -> "module:function" that runs it, called with the parsed arguments.
 HANDLERS: dict[str, str] = {
-    "run": "cell.runner:run_command",
-    "tree": "cell.trees:tree_command",
-    "check": "cell.cli:check_command",
-    "eval": "cell.evaluation:eval_command",
-    "train-affordance": "cell.training:train_affordance_command",
-    "train-push": "cell.training:train_push_command",
-    "emulate-ur": "cell.backends:emulate_command",
-    "calibrate": "cell.calibration:calibrate_command",
-    "reference": "cell.reference:reference_command",
+    "run": "cell.commands.run:run_command",
+    "tree": "cell.commands.tree:tree_command",
+    "check": "cell.commands.check:check_command",
+    "eval": "cell.commands.eval:eval_command",
+    "train-affordance": "cell.commands.train:train_affordance_command",
+    "train-push": "cell.commands.train:train_push_command",
+    "emulate-ur": "cell.commands.emulate:emulate_command",
+    "calibrate": "cell.commands.calibrate:calibrate_command",
+    "reference": "cell.commands.reference:reference_command",
 }
 
 
@@ -48,33 +50,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"pickcell {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-
-
-def check_command(args: argparse.Namespace) -> int:
-    """Validate every scenario file: ``ok  PATH`` on stdout, or each problem on stderr; 0 if all are valid.
-
-    A file's tree is built too, unless it is a built-in (so a factory that fails, returns something
-    else or lacks ``goal_objects`` is caught here); a "module:function" tree only with ``--allow-import``
-    (without it the file is refused, and nothing is imported)."""
-    from cell.scenario import load_scenario
-
-    status = 0
-    for path in args.scenarios:
-        try:
-            scenario = load_scenario(path)
-            if scenario.tree not in registry.BUILTIN_TREES:
-                from cell.trees import build_tree
-
-                build_tree(scenario.tree, search=(scenario.folder,))
-        except ScenarioError as error:
-            print(error, file=sys.stderr)
-            status = EXIT_USER_ERROR
-        except UserError as error:
-            print(f"{path}: {error}", file=sys.stderr)
-            status = EXIT_USER_ERROR
-        else:
-            print(f"ok  {path}")
-    return status
 
 
 def handler(command: str) -> Callable[[argparse.Namespace], int | None]:
@@ -99,7 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     run = commands.add_parser("run", help="run a scenario's tree until it finishes and write its report")
     run.add_argument("scenario", metavar="SCENARIO.yaml")
-    run.add_argument("--seed", type=_natural, help="seed of the run (default: the scenario's)")
+    run.add_argument("--seed", type=natural, help="seed of the run (default: the scenario's)")
     run.add_argument("--report", metavar="DIR", help="write DIR/report.json and the pictures of the run")
     run.add_argument("--gui", action="store_true", help="show the simulator's window (needs a display)")
     run.add_argument("--policy", choices=POLICIES, help="push policy instead of the scenario's")
@@ -129,11 +104,11 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("scenarios", nargs="+", metavar="SCENARIO.yaml")
     evaluate.add_argument("--policy", action="append", required=True, choices=(*POLICIES, "static"),
                           help="a push policy to evaluate (repeat to compare several; static = none)")
-    evaluate.add_argument("--episodes", type=_positive, required=True, help="episodes per policy")
+    evaluate.add_argument("--episodes", type=positive, required=True, help="episodes per policy")
     evaluate.add_argument("--protocol", choices=EVAL_PROTOCOLS, required=True)
-    evaluate.add_argument("--seed", type=_natural, default=0, help="seed of the first episode (default 0)")
+    evaluate.add_argument("--seed", type=natural, default=0, help="seed of the first episode (default 0)")
     evaluate.add_argument("--out", metavar="DIR", help="write DIR/summary.json")
-    evaluate.add_argument("--workers", type=_positive, default=1,
+    evaluate.add_argument("--workers", type=positive, default=1,
                           help="processes to spread the episodes over (the results do not depend on it)")
     evaluate.add_argument("--jitter", action="store_true",
                           help="move each scene by a small seeded rigid jitter (the same for every policy)")
@@ -144,7 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
     _allow_import(evaluate)
     evaluate.add_argument("--sensor", choices=registry.CAMERA_SENSORS,
                           help="depth-camera sensor preset of every test instead of the scenarios'")
-    evaluate.add_argument("--resolution", type=_resolution, metavar="WxH",
+    evaluate.add_argument("--resolution", type=resolution, metavar="WxH",
                           help="the resolution every test's camera renders and its cell decides at, e.g. 160x120 "
                                "(default: the scenarios' cell.camera)")
     _weights(evaluate)
@@ -157,20 +132,20 @@ def build_parser() -> argparse.ArgumentParser:
                                 "tight; shipped scenario files are refused: they are the tests)")
         train.add_argument("--out", metavar="DIR", help="folder of the checkpoints and the trained weights")
         train.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
-        train.add_argument("--steps", type=_positive, help="training steps")
-        train.add_argument("--seed", type=_natural, default=0)
+        train.add_argument("--steps", type=positive, help="training steps")
+        train.add_argument("--seed", type=natural, default=0)
     for train in trainers.values():
         train.add_argument("--device", default="cpu",
                            help="torch device of the learner (cpu, cuda, cuda:1, ...; default cpu)")
     push = trainers["train-push"]
-    push.add_argument("--envs", type=_positive, help="environments collecting in worker processes (default 1)")
+    push.add_argument("--envs", type=positive, help="environments collecting in worker processes (default 1)")
     push.add_argument("--ray", nargs="?", const="", metavar="ADDRESS",
                       help="collect with Ray actors on the cluster at ADDRESS (none: a local Ray); needs the "
                            "cluster extra")
-    push.add_argument("--actors", type=_positive, help="Ray actors, each owning a cell (with --ray; default 2)")
-    push.add_argument("--weights-every", type=_positive,
+    push.add_argument("--actors", type=positive, help="Ray actors, each owning a cell (with --ray; default 2)")
+    push.add_argument("--weights-every", type=positive,
                       help="gradient steps between weight broadcasts to the collectors (default 1: every round)")
-    push.add_argument("--round-episodes", type=_positive, metavar="M",
+    push.add_argument("--round-episodes", type=positive, metavar="M",
                       help="episodes per collector in a round of --envs N / --ray: each goes to the next free "
                            "collector (default 1)")
     push.add_argument("--pipeline", action="store_true",
@@ -178,18 +153,18 @@ def build_parser() -> argparse.ArgumentParser:
                            "from this one")
     push.add_argument("--prioritised", action="store_true",
                       help="prioritised replay on the learner (with --envs N or --ray, as in Ape-X)")
-    push.add_argument("--validation-every", type=_natural,
+    push.add_argument("--validation-every", type=natural,
                       help="updates between validations on the procedural validation set (default 1000; 0: never)")
-    push.add_argument("--validation-scenes", type=_positive, help="scenes of the validation set (default 6)")
-    push.add_argument("--resolution", type=_resolution, metavar="WxH",
+    push.add_argument("--validation-scenes", type=positive, help="scenes of the validation set (default 6)")
+    push.add_argument("--resolution", type=resolution, metavar="WxH",
                       help="the resolution the training and validation cells decide at, e.g. 160x120, the fast "
                            "path (default: the scenes' own, 640x480)")
     push.add_argument("--sensors", type=_sensor_list, metavar="KIND[,KIND...]",
                       help="depth-camera presets to draw one from for each training and validation scene "
                            f"({', '.join(registry.CAMERA_SENSORS)}; default: the scenes' own, ideal)")
     affordance = trainers["train-affordance"]
-    affordance.add_argument("--scenes", type=_positive, help="training scenes to simulate and label (default 400)")
-    affordance.add_argument("--heldout-scenes", type=_positive,
+    affordance.add_argument("--scenes", type=positive, help="training scenes to simulate and label (default 400)")
+    affordance.add_argument("--heldout-scenes", type=positive,
                             help="held-out scenes for validation and top-1 (default 30)")
     affordance.add_argument("--install", action="store_true",
                             help="copy the trained weights to skills/perception/weights/")
@@ -197,12 +172,12 @@ def build_parser() -> argparse.ArgumentParser:
     calibrate = commands.add_parser("calibrate", help="find the camera's pose from views of a chessboard on the "
                                     "flange (simulated, emulated or real cell) and write the calibration file")
     calibrate.add_argument("scenario", metavar="SCENARIO.yaml")
-    calibrate.add_argument("--poses", type=_positive, default=12, help="arm poses to take a view at (default 12)")
+    calibrate.add_argument("--poses", type=positive, default=12, help="arm poses to take a view at (default 12)")
     calibrate.add_argument("--out", metavar="FILE", required=True, help="the calibration file to write (YAML)")
-    calibrate.add_argument("--seed", type=_natural, default=0, help="seed of the pose choice (default 0)")
-    calibrate.add_argument("--backend", choices=("sim", "ur-emulated", "ur"), default="sim",
+    calibrate.add_argument("--seed", type=natural, default=0, help="seed of the pose choice (default 0)")
+    calibrate.add_argument("--backend", choices=backend_names(), default="sim",
                            help="where: the simulated cell (default), the emulated UR through the real client, "
-                                "or a real cell (the scenario's backend settings)")
+                                "a real cell (the scenario's backend settings), or another registered backend")
 
     from robots.ur.emulator.command import add_arguments as emulate_ur_arguments
 
@@ -217,10 +192,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _backend(command: argparse.ArgumentParser) -> None:
-    command.add_argument("--backend", choices=registry.BACKENDS,
-                         help="where the cell runs instead of the scenario's backend.kind: sim (PyBullet), ur (a real "
-                              "UR arm), ur-emulated (the real ur-rtde client against a loopback controller emulator "
-                              "backed by the simulator)")
+    command.add_argument("--backend", choices=backend_names(),
+                         help="where the cell runs instead of the scenario's backend.kind: " + "; ".join(
+                             f"{name} ({plugin.summary})" for name, plugin in registered().items()))
 
 
 def _allow_import(command: argparse.ArgumentParser) -> None:
@@ -232,44 +206,11 @@ def _allow_import(command: argparse.ArgumentParser) -> None:
 def _weights(parser: argparse.ArgumentParser) -> None:
     """``--policy-weights`` / ``--affordance-weights``: weight files instead of the scenario's
     ``perception.weights`` (or the committed ones)."""
-    parser.add_argument("--policy-weights", type=_weight_file, metavar="PATH",
+    parser.add_argument("--policy-weights", type=weight_file, metavar="PATH",
                         help="the push DQN's weight file (.pt, its .json sidecar beside it) instead of the scenario's")
-    parser.add_argument("--affordance-weights", type=_weight_file, metavar="PATH",
+    parser.add_argument("--affordance-weights", type=weight_file, metavar="PATH",
                         help="the affordance ConvNet's weight file (.pt, its .json sidecar beside it) instead of the "
                              "scenario's")
-
-
-def _weight_file(text: str) -> str:
-    """An existing file, as an absolute path (argparse type; a missing one is a one-line usage error, exit 2)."""
-    from pathlib import Path
-
-    path = Path(text).expanduser()
-    if not path.is_file():
-        raise argparse.ArgumentTypeError(f"{text}: no such file" if not path.exists() else f"{text}: not a file")
-    return str(path.resolve())
-
-
-def weights_option(args: argparse.Namespace):
-    """The :class:`cell.scenario.Weights` the options ``--policy-weights`` / ``--affordance-weights`` give,
-    or None when neither is given."""
-    from pathlib import Path
-
-    from cell.scenario import Weights
-
-    policy, affordance = getattr(args, "policy_weights", None), getattr(args, "affordance_weights", None)
-    if policy is None and affordance is None:
-        return None
-    return Weights(affordance=affordance and Path(affordance), policy=policy and Path(policy))
-
-
-def _natural(text: str) -> int:
-    """A whole number >= 0 (argparse type)."""
-    return _whole(text, 0)
-
-
-def _positive(text: str) -> int:
-    """A whole number >= 1 (argparse type)."""
-    return _whole(text, 1)
 
 
 def _sensor_list(text: str) -> tuple[str, ...]:
@@ -280,30 +221,6 @@ def _sensor_list(text: str) -> tuple[str, ...]:
         raise argparse.ArgumentTypeError(f"{', '.join(unknown) or repr(text)}: not a sensor preset "
                                          f"(choose from {', '.join(registry.CAMERA_SENSORS)})")
     return kinds
-
-
-def _resolution(text: str) -> tuple[int, int]:
-    """``WIDTHxHEIGHT`` pixels (argparse type; the scenario checks the aspect ratio)."""
-    from cell.scenario import MIN_RESOLUTION, parse_resolution
-
-    try:
-        width, height = parse_resolution(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-    if width < MIN_RESOLUTION[0] or height < MIN_RESOLUTION[1]:
-        raise argparse.ArgumentTypeError(f"{text}: the smallest decision resolution is "
-                                         f"{MIN_RESOLUTION[0]}x{MIN_RESOLUTION[1]}")
-    return width, height
-
-
-def _whole(text: str, least: int) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < least:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {value}")
-    return value
 
 
 if __name__ == "__main__":

@@ -12,13 +12,19 @@ rewrites it; a test checks they agree).
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import importlib
 import inspect
 import re
 from pathlib import Path
 
+import behaviours.base as base
+import behaviours.goal as goal_module
+from behaviours.base import CellBehaviour
+from behaviours.goal import Goal
+from behaviours.services import CellServices, RunRecord
+from cell import registry, trees
+from cell.cell import Cell
 from cell.generated import replace_section
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -116,15 +122,11 @@ def _attributes(doc: str | None) -> dict[str, str]:
 
 def _keys() -> list[tuple[str, str, str]]:
     """(constant, key, comment) of the blackboard keys, read from behaviours/base.py's source."""
-    import behaviours.base as base
-
     pattern = re.compile(r'^([A-Z_]+) = "(\w+)"  # (.*)$')
     return [m.groups() for m in map(pattern.match, inspect.getsource(base).splitlines()) if m]
 
 
 def _behaviours() -> list[type]:
-    from behaviours.base import CellBehaviour
-
     found: list[type] = []
     for name in BEHAVIOUR_MODULES:
         module = importlib.import_module(name)
@@ -142,12 +144,6 @@ def _constructor(cls: type) -> str:
 
 def reference() -> str:
     """The whole reference, Markdown (headings from level 3 down: it sits under a level-2 heading)."""
-    import behaviours.goal as goal_module
-    from behaviours.goal import Goal
-    from behaviours.services import CellServices, RunRecord
-    from cell import registry, trees
-    from cell.cell import Cell
-
     out: list[str] = []
     add = out.append
     add("### Building blocks (`cell/trees.py`)")
@@ -182,7 +178,7 @@ def reference() -> str:
     add(f"`{_signature(Goal)}`: " + _paragraphs(Goal.__doc__).split("\n\n")[0] + " "
         + " ".join(f"`{name}`: {text}" for name, text in _attributes(Goal.__doc__).items()))
     add("A tree's own goal is the `goal` of `operation_tree` (kept as `root.goal`); the scenario's `goal:` and "
-        "`Cell(goal=...)` override it. A host ends a run early with "
+        "`Cell.from_scenario(..., goal=...)` (`Scenario.with_overrides`) override it. A host ends a run early with "
         f"`cell.{_signature(Cell.stop, method=True)}`: " + _paragraphs(Cell.stop.__doc__).replace("\n\n", " "))
     add("### Where a tree comes from")
     text = _paragraphs(registry.__doc__)
@@ -197,13 +193,3 @@ def _type(field: dataclasses.Field) -> str:
 def readme_with_reference(text: str) -> str:
     """``text`` (the README) with the part between :data:`START` and :data:`END` replaced by :func:`reference`."""
     return replace_section(text, START, END, f"\n\n{reference()}\n")
-
-
-def reference_command(args: argparse.Namespace) -> int:
-    """``pickcell reference [--write-readme]``: print the reference, or rewrite README.md's section."""
-    if getattr(args, "write_readme", False):
-        README.write_text(readme_with_reference(README.read_text(encoding="utf-8")), encoding="utf-8")
-        print(f"wrote the tree reference of {README}")
-    else:
-        print(reference(), end="")
-    return 0

@@ -58,8 +58,6 @@ GAUSSIANS = ("isotropic", "full")
 PHI_VARIANTS = ("boundary", "paper")
 #: Depth-camera models (``cell.camera.sensor``): an ideal pinhole, or a named sensor's noise model.
 CAMERA_SENSORS = ("ideal", "kinect_v1", "d415", "d435")
-#: Where the cell runs (``backend.kind``): the PyBullet simulation, a real UR arm, URSim.
-BACKENDS = ("sim", "ur", "ur-emulated")
 
 #: Built-in tree name -> "module:function" of its factory.
 BUILTIN_TREES: dict[str, str] = {

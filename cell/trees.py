@@ -8,7 +8,7 @@ goal's classes left in the workspace), when a guard sends ``stopped`` (the opera
 paper's three-failed-lifts rule; guards are checked before each operation, see
 ``behaviours/guards.py``), or when the cell is stopped.
 
-The goal is the cell's (``Cell(goal=...)``, the scenario's ``goal:``); a tree states its own
+The goal is the scenario's ``goal:`` (or ``Cell.from_scenario(..., goal=...)``); a tree states its own
 default by building its root with :func:`operation_tree`'s ``goal`` (kept as ``root.goal``), as
 ``cell/examples/one_class.py`` does.
 
@@ -229,28 +229,3 @@ def render_tree(root: Behaviour, fmt: str = "ascii") -> str:
     if fmt == "dot":
         return py_trees.display.dot_tree(root).to_string()
     raise ValueError(f"unknown tree format {fmt!r} (ascii, dot, png)")
-
-
-def tree_command(args) -> int:
-    """``pickcell tree SCENARIO --format ascii|dot|png [--output FILE]``."""
-    from pathlib import Path
-
-    from cell.errors import UserError
-    from cell.report import render_tree_png
-    from cell.scenario import load_scenario
-
-    scenario = load_scenario(args.scenario)
-    root = build_tree(scenario.tree, scenario.protocol, search=(scenario.folder,))
-    if args.format == "png":
-        target = Path(args.output or f"{Path(args.scenario).stem}_tree.png")
-        written = render_tree_png(root, target.parent, target.stem)
-        if written is None:
-            raise UserError("pickcell tree --format png needs Graphviz's `dot` (apt-get install graphviz)")
-        print(written)
-        return 0
-    text = render_tree(root, args.format)
-    if args.output:
-        Path(args.output).write_text(text + "\n")
-    else:
-        print(text)
-    return 0

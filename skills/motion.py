@@ -6,10 +6,10 @@ import numpy as np
 
 from robots.interface import JointTrajectory, Robot
 from skills.kinematics import Kinematics
+from skills.limits import MotionLimits
 from skills.steps import ArmHandoff, ArmMotionStep
 from skills.trajectory import (
     ArmState,
-    MotionLimits,
     MotionPlanningError,
     ThroughMotion,
     plan_cartesian_line,

@@ -32,9 +32,9 @@ import numpy as np
 
 from robots.interface import JointTrajectory, MotionHandle, MotionStatus, Robot
 from skills.executor import Executor, InlineExecutor, JobHandle
+from skills.limits import MotionLimits
 from skills.trajectory import (
     ArmState,
-    MotionLimits,
     MotionPlanningError,
     NeedsRest,
     ThroughMotion,

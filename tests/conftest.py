@@ -46,8 +46,8 @@ def emulate_ur_until_asked(capsys):
     import threading
     import time
 
-    from cell.backends import emulate_command  # what the CLI runs
     from cell.cli import build_parser
+    from cell.commands.emulate import emulate_command  # what the CLI runs
 
     def serve(argv: list[str], start_limit: float = 5.0) -> str:
         args = build_parser().parse_args(["emulate-ur", *argv])

@@ -19,7 +19,7 @@ Gymnasium 1.x loads no environments from entry points, so the plain id needs the
 import gymnasium
 
 from cell.envs.push_env import PushToPickEnv
-from cell.envs.scenes import ProceduralClutter, SceneJitter, SceneSource, ShippedScenes, make_scene_source
+from cell.scenes.sources import ProceduralClutter, SceneJitter, SceneSource, ShippedScenes, make_scene_source
 
 PUSH_TO_PICK_ID = "pickcell/PushToPick-v0"
 

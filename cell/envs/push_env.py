@@ -44,9 +44,9 @@ import numpy as np
 from gymnasium import spaces
 
 from cell.cell import Cell
-from cell.envs.scenes import DEFAULT_JITTER, PAPER_SIM_OPERATIONS, SceneJitter, SceneSource, make_scene_source
 from cell.registry import CAMERA_SENSORS
 from cell.scenario import Scenario
+from cell.scenes.sources import DEFAULT_JITTER, PAPER_SIM_OPERATIONS, SceneJitter, SceneSource, make_scene_source
 from skills.perception.phi import push_reward
 from skills.policy.actions import NUM_ACTIONS, pushes_worth_making
 from skills.policy.patch import HEIGHT_UNIT_M, NUM_CHANNELS, PATCH_CELLS
@@ -74,8 +74,8 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
     """Push until the affordance map is good, remove, repeat: 5 removals within 30 operations.
 
     Args:
-        scenes: where the scenes come from: a :class:`~cell.envs.scenes.SceneSource`, or a name or
-            paths for :func:`~cell.envs.scenes.make_scene_source` ("procedural", the default: never a
+        scenes: where the scenes come from: a :class:`~cell.scenes.sources.SceneSource`, or a name or
+            paths for :func:`~cell.scenes.sources.make_scene_source` ("procedural", the default: never a
             shipped scenario, since those are the tests; "mixed", "shipped", scenario files and folders).
         jitter: the rigid move of each draw of a shipped scene (None: exactly as written); ignored
             when ``scenes`` is a SceneSource.
@@ -84,7 +84,7 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
             scene, uniformly (None: each scene's own, ``ideal`` for the procedural ones); the draw
             comes from ``self.np_random`` after the scene's.  ``info["sensor"]`` names the scene's.
         resolution: (width, height) px every scene's camera renders and its cell decides at (None:
-            each scene's own, 640 x 480); :func:`cell.scenario.at_resolution`.  The patch and the push
+            each scene's own, 640 x 480; ``Scenario.with_overrides(resolution=...)``).  The patch and the push
             are in metres, so a policy trained at one resolution runs at another; a lower one costs
             less per step (``benchmarks/policy.py``).
 
@@ -144,9 +144,10 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
     def _start_cell(self, scenario: Scenario, seed: int, sensor: str | None = None) -> None:
         self.close()
         scenario = replace(scenario, limits=replace(scenario.limits, max_operations=self.max_operations))
-        self.policy = ExternalPushPolicy()
-        self.cell = Cell(scenario, seed=seed, policy=self.policy, protocol="paper-sim",  # the agent decides
-                         sensor=sensor, resolution=self.resolution, backend_settings=SIM_SETTINGS)
+        scenario = scenario.with_overrides(protocol="paper-sim", sensor=sensor, resolution=self.resolution,
+                                           backend_settings=SIM_SETTINGS)
+        self.policy = ExternalPushPolicy()  # the agent decides
+        self.cell = Cell(scenario, seed, policy=self.policy)
 
     def _run_to_decision(self) -> bool:
         """Tick until the tree waits for a push (True) or the test is over (False)."""

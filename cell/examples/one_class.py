@@ -14,8 +14,8 @@ How it is made: one small behaviour written here, a goal, and the building block
 - ``goal=Goal(classes=(cls,))`` says what done means: every object of that class in a bin.  The
   stock end of a pass (:func:`cell.trees.finished`) then checks that no object of the class is left
   in the workspace (instead of "the workspace is empty"), sends ``goal_reached``, and the report's
-  ``success`` is judged on those objects only.  A scenario's ``goal:`` (or ``Cell(goal=...)``)
-  overrides it, e.g. ``goal: {objects: 2, classes: [red]}``.
+  ``success`` is judged on those objects only.  A scenario's ``goal:`` (or
+  ``Cell.from_scenario(..., goal=...)``) overrides it, e.g. ``goal: {objects: 2, classes: [red]}``.
 
 Everything else — guards, observation, Φ, pushes, the composite grasp, sorting into the bin of the
 scenario's sort rule — is the stock active pipeline.

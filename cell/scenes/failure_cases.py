@@ -9,7 +9,7 @@ Three families, one per user:
 - :func:`gathering`, :func:`covering`, :func:`tilting`: one case each, placed at a given centre,
   for the Affordance ConvNet's labelled training scenes (``cell.training.affordance_scenes``);
 - :func:`touching_row`, :func:`square`, :func:`bridge`, :func:`covered`: clusters of equal boxes
-  4-6 cm across around the origin, for the push DQN's procedural clutter (``cell.envs.scenes``);
+  4-6 cm across around the origin, for the push DQN's procedural clutter (``cell.scenes.sources``);
 - :func:`isolated_boxes`, :func:`gathered_pair`, :func:`tilted_box`, :func:`covering_pair`: good and
   bad scenes of boxes 5.5-9 cm across for ray-cast frames (``benchmarks/perception.py``; the
   tilted box stands on one edge, which only a renderer without physics keeps).

@@ -1,6 +1,3 @@
-"""Training jobs of the cell's learned models (``pickcell train-affordance``, ``pickcell train-push``)."""
-
-from cell.training.affordance import train_affordance_command
-from cell.training.push import train_push_command
-
-__all__ = ["train_affordance_command", "train_push_command"]
+"""Training jobs of the cell's learned models: the push Q-network (:mod:`cell.training.push_trainer`,
+with its collectors :mod:`cell.training.collectors`) and the affordance ConvNet
+(:mod:`cell.training.affordance`).  The commands are ``cell.commands.train``."""

@@ -34,7 +34,6 @@ shared 2-core machine: about 3.5 min of labelling, 6-7 min of training, 20 s of 
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import sys
 import time
@@ -43,27 +42,17 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
-import torch
 
-from cell.envs.scenes import refuse_shipped
 from cell.errors import UserError
 from cell.models import CONVNET_WEIGHTS
-from cell.scenario import load_scenario
-from cell.training.affordance_labels import DataSettings, LabelSet, cached_labels
+from cell.scenes.sources import refuse_shipped
+from cell.training.affordance_labels import DataSettings, LabelSet
 from cell.training.affordance_loop import (
-    CHECKPOINT_NAME,
     TrainingState,
     TrainSettings,
-    label_metrics,
-    positive_weight,
-    train,
 )
-from cell.training.affordance_scenes import HELDOUT_SEED0, SEEDS_PER_RUN, heldout_seeds
-from cell.training.affordance_top1 import top1_success
-from cell.training.device import resolve_device
-from cell.training.revision import source_revision
-from skills.perception.analytic import analytic_affordance
-from skills.perception.convnet import ConvNetConfig, save_weights, sidecar_path
+from cell.training.affordance_scenes import HELDOUT_SEED0, SEEDS_PER_RUN
+from skills.perception.convnet import ConvNetConfig, sidecar_path
 
 DEFAULT_OUT = Path("runs/affordance")
 WEIGHTS_NAME = CONVNET_WEIGHTS.name
@@ -98,37 +87,6 @@ def initial_state(args: argparse.Namespace, checkpoint: Path) -> TrainingState:
     if args.steps:
         state.train = replace(state.train, steps=args.steps)
     return state
-
-
-def train_affordance_command(args: argparse.Namespace) -> int:
-    """``pickcell train-affordance [SCENARIO.yaml ...] [--out DIR] [--resume] [--steps N] [--seed S]``
-    (extra options read when the parser has them: ``--scenes N``, ``--install``)."""
-    started = time.perf_counter()
-    device = resolve_device(getattr(args, "device", None))  # --device (cell/training/device.py)
-    revision = source_revision()  # the code this session runs (HEAD may move on while it trains)
-    out = Path(args.out or DEFAULT_OUT)
-    checkpoint = out / CHECKPOINT_NAME
-    state = initial_state(args, checkpoint)
-    torch.set_num_threads(state.train.threads)
-    out.mkdir(parents=True, exist_ok=True)
-    scenarios = [load_scenario(path) for path in state.data.scenarios]
-    config = state.model.config
-    labels = cached_labels(out / TRAIN_DATA_NAME, state.data.training_seeds(), scenarios, state.data, config,
-                           "training scenes")
-    heldout = cached_labels(out / HELDOUT_DATA_NAME, heldout_seeds(state.data.heldout_scenes), (), state.data,
-                            config, "held-out scenes")
-    train(state, labels, checkpoint, device)
-    model = state.model.eval()
-    metrics = label_metrics(model, heldout, positive_weight(labels, state.train.max_pos_weight))
-    top1 = top1_success({"analytic": analytic_affordance, "convnet": model.predict},
-                        heldout_seeds(state.data.heldout_scenes), progress=True)
-    metrics |= {f"top1_{name}": value for name, value in top1.items()}
-    weights = save_weights(out / WEIGHTS_NAME, model, training_sidecar(state, labels, heldout, metrics, started,
-                                                                        revision))
-    print(json.dumps({"weights": str(weights), **metrics}))
-    if getattr(args, "install", False):
-        install(weights)
-    return 0
 
 
 def training_sidecar(state: TrainingState, labels: LabelSet, heldout: LabelSet, metrics: dict,

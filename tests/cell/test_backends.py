@@ -13,10 +13,11 @@ import numpy as np
 import py_trees
 import pytest
 
-from cell.backends import GuardedArm, WorkspaceBox, make_backend
+from cell.backends import build_backend
 from cell.cell import Cell
-from cell.errors import UserError
+from cell.errors import ScenarioError, UserError
 from cell.scenario import parse_scenario
+from robots.guarded import GuardedArm, WorkspaceBox
 from robots.interface import JointTrajectory, MotionStatus
 from skills.kinematics import Kinematics
 
@@ -64,7 +65,7 @@ def test_the_same_tree_object_sorts_on_sim_and_on_the_emulated_ur_through_the_re
     tree = None
     reports = {}
     for kind in ("sim", "ur-emulated"):
-        with Cell(scenario, backend=kind, tree=tree) as cell:
+        with Cell.from_scenario(scenario, backend=kind, tree=tree) as cell:
             if tree is None:
                 tree = cell.root
             assert cell.root is tree
@@ -84,7 +85,7 @@ def test_the_same_tree_object_sorts_on_sim_and_on_the_emulated_ur_through_the_re
 
 @pytest.mark.slow
 def test_a_protective_stop_mid_lift_aborts_the_lift_with_the_vacuum_off_and_stops_the_run():
-    with Cell(scene(objects=(RED,)), backend="ur-emulated") as cell:
+    with Cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated") as cell:
         hand = cell.robot.hand
         run_until(cell, lambda c: hand.vacuum_sealed(), 30.0)  # sealed on the object
         run_until(cell, lambda c: np.abs(c.robot.arm.joint_velocities()).max() > 0.05, 10.0)  # lifting
@@ -107,7 +108,7 @@ def test_a_protective_stop_mid_lift_aborts_the_lift_with_the_vacuum_off_and_stop
 
 @pytest.mark.slow
 def test_a_dropped_connection_stops_the_run_cleanly_within_a_second():
-    cell = Cell(scene(objects=(RED,)), backend="ur-emulated")
+    cell = Cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated")
     try:
         run_until(cell, lambda c: np.abs(c.robot.arm.joint_velocities()).max() > 0.05, 30.0)  # first motion
         cell.parts.emulator.drop_connections()
@@ -125,14 +126,14 @@ def test_a_dropped_connection_stops_the_run_cleanly_within_a_second():
 
 
 def test_guarded_arm_refuses_a_trajectory_leaving_the_workspace_box_or_too_fast():
-    parts = make_backend(scene(objects=(RED,)), "sim")
+    parts = build_backend(scene(objects=(RED,)))
     try:
         arm = parts.robot.arm
         q0 = arm.joint_positions()
         kin = Kinematics()
         p0 = kin.fk(q0)[:3, 3]
         box = WorkspaceBox(p0 - 0.05, p0 + 0.05)
-        guarded = GuardedArm(arm, kin, box, np.full(6, 1.0))
+        guarded = GuardedArm(arm, kin.fk, box, np.full(6, 1.0))
         t = np.linspace(0.0, 1.0, 11)
         far = q0 + np.array([0.6, 0, 0, 0, 0, 0])
         out = JointTrajectory(t, q0 + np.outer(t, far - q0), np.tile((far - q0), (11, 1)) * 0.6)
@@ -152,29 +153,38 @@ GOOD = {"host": "192.0.2.10", "workspace_box": {"min": [0.1, -0.6, 0.0], "max": 
 
 
 @pytest.mark.parametrize(("change", "message"), [
-    ({"host": None}, "backend.settings.host: required"),
-    ({"workspace_box": None}, "backend.settings.workspace_box: required"),
+    ({"host": None}, "backend.settings.host: missing (required)"),
+    ({"workspace_box": None}, "backend.settings.workspace_box: missing (required)"),
     ({"workspace_box": {"min": [0, 0, 0], "max": [0, 1, 1]}}, "is not below max"),
+    ({"workspace_box": {"min": [0, 0, 0]}}, "backend.settings.workspace_box.max: missing (required)"),
     ({"io_map": {"vacuum_valve": 1, "rod_valve": 1}}, "share output bit 1"),
     ({"io_map": {"pump": 3}}, "unknown signal 'pump'"),
-    ({"frequency": 5000}, "backend.settings.frequency: 5000"),
-    ({"limits": {"velocity_scale": 2}}, "backend.settings.limits.velocity_scale"),
-    ({"speed": 1}, "backend.settings.speed: unknown setting"),
-    ({"calibration": "missing.json"}, "cannot read"),
-    ({"camera_serial": None}, "backend.settings.camera_serial: required"),
+    ({"frequency": 5000}, "backend.settings.frequency: expected a number in [10, 1000] Hz, got 5000"),
+    ({"limits": {"velocity_scale": 2}}, "backend.settings.limits.velocity_scale: expected a number in [0.001, 1]"),
+    ({"speed": 1}, "backend.settings.speed: unknown key"),
+    ({"calibration": "missing.json"}, "backend.settings.calibration: no file 'missing.json'"),
+    ({"camera_serial": None}, "backend.settings.camera_serial: missing (required)"),
 ])
-def test_ur_settings_fail_with_the_key_before_anything_connects(tmp_path, change, message):
+def test_ur_settings_fail_with_the_key_when_the_file_is_read(tmp_path, change, message):
     (tmp_path / "calibration.json").write_text(json.dumps({"world_T_camera": np.eye(4).tolist()}))
     settings = {k: v for k, v in {**GOOD, **change}.items() if v is not None}
+    with pytest.raises(ScenarioError) as caught:
+        parse_scenario({"name": "real", "tree": "static_pick_and_sort", "objects": [RED], "sort": {"red": "left"},
+                        "backend": {"kind": "ur", "settings": settings}}, "<real>", folder=tmp_path)
+    assert any(message in problem for problem in caught.value.problems), caught.value.problems
+
+
+def test_a_calibration_file_that_cannot_be_read_fails_the_build_with_the_key(tmp_path):
+    (tmp_path / "calibration.json").write_text("not: [a matrix")
     scenario = parse_scenario({"name": "real", "tree": "static_pick_and_sort", "objects": [RED],
-                               "sort": {"red": "left"}, "backend": {"kind": "ur", "settings": settings}},
+                               "sort": {"red": "left"}, "backend": {"kind": "ur", "settings": GOOD}},
                               "<real>", folder=tmp_path)
-    with pytest.raises(UserError, match=message.replace("(", r"\(").replace(".", r"\.")):
-        make_backend(scenario)
+    with pytest.raises(UserError, match=r"<real>: backend\.settings\.calibration: .*cannot read"):
+        build_backend(scenario)
 
 
 def test_a_real_cell_report_says_unknown_where_only_an_oracle_knows():
-    parts = make_backend(scene(objects=(RED,)), "sim")
+    parts = build_backend(scene(objects=(RED,)))
     parts.judge = None  # the same robot, judged as a real cell is: by nobody
     with Cell(scene(objects=(RED,)), parts=parts) as cell:
         report = cell.report()
@@ -186,13 +196,14 @@ def test_a_real_cell_report_says_unknown_where_only_an_oracle_knows():
 
 def test_gui_on_the_emulated_ur_is_refused_before_starting_anything():
     with pytest.raises(UserError, match="ur-emulated backend has none"):
-        make_backend(scene(), "ur-emulated", gui=True)
+        build_backend(scene().with_overrides(backend="ur-emulated"), gui=True)
 
 
 @pytest.mark.slow
 def test_a_contact_force_above_the_limit_raises_a_protective_stop_that_ends_the_run():
     # 5 N: the cup pressing on the object is already too much
-    with Cell(scene(objects=(RED,)), backend="ur-emulated", backend_settings={"force_limit": 5.0}) as cell:
+    with Cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated",
+                            backend_settings={"force_limit": 5.0}) as cell:
         report = cell.run()
         events = cell.parts.emulator.state()["events"]
     assert "protective stop" in report["stop_reason"], report["stop_reason"]
@@ -214,8 +225,10 @@ def test_a_failed_cell_build_closes_the_emulator_it_started():
 
     host = free_loopback_host()
     with pytest.raises(RuntimeError, match="broken setup"):  # fails after the backend is built
-        Cell(scene(objects=(RED,)), backend="ur-emulated", backend_settings={"host": host}, tree=BrokenSetup("x"))
-    probe = make_backend(scene(objects=(RED,)), "ur-emulated", settings={"host": host})  # the address is free again
+        Cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated", backend_settings={"host": host},
+                           tree=BrokenSetup("x"))
+    probe = build_backend(scene(objects=(RED,)).with_overrides(backend="ur-emulated", backend_settings={"host": host}))
+    # the address is free again
     probe.closer()
 
 

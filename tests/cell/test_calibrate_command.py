@@ -11,9 +11,8 @@ import pytest
 import yaml
 
 from cell import cli
-from cell.calibration import board_mount, calibrate_sim
+from cell.calibration import board_mount, calibrate_cell
 from cell.scenario import load_scenario
-from robots.layout import CellLayout
 from skills.calibration import Chessboard, find_corners, read_calibration
 
 pytestmark = pytest.mark.slow
@@ -59,7 +58,7 @@ def test_calibration_recovers_the_camera_pose_from_a_rough_guess():
     rough = np.eye(4)
     rough[:3, :3] = cv2.Rodrigues(np.radians([2.0, -3.0, 4.0]))[0]
     rough[:3, 3] = [0.02, -0.03, 0.01]
-    outcome = calibrate_sim(CellLayout(), poses=10, seed=4, rough_offset=rough)
+    outcome = calibrate_cell(load_scenario("scenarios/demo.yaml"), poses=10, seed=4, rough_offset=rough)
     assert len(outcome.collection.views) >= 8, outcome.collection.skipped
     assert outcome.position_error_m < 2e-3
     assert math.degrees(outcome.rotation_error_rad) < 0.2

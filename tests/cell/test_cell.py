@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cell.cell import Cell
-from cell.runner import run_scenario
+from cell.commands.run import run_scenario
 from cell.scenario import parse_scenario
 from skills.policy.policies import RandomPushPolicy
 

@@ -12,8 +12,8 @@ from py_trees.common import Status
 
 from behaviours.goal import Goal
 from cell.cell import MAX_FAILED_PASSES, Cell
+from cell.commands.run import summary
 from cell.errors import UserError
-from cell.runner import summary
 from cell.scenario import load_scenario, parse_scenario
 
 STILL = 0.02  # rad/s
@@ -82,6 +82,30 @@ def test_stop_from_another_thread():
         assert cell.done and report["stop_reason"] == "host shutdown" and not report["success"]
         assert [e["event"] for e in report["events"]].count("stopped") == 1
         assert report["objects_picked"] < 2
+        assert_safe(cell)
+
+
+def test_a_hook_hears_stopped_only_once_the_arm_is_still():
+    """Stopped from another thread 0.2 s into a carry (the arm near full speed): the clock runs until
+    the arm is still, then ``stopped`` is sent; the hook reads the arm's speed when it hears it."""
+    with Cell(scene()) as cell:
+        def speed() -> float:
+            return float(np.abs(cell.robot.arm.joint_velocities()).max())
+
+        heard: list[float] = []
+        cell.on_event(lambda e: heard.append(speed()) if e["event"] == "stopped" else None)
+        while not any(e["event"] == "lift_succeeded" for e in cell.record.events):
+            cell.tick()
+        for _ in range(10):  # 0.2 s into the carry
+            cell.tick()
+        moving = speed()
+        stopper = threading.Thread(target=cell.stop, args=("operator",))
+        stopper.start()
+        stopper.join()
+        drive(cell)  # the stop is served at the next tick
+        assert moving > 0.5, f"the arm was not carrying fast when stopped ({moving:.2f} rad/s)"
+        assert len(heard) == 1 and heard[0] <= 0.01, f"stopped heard with the arm at {heard} rad/s"
+        assert cell.report()["stop_reason"] == "operator"
         assert_safe(cell)
 
 
@@ -160,7 +184,7 @@ def test_the_budget_is_checked_before_each_operation_not_during_one():
 
 
 def test_a_goal_ends_the_run_with_success():
-    with Cell(scene(), goal=Goal(objects=1, classes=("blue",))) as cell:
+    with Cell.from_scenario(scene(), goal=Goal(objects=1, classes=("blue",))) as cell:
         report = cell.run()
     assert report["success"] and report["stop_reason"] == ""
     assert report["goal"] == "1 blue object" and report["goal_reached"]
@@ -240,8 +264,8 @@ def test_goals_from_values_and_their_errors():
 
 
 def test_a_bad_goal_is_a_user_error_naming_the_scenario():
-    with pytest.raises(UserError, match=r"<two objects>: goal objects must be a positive whole number"):
-        Cell(scene(), goal={"objects": 0})
+    with pytest.raises(UserError, match=r"<two objects>: goal.objects: expected a whole number in \[1, 1000\], got 0"):
+        Cell.from_scenario(scene(), goal={"objects": 0})
 
 
 def test_visitors_and_tick_handlers_added_to_the_tree_see_every_tick():

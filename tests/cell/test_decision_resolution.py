@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from cell.cell import Cell
-from cell.envs.scenes import procedural_source
+from cell.scenes.sources import procedural_source
 from skills.perception.phi import evaluate_phi
 from skills.policy.patch import PATCH_CELLS, extract_patch
 from skills.workspace import workspace_mask
@@ -38,7 +38,8 @@ def test_the_patch_covers_the_same_table_area_at_both_resolutions(benchmark):
     scenario = procedural_source("clutter").sample(np.random.default_rng(3))
     patches, crops = [], []
     for width, height in benchmark.RESOLUTIONS:
-        with Cell(scenario, seed=3, policy="none", protocol="paper-sim", resolution=(width, height)) as cell:
+        with Cell.from_scenario(scenario, seed=3, policy="none", protocol="paper-sim",
+                                resolution=(width, height)) as cell:
             frame = cell.robot.camera.capture()
             assert frame.shape == (height, width)
             affordance = cell.services.affordance(frame) * workspace_mask(frame, cell.services.layout)

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from cell.commands.eval import eval_command
 from cell.errors import UserError
-from cell.evaluation import eval_command, evaluate, phi_increments, plan_episodes, summarise
+from cell.evaluation import evaluate, phi_increments, plan_episodes, summarise
 
 SUMMARY_KEYS = {"policy", "episodes", "success_rate", "operations_per_test", "phi_increment_per_push",
                 "objects_per_test", "suction_success_rate"}
@@ -39,9 +40,11 @@ def test_phi_increment_pairs_each_push_with_the_next_map():
 
 def test_summary_pools_lifts_and_pushes_over_the_tests():
     rows = [{"policy": "dqn", "success": True, "operations": 10, "phi_increments": [0.1, -0.02], "lift_attempts": 4,
-             "lifts_succeeded": 3, "objects_picked": 3, "objects_removed": 0, "pushes": 6, "wall_seconds": 1.0},
+             "lifts_succeeded": 3, "lift_attempts_by_mode": {"suction": 4}, "lifts_succeeded_by_mode": {"suction": 3},
+             "objects_picked": 3, "objects_removed": 0, "pushes": 6, "wall_seconds": 1.0},
             {"policy": "dqn", "success": False, "operations": 20, "phi_increments": [0.04], "lift_attempts": 6,
-             "lifts_succeeded": 6, "objects_picked": 5, "objects_removed": 0, "pushes": 14, "wall_seconds": 1.0}]
+             "lifts_succeeded": 6, "lift_attempts_by_mode": {"suction": 6}, "lifts_succeeded_by_mode": {"suction": 6},
+             "objects_picked": 5, "objects_removed": 0, "pushes": 14, "wall_seconds": 1.0}]
     row = summarise(rows)
     assert SUMMARY_KEYS <= set(row)
     assert row["success_rate"] == 0.5 and row["operations_per_test"] == 15.0

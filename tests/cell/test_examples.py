@@ -8,8 +8,8 @@ import tomllib
 
 from cell import registry
 from cell.cell import Cell
+from cell.commands.run import summary
 from cell.registry import load_tree_factory
-from cell.runner import summary
 from cell.scenario import load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[2]

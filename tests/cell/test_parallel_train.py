@@ -12,21 +12,14 @@ import numpy as np
 import pytest
 import torch
 
+from cell.commands.train import collection_from_args
 from cell.envs.push_env import PushToPickEnv
-from cell.envs.scenes import validation_seeds
 from cell.errors import UserError
-from cell.training.collect import (
-    ENV_STREAM,
-    CollectorSettings,
-    EpisodeTask,
-    ParallelPushTrainer,
-    ProcessCollectors,
-    play_episode,
-    seed_of,
-    trainer_class,
-)
-from cell.training.episodes import validation_task
-from cell.training.push import PushTrainer, PushTrainingConfig
+from cell.scenes.sources import validation_seeds
+from cell.training.collectors import ENV_STREAM, CollectorSettings, ProcessCollectors, seed_of, weights_of
+from cell.training.episodes import EpisodeTask, play_episode, validation_task
+from cell.training.push_config import PushTrainingConfig
+from cell.training.push_trainer import PushTrainer
 
 STAIRCASE = "scenarios/situations/staircase.yaml"
 #: Tests of 3 operations on the staircase scene (its first decision is a push), jittered.
@@ -39,9 +32,8 @@ def tiny_config() -> PushTrainingConfig:
                               target_sync_every=2, validation_every=0)
 
 
-def two_envs(round_episodes: int = 1, pipeline: bool = False) -> type[ParallelPushTrainer]:
-    return ParallelPushTrainer.with_settings(CollectorSettings(size=2, env_factory=QUICK_ENV,
-                                                               round_episodes=round_episodes, pipeline=pipeline))
+def two_envs(round_episodes: int = 1, pipeline: bool = False) -> CollectorSettings:
+    return CollectorSettings(size=2, env_factory=QUICK_ENV, round_episodes=round_episodes, pipeline=pipeline)
 
 
 @pytest.mark.slow
@@ -49,10 +41,10 @@ def two_envs(round_episodes: int = 1, pipeline: bool = False) -> type[ParallelPu
 def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipeline: bool):
     """Stopped after one round and resumed, a 2-environment run ends as the same run never stopped
     (rounds of one episode per collector; and of two, the next round played while the learner learns)."""
-    trainer_type = two_envs(round_episodes, pipeline)
+    collection = two_envs(round_episodes, pipeline)
     config = dataclasses.replace(tiny_config(), steps=9 * round_episodes)  # two rounds at least
     (tmp_path / "straight").mkdir()
-    straight = trainer_type(config, tmp_path / "straight")
+    straight = PushTrainer(config, tmp_path / "straight", collection)
     try:
         result = straight.train(show_progress=False)
     finally:
@@ -61,7 +53,7 @@ def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipe
     assert result["episodes"] >= 4 * round_episodes
 
     (tmp_path / "stopped").mkdir()
-    stopped = trainer_type(config, tmp_path / "stopped")
+    stopped = PushTrainer(config, tmp_path / "stopped", collection)
     try:
         first = stopped.train(show_progress=False, episodes=1)  # one round, as if stopped by Ctrl-C
     finally:
@@ -69,7 +61,7 @@ def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipe
     assert first["episodes"] == 2 * round_episodes and stopped.agent.env_steps < config.steps
     assert (stopped._ahead is not None) == pipeline  # the next round was in flight at the checkpoint
 
-    resumed = trainer_type.resume(tmp_path / "stopped")
+    resumed = PushTrainer.resume(tmp_path / "stopped", collection=collection)
     try:
         assert resumed.agent.env_steps == stopped.agent.env_steps and resumed._sent_at == stopped._sent_at
         second = resumed.train(show_progress=False)
@@ -89,12 +81,12 @@ def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipe
 def test_the_collectors_validate_as_the_learner_would_and_the_run_goes_on_unchanged(tmp_path: Path):
     """A pipelined run that validates every 3 updates learns exactly what it learns without validating;
     its validations, played by the collectors, score as the one-environment trainer's would."""
-    trainer_type = two_envs(round_episodes=1, pipeline=True)
+    collection = two_envs(round_episodes=1, pipeline=True)
     runs = {}
     for name, every in (("plain", 0), ("validated", 3)):
         (tmp_path / name).mkdir()
-        runs[name] = trainer_type(dataclasses.replace(tiny_config(), validation_every=every, validation_scenes=2),
-                                  tmp_path / name)
+        runs[name] = PushTrainer(dataclasses.replace(tiny_config(), validation_every=every, validation_scenes=2),
+                                 tmp_path / name, collection)
         try:
             runs[name].train(show_progress=False)
         finally:
@@ -108,10 +100,11 @@ def test_the_collectors_validate_as_the_learner_would_and_the_run_goes_on_unchan
 
     tasks = [validation_task(i, seed) for i, seed in enumerate(validation_seeds(2))]
     try:
-        ours = validated._play_validation(tasks)  # on the collectors (started again), the final weights
+        weights = weights_of(validated.agent.online)
+        ours = validated.collectors.validate(tasks, weights)  # on the collectors (started again), the final weights
         serial = PushTrainer(validated.config, tmp_path / "validated", validation_env=QUICK_ENV())
         serial.agent.online.load_state_dict(validated.agent.online.state_dict())
-        theirs = serial._play_validation(tasks)
+        theirs = serial.collectors.validate(tasks, weights)
     finally:
         validated.close()
         serial.close()
@@ -140,7 +133,7 @@ def test_an_episode_follows_its_seeds_alone():
 def test_a_round_hands_its_episodes_to_the_next_free_collector():
     """Three episodes on two processes come back in the order of their tasks, each as its task alone plays it."""
     tasks = [EpisodeTask(k, seed_of(0, ENV_STREAM, k), 100 + k, 1.0, 2) for k in range(3)]
-    collectors = ProcessCollectors(2, QUICK_ENV, base_channels=4)
+    collectors = ProcessCollectors(CollectorSettings(size=2), QUICK_ENV, base_channels=4)
     try:
         played = collectors.play(tasks)
     finally:
@@ -156,36 +149,36 @@ def test_a_round_hands_its_episodes_to_the_next_free_collector():
         assert [p.phi for p in ours.pushes] == [p.phi for p in theirs.pushes]
 
 
-def test_the_command_picks_the_trainer_and_refuses_a_changed_collection(tmp_path: Path):
+def test_the_command_picks_the_collectors_and_refuses_a_changed_collection(tmp_path: Path):
     def args(**given) -> argparse.Namespace:
         return argparse.Namespace(**{"resume": False, "envs": None, "ray": None, "actors": None,
                                      "weights_every": None, "prioritised": False, "round_episodes": None,
                                      "pipeline": False, **given})
 
-    assert trainer_class(args(), tmp_path) is PushTrainer
-    assert trainer_class(args(envs=1), tmp_path) is PushTrainer
-    parallel = trainer_class(args(envs=3, weights_every=5), tmp_path)
-    assert parallel.settings.size == 3 and parallel.settings.weights_every == 5 and not parallel.settings.ray
-    assert trainer_class(args(ray="", actors=4), tmp_path).settings.ray
-    assert trainer_class(args(ray="", prioritised=True), tmp_path).settings.prioritised
+    assert collection_from_args(args(), tmp_path) is None  # one environment
+    assert collection_from_args(args(envs=1), tmp_path) is None
+    parallel = collection_from_args(args(envs=3, weights_every=5), tmp_path)
+    assert parallel.size == 3 and parallel.weights_every == 5 and not parallel.ray
+    assert collection_from_args(args(ray="", actors=4), tmp_path).ray
+    assert collection_from_args(args(ray="", prioritised=True), tmp_path).prioritised
     with pytest.raises(UserError, match="--prioritised: prioritised replay is the parallel learner's"):
-        trainer_class(args(prioritised=True), tmp_path)
-    assert trainer_class(args(envs=2, round_episodes=4), tmp_path).settings.round_episodes == 4
+        collection_from_args(args(prioritised=True), tmp_path)
+    assert collection_from_args(args(envs=2, round_episodes=4), tmp_path).round_episodes == 4
     with pytest.raises(UserError, match="--round-episodes: rounds are the parallel learner's"):
-        trainer_class(args(round_episodes=4), tmp_path)
-    assert trainer_class(args(envs=2, pipeline=True), tmp_path).settings.pipeline
+        collection_from_args(args(round_episodes=4), tmp_path)
+    assert collection_from_args(args(envs=2, pipeline=True), tmp_path).pipeline
     with pytest.raises(UserError, match="--pipeline: rounds are the parallel learner's"):
-        trainer_class(args(pipeline=True), tmp_path)
+        collection_from_args(args(pipeline=True), tmp_path)
 
     run = tmp_path / "run"
     run.mkdir()
-    trainer = ParallelPushTrainer.with_settings(CollectorSettings(size=3, weights_every=5))(tiny_config(), run)
+    trainer = PushTrainer(tiny_config(), run, CollectorSettings(size=3, weights_every=5))
     trainer.save_checkpoint()  # a run collected with --envs 3, before its first round
     trainer.close()
-    again = trainer_class(args(resume=True), run)  # --envs not said again: as saved
-    assert again.settings.size == 3 and again.settings.weights_every == 5
-    assert again.settings.round_episodes == 1
+    again = collection_from_args(args(resume=True), run)  # --envs not said again: as saved
+    assert again.size == 3 and again.weights_every == 5
+    assert again.round_episodes == 1
     for changed in (args(resume=True, envs=2), args(resume=True, ray=""), args(resume=True, round_episodes=2),
                     args(resume=True, pipeline=True)):
         with pytest.raises(UserError, match="collected with --envs 3"):
-            trainer_class(changed, run)
+            PushTrainer.resume(run, collection=collection_from_args(changed, run))

@@ -9,9 +9,9 @@ import pytest
 from PIL import Image
 
 from cell.cell import Cell
+from cell.commands.run import run_scenario
 from cell.recording import FILM_PERIOD, FRAME_MS, VIEW_SIZE, RunRecorder
 from cell.report import render_tree_png, tree_dot
-from cell.runner import run_scenario
 from cell.scenario import parse_scenario
 from cell.trees import build_tree
 from skills.perception.overlay import Decision, draw_phi_overlay

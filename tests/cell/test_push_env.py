@@ -16,7 +16,7 @@ from behaviours.pushing import ChoosePush
 from cell.cell import Cell
 from cell.envs import PUSH_TO_PICK_ID, ProceduralClutter, SceneJitter, ShippedScenes
 from cell.errors import UserError
-from cell.scenario import at_resolution, load_scenario, parse_resolution
+from cell.scenario import load_scenario, parse_resolution
 from skills.perception.phi import push_reward
 from skills.policy.policies import ExternalPushPolicy
 
@@ -77,9 +77,9 @@ def test_the_decision_resolution_renders_and_decides_at_that_size():
         env.close()
     scenario = load_scenario(STAIRCASE)
     with pytest.raises(UserError, match="another aspect ratio than cell.camera's 640x480"):
-        at_resolution(scenario, (320, 200))
+        scenario.with_overrides(resolution=(320, 200))
     with pytest.raises(UserError, match="below the smallest, 160x120"):
-        at_resolution(scenario, (80, 60))
+        scenario.with_overrides(resolution=(80, 60))
     assert parse_resolution("320X240") == (320, 240)
     with pytest.raises(ValueError, match="give WIDTHxHEIGHT"):
         parse_resolution("320")
@@ -87,7 +87,7 @@ def test_the_decision_resolution_renders_and_decides_at_that_size():
 
 def test_choose_push_waits_for_the_host_without_an_action():
     policy = ExternalPushPolicy()
-    cell = Cell(load_scenario(STAIRCASE), seed=0, policy="none", protocol="paper-sim")
+    cell = Cell.from_scenario(load_scenario(STAIRCASE), seed=0, policy="none", protocol="paper-sim")
     cell.services.policy = policy
     try:
         while not policy.waiting:

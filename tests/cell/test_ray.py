@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 import torch
 
+from cell.commands.eval import eval_command
 from cell.envs.push_env import PushToPickEnv
-from cell.evaluation import eval_command
-from cell.training.collect import CollectorSettings, ParallelPushTrainer
-from cell.training.push import PushTrainingConfig
+from cell.training.collectors import CollectorSettings
+from cell.training.push_config import PushTrainingConfig
+from cell.training.push_trainer import PushTrainer
 
 ray = pytest.importorskip("ray")
 pytestmark = pytest.mark.slow
@@ -60,10 +61,9 @@ def test_a_ray_eval_writes_the_summary_of_a_local_one(local_ray, tmp_path: Path)
 def test_ray_actors_train_checkpoint_and_resume(local_ray, tmp_path: Path):
     config = PushTrainingConfig(steps=6, checkpoint_every=3, base_channels=4, batch_size=4, learning_starts=4,
                                 target_sync_every=2, validation_every=0)  # no six-scene validation at the end
-    trainer_type = ParallelPushTrainer.with_settings(CollectorSettings(size=2, ray=True, weights_every=2,
-                                                                       prioritised=True, env_factory=QUICK_ENV))
+    collection = CollectorSettings(size=2, ray=True, weights_every=2, prioritised=True, env_factory=QUICK_ENV)
     (tmp_path / "straight").mkdir()
-    straight = trainer_type(config, tmp_path / "straight")
+    straight = PushTrainer(config, tmp_path / "straight", collection)
     try:
         result = straight.train(show_progress=False)
     finally:
@@ -73,13 +73,13 @@ def test_ray_actors_train_checkpoint_and_resume(local_ray, tmp_path: Path):
     assert len(set(priorities.round(6))) > 1  # the learner's TD errors set them (Ape-X: prioritised on the learner)
 
     (tmp_path / "stopped").mkdir()
-    stopped = trainer_type(config, tmp_path / "stopped")
+    stopped = PushTrainer(config, tmp_path / "stopped", collection)
     try:
         first = stopped.train(show_progress=False, episodes=1)
     finally:
         stopped.close()
     assert first["episodes"] == 2 and (tmp_path / "stopped" / "checkpoint.pt").is_file()
-    resumed = trainer_type.resume(tmp_path / "stopped")
+    resumed = PushTrainer.resume(tmp_path / "stopped", collection=collection)
     try:
         second = resumed.train(show_progress=False)
     finally:

@@ -11,13 +11,8 @@ import pytest
 import yaml
 
 from cell.errors import UserError
-from cell.scenario import (
-    CLASSES,
-    SIGMA_MODES,
-    ScenarioError,
-    load_scenario,
-    load_tree_factory,
-)
+from cell.registry import SIGMA_MODES, load_tree_factory
+from cell.scenario import CLASSES, ScenarioError, load_scenario
 from robots.objects import footprint, overlap_depth
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
@@ -184,7 +179,7 @@ def test_defaults_and_conversions(tmp_path):
     assert dict(scenario.sort) == dict.fromkeys(CLASSES, "right")
     assert scenario.cell.camera.target == scenario.cell.workspace_center
     assert scenario.objects[0].rpy == pytest.approx((0.0, math.radians(-40), math.radians(90)))
-    config = scenario.perception.phi_config()
+    config = scenario.perception.phi.config()
     assert (config.lambda_f, config.lambda_d, config.lambda_v, config.threshold) == (0.75, 0.15, 0.10, 0.85)
     assert config.sigma_mode == "paper" and config.peak_tie == 0.1
     (spec,) = scenario.object_specs()
@@ -262,23 +257,30 @@ def test_the_demo_settles_inside_the_workspace(make_cell):
     assert {state.location for state in cell.ground_truth()} == {"workspace"}
 
 
-def test_the_readme_key_table_is_the_generated_one():
-    from cell.schema import README, readme_with_table
+def test_the_documented_key_table_is_the_generated_one():
+    from cell.scenario.keys import PAGE, page_with_table
 
-    text = README.read_text(encoding="utf-8")
-    assert readme_with_table(text) == text, "run: python -m cell.schema --write-readme"
-    for key in ("cell.camera.sensor", "perception.weights.policy", "goal.objects", "backend.kind", "objects[].name"):
+    text = PAGE.read_text(encoding="utf-8")
+    assert page_with_table(text) == text, "run: python -m cell.scenario.keys --write"
+    for key in ("cell.camera.sensor", "perception.weights.policy", "goal.objects", "backend.kind", "objects[].name",
+                "backend.settings.arm_visuals", "backend.settings.workspace_box.min", "backend.settings.force_limit"):
         assert f"| `{key}` |" in text
 
 
-def test_every_key_read_is_in_the_table():
-    from cell.schema import KEYS, SCHEMA, children
+def test_every_key_is_declared_once_and_the_backends_settings_are_in_the_table():
+    from cell.backends import settings_classes
+    from cell.scenario.sections import ObjectSection, ScenarioFile
+    from cell.settings import declared, keys
 
-    assert len(KEYS) == len(SCHEMA), "a key is listed twice"
-    assert set(children("")) == {"name", "description", "seed", "tree", "cell", "objects", "random_objects", "sort",
-                                 "perception", "policy", "protocol", "goal", "limits", "backend"}
-    assert set(children("objects[]")) == {"name", "shape", "class", "size", "position", "yaw_deg", "rpy_deg",
-                                          "mass", "friction"}
+    paths = [(key.path, key.only_with) for key in keys(ScenarioFile)]
+    assert len(paths) == len(set(paths)), "a key is declared twice"
+    assert set(declared(ScenarioFile)) == {"name", "description", "seed", "tree", "cell", "objects", "random_objects",
+                                           "sort", "perception", "policy", "protocol", "goal", "limits", "backend"}
+    assert set(declared(ObjectSection)) == {"name", "shape", "class", "size", "position", "yaw_deg", "rpy_deg",
+                                            "mass", "friction"}
+    for name, cls in settings_classes().items():  # every backend's settings, each under its kind
+        for key in declared(cls):
+            assert (f"backend.settings.{key}", f"kind: {name}") in paths
 
 
 def test_weights_are_paths_relative_to_the_file(tmp_path):
@@ -313,22 +315,57 @@ def test_a_goal_the_scene_cannot_meet_is_refused(tmp_path, goal, problem):
 
 
 def test_goal_sensor_and_backend_are_on_the_scenario(tmp_path):
-    from cell.scenario import Backend, Goal, Sensor
+    from behaviours.goal import Goal
+    from cell.backends.sim import SimSettings
+    from cell.backends.ur_emulated import EmulatedSettings
 
     plain = load_scenario(write(tmp_path, BASE, "plain.yaml"))
-    assert (plain.goal, plain.sensor, plain.backend) == (None, Sensor(), Backend())
-    assert (plain.sensor.kind, plain.sensor.pose_error_mm, plain.backend.kind) == ("ideal", 0.0, "sim")
+    assert plain.goal is None and plain.backend.settings == SimSettings()
+    assert (plain.cell.camera.sensor, plain.cell.camera.pose_error_mm, plain.backend.kind) == ("ideal", 0.0, "sim")
     data = variant(lambda s: s.update(
-        goal={"objects": 1, "classes": ["blue"]}, backend={"kind": "ur-emulated", "settings": {"host": "10.0.0.2"}},
+        goal={"objects": 1, "classes": ["blue"]}, backend={"kind": "ur-emulated", "settings": {"host": "127.0.0.9"}},
         cell={"camera": {"sensor": "d435", "sensor_overrides": {"baseline_m": 0.05}, "pose_error": {"mm": 2}}}))
     scenario = load_scenario(write(tmp_path, data))
     assert scenario.goal == Goal(objects=1, classes=("blue",))
-    assert scenario.sensor == Sensor(kind="d435", overrides={"baseline_m": 0.05}, pose_error_mm=2.0, pose_error_deg=0.0)
     assert (scenario.cell.camera.sensor, scenario.cell.camera.pose_error_mm) == ("d435", 2.0)  # the camera gets it
     assert scenario.cell.camera.sensor_model().baseline_m == 0.05
-    assert scenario.backend.kind == "ur-emulated" and dict(scenario.backend.settings) == {"host": "10.0.0.2"}
+    assert scenario.backend.kind == "ur-emulated" and isinstance(scenario.backend.settings, EmulatedSettings)
+    assert scenario.backend.settings.host == "127.0.0.9" and scenario.backend.settings.force_limit == 250.0
     with pytest.raises(TypeError):
-        scenario.backend.settings["host"] = "elsewhere"  # read-only, like the rest of a Scenario
+        scenario.backend.given["host"] = "elsewhere"  # read-only, like the rest of a Scenario
+
+
+@pytest.mark.parametrize(("overrides", "problem"), [
+    ({"sensor": "d455"}, "cell.camera.sensor: unknown camera sensor 'd455' (did you mean 'd435'?)"),
+    ({"policy": "dq"}, "policy: unknown policy 'dq' (did you mean 'dqn'?)"),
+    ({"backend": "ur-emulatd"}, "backend.kind: unknown backend 'ur-emulatd' (did you mean 'ur-emulated'?)"),
+    ({"backend_settings": {"arm_visual": False}}, "backend.settings.arm_visual: unknown key (did you mean "
+                                                  "'arm_visuals'?)"),
+    ({"backend": "ur"}, "backend.settings.host: missing (required)"),
+    ({"resolution": (320, 200)}, "decision resolution 320x200 has another aspect ratio"),
+    ({"goal": {"objects": 9}}, "goal.objects: 9 objects to sort, but the scene starts with at most 2"),
+    ({"tree": "no_such_tree"}, "tree: unknown tree 'no_such_tree'"),
+])
+def test_overrides_are_checked_by_the_same_declarations_as_the_file(tmp_path, overrides, problem):
+    scenario = load_scenario(write(tmp_path, BASE, "plain.yaml"))
+    with pytest.raises(ScenarioError) as caught:
+        scenario.with_overrides(**overrides)
+    assert caught.value.problems[0].startswith(problem), caught.value.problems
+
+
+def test_overrides_change_only_what_they_name(tmp_path):
+    from behaviours.goal import Goal
+
+    scenario = load_scenario(write(tmp_path, BASE, "plain.yaml"))
+    changed = scenario.with_overrides(sensor="d435", resolution=(320, 240), policy="random", seed=7,
+                                      goal=Goal(objects=1), backend_settings={"arm_visuals": False})
+    assert (changed.cell.camera.sensor, changed.cell.camera.width, changed.cell.camera.height_px) == ("d435", 320, 240)
+    assert (changed.policy, changed.seed, changed.goal, changed.backend.settings.arm_visuals) == (
+        "random", 7, Goal(objects=1), False)
+    assert changed.objects == scenario.objects and changed.cell.bins == scenario.cell.bins
+    assert changed.perception == scenario.perception and changed.limits == scenario.limits
+    emulated = scenario.with_overrides(backend="ur-emulated")  # the file's settings read again as that backend's
+    assert emulated.backend.kind == "ur-emulated" and emulated.backend.settings.force_limit == 250.0
 
 
 @pytest.mark.parametrize(("change", "problem"), [
@@ -343,7 +380,7 @@ def test_goal_sensor_and_backend_are_on_the_scenario(tmp_path):
      "cell.camera.pose_error.cm: unknown key (expected one of: mm, deg)"),
     ({"backend": {"kind": "ur5"}}, "backend.kind: unknown backend 'ur5' (did you mean 'ur'?)"),
     ({"backend": {"host": "x"}}, "backend.host: unknown key (expected one of: kind, settings)"),
-    ({"backend": {"settings": [1]}}, "backend.settings: expected a mapping of setting names to values, got [1]"),
+    ({"backend": {"settings": [1]}}, "backend.settings: expected a mapping, got [1]"),
 ])
 def test_reserved_keys_have_clear_errors(tmp_path, change, problem):
     with pytest.raises(ScenarioError) as caught:

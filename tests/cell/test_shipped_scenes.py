@@ -113,4 +113,4 @@ def test_each_shipped_object_alone_is_liftable(make_cell, source, spec):
 def test_random_drops_draw_liftable_boxes(path):
     drop = load_scenario(path).random_drop
     assert set(drop.shapes) == {"box"}, f"{path.name}: prisms have no face the cup seals on, and cylinders roll"
-    assert drop.size_range[0] >= MIN_LIFTABLE_SIDE_M, f"{path.name}: sides from {drop.size_range[0]} m"
+    assert drop.size[0] >= MIN_LIFTABLE_SIDE_M, f"{path.name}: sides from {drop.size[0]} m"

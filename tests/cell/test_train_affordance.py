@@ -9,11 +9,12 @@ import shutil
 import numpy as np
 import pytest
 
+from cell.commands.train import train_affordance_command
 from cell.errors import UserError
 from cell.models import CONVNET_WEIGHTS, make_affordance
 from cell.scenes.failure_cases import FAILURE_CASES
 from cell.training import affordance_loop
-from cell.training.affordance import HELDOUT_DATA_NAME, TRAIN_DATA_NAME, WEIGHTS_NAME, train_affordance_command
+from cell.training.affordance import HELDOUT_DATA_NAME, TRAIN_DATA_NAME, WEIGHTS_NAME
 from cell.training.affordance_labels import DataSettings, cached_labels, seal_outcome
 from cell.training.affordance_loop import CHECKPOINT_NAME, TrainingState, TrainSettings, label_metrics, train
 from cell.training.affordance_scenes import heldout_seeds, procedural_scenario

@@ -11,15 +11,10 @@ import numpy as np
 import torch
 
 from cell.envs.push_env import PushToPickEnv
-from cell.training.push import (
-    PushTrainer,
-    PushTrainingConfig,
-    Symmetries,
-    _turn,
-    symmetry_tables,
-    validation_score,
-)
+from cell.training.push_config import PushTrainingConfig
+from cell.training.push_trainer import PushTrainer, validation_score
 from cell.training.revision import source_revision
+from cell.training.symmetries import Symmetries, _turn, symmetry_tables
 from robots.layout import CameraMount
 from skills.policy.actions import push_vector_image
 from skills.policy.qnet import load_weights
@@ -79,13 +74,13 @@ def quick_env() -> PushToPickEnv:
 
 
 def test_an_interrupted_run_resumes_exactly(tmp_path: Path):
-    straight = PushTrainer(tiny_config(), tmp_path / "straight", quick_env(), quick_env())
+    straight = PushTrainer(tiny_config(), tmp_path / "straight", env=quick_env(), validation_env=quick_env())
     (tmp_path / "straight").mkdir()
     result = straight.train(show_progress=False)
     straight.close()
 
     (tmp_path / "stopped").mkdir()
-    stopped = PushTrainer(tiny_config(), tmp_path / "stopped", quick_env(), quick_env())
+    stopped = PushTrainer(tiny_config(), tmp_path / "stopped", env=quick_env(), validation_env=quick_env())
     first = stopped.train(show_progress=False, episodes=1)  # as if stopped by Ctrl-C after an episode
     stopped.close()
     assert first["episodes"] == 1 and (tmp_path / "stopped" / "checkpoint.pt").is_file()
@@ -141,7 +136,7 @@ def test_source_revision_names_the_commit_and_unknown_outside_git(tmp_path):
 
 def test_the_sensor_presets_and_resolution_of_a_run_survive_its_checkpoint(tmp_path: Path):
     config = dataclasses.replace(tiny_config(), sensors=("ideal", "d435"), resolution=(160, 120))
-    trainer = PushTrainer(config, tmp_path, quick_env(), quick_env())
+    trainer = PushTrainer(config, tmp_path, env=quick_env(), validation_env=quick_env())
     trainer.save_checkpoint()
     trainer.close()
     resumed = PushTrainer.resume(tmp_path, env=quick_env(), validation_env=quick_env())

@@ -18,7 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cell.envs.scenes import (
+from cell.errors import UserError
+from cell.scenario import load_scenario
+from cell.scenes.settle import settle_check
+from cell.scenes.sources import (
     PROCEDURAL_SOURCES,
     TRAINING_SCENES,
     SceneJitter,
@@ -26,12 +29,10 @@ from cell.envs.scenes import (
     make_scene_source,
     validation_seeds,
 )
-from cell.errors import UserError
-from cell.scenario import load_scenario
-from cell.scenes.settle import settle_check
 from cell.scenes.toy_blocks import TOYS, tight_arrangement
 from cell.training.affordance import settings_from_args
-from cell.training.push import PushTrainer, PushTrainingConfig, check_training_scenes
+from cell.training.push_config import PushTrainingConfig
+from cell.training.push_trainer import PushTrainer, check_training_scenes
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 SHIPPED = sorted(SCENARIOS.rglob("*.yaml"))

@@ -1,4 +1,4 @@
-"""``--policy-weights`` / ``--affordance-weights`` (and ``Cell(weights=...)``), and ``--gui`` on a display
+"""``--policy-weights`` / ``--affordance-weights`` (and ``Cell.from_scenario(weights=...)``), and ``--gui`` on a display
 that does not answer."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import pytest
 from cell.cell import Cell
 from cell.cli import main
 from cell.errors import UserError
-from cell.scenario import Weights, load_scenario
+from cell.scenario import WeightFiles, load_scenario
 from robots.display import display_problem
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -38,13 +38,13 @@ def test_the_cell_loads_the_weight_files_it_is_given(tmp_path):
     not_weights.write_text("these are not weights\n")
     scenario = load_scenario(DEMO)
     with pytest.raises(UserError, match=r"notes\.(pt|json)"):
-        Cell(scenario, policy="dqn", weights=Weights(policy=not_weights))
+        Cell.from_scenario(scenario, policy="dqn", weights=WeightFiles(policy=not_weights))
     with pytest.raises(UserError, match=r"notes\.(pt|json)"):
-        Cell(scenario, affordance="convnet", weights=Weights(affordance=not_weights))
+        Cell.from_scenario(scenario, affordance="convnet", weights=WeightFiles(affordance=not_weights))
     copy = tmp_path / "copy.pt"
     shutil.copy(DQN, copy)
     shutil.copy(DQN.with_suffix(".json"), copy.with_suffix(".json"))
-    with Cell(scenario, policy="dqn", weights=Weights(policy=copy)) as cell:
+    with Cell.from_scenario(scenario, policy="dqn", weights=WeightFiles(policy=copy)) as cell:
         assert cell.scenario.perception.weights.policy == copy
         assert cell.scenario.perception.weights.affordance == scenario.perception.weights.affordance
 

@@ -11,7 +11,8 @@ from robots.interface import Arm, Camera, Clock, Hand, MotionStatus, SuctionOutc
 from robots.pybullet import ObjectSpec
 from robots.pybullet.objects import random_objects
 from skills.kinematics import Kinematics
-from skills.trajectory import MotionLimits, plan_joint_move
+from skills.limits import MotionLimits
+from skills.trajectory import plan_joint_move
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing at the table
 UR5_PARTS = ("base", "shoulder", "upperarm", "forearm", "wrist1", "wrist2", "wrist3")

@@ -10,10 +10,10 @@ import pytest
 from robots.description import CUP_TIP_FRAME
 from skills.executor import ThreadExecutor
 from skills.kinematics import Kinematics
+from skills.limits import MotionLimits
 from skills.motion import READY_JOINTS, ArmMotions, pose
 from skills.steps import ConditionStep, ParallelStep, SequenceStep, StepStatus, run_steps
 from skills.trajectory import (
-    MotionLimits,
     NeedsRest,
     plan_cartesian_line,
     plan_joint_move,

@@ -9,10 +9,10 @@ from robots.pybullet import ObjectSpec
 from skills.grasp import GraspSkill
 from skills.grasp_modes.fingers import FingerMode
 from skills.kinematics import Kinematics
+from skills.limits import MotionLimits
 from skills.motion import ArmMotions
 from skills.perception.finger_map import FingerGrasp, finger_grasp_map
 from skills.steps import run_steps
-from skills.trajectory import MotionLimits
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,7 @@ from skills.grasp import RELEASE_CLEARANCE, GraspSkill
 from skills.grasp_modes.suction import SuctionMode
 from skills.kinematics import Kinematics
 from skills.lift_point import GraspError, lift_point_from_pixel
+from skills.limits import MotionLimits
 from skills.motion import ArmMotions, pose
 from skills.push import (
     LANDING_CLEARANCE,
@@ -24,7 +25,6 @@ from skills.push import (
     sweep_height,
 )
 from skills.steps import StepStatus, run_steps
-from skills.trajectory import MotionLimits
 
 BOX = ObjectSpec("box", "box", (0.05, 0.05, 0.05), "red", (0.5, 0.0, None))
 

@@ -7,9 +7,9 @@ import numpy as np
 
 from robots.interface import MotionStatus
 from skills.kinematics import Kinematics
+from skills.limits import MotionLimits
 from skills.motion import READY_JOINTS, ArmMotions
 from skills.steps import ConditionStep, HandMotionStep, SequenceStep, StepStatus
-from skills.trajectory import MotionLimits
 
 
 def advance(robot, seconds: float) -> None:

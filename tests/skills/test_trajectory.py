@@ -10,8 +10,8 @@ from ruckig import InputParameter, Ruckig, Trajectory
 from robots.description import CUP_TIP_FRAME
 from robots.interface import JointTrajectory
 from skills.kinematics import Kinematics
+from skills.limits import MotionLimits
 from skills.trajectory import (
-    MotionLimits,
     MotionPlanningError,
     plan_cartesian_line,
     plan_joint_move,

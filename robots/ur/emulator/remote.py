@@ -26,7 +26,8 @@ from robots.objects import ObjectSpec
 from robots.pybullet.cell import ObjectState
 from robots.ur.emulator.controller import ControllerConfig
 from robots.ur.emulator.emulator import EmulatorPorts, EmulatorProcess
-from robots.ur.emulator.sim_world import DEFAULT_FORCE_LIMIT, layout_to_dict
+from robots.ur.emulator.sim_world import layout_to_dict
+from robots.ur.emulator.world import DEFAULT_FORCE_LIMIT
 from robots.ur.io_map import IOMap
 
 __all__ = ["EmulatedCell", "EmulatorCamera", "EmulatorOracle", "free_loopback_host", "start_emulated_cell"]

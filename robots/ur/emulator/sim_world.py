@@ -33,16 +33,12 @@ from robots.interface import MotionStatus
 from robots.layout import Bin, CameraMount, CellLayout
 from robots.objects import ObjectSpec
 from robots.pybullet import build_sim_cell
-from robots.ur.emulator.world import GripperModel
+from robots.ur.emulator.world import DEFAULT_FORCE_LIMIT, GripperModel
 from robots.ur.io_map import DigitalSignal, IOMap
 
 __all__ = ["DEFAULT_FORCE_LIMIT", "PyBulletWorld", "SimFingerGripper", "layout_from_dict", "layout_to_dict",
            "pybullet_world"]
 
-#: Contact force on one arm or hand link against one body that raises a protective stop, N.  Above
-#: a grasp (the fingers squeeze with at most 40 N each in the trees) and the rod's 25 N, below what
-#: the arm's joint servos push into the table with (the demo run on ur-emulated peaks at about 46 N).
-DEFAULT_FORCE_LIMIT = 250.0
 #: Consecutive physics steps above the limit before the stop (one-step impact spikes are not forces).
 FORCE_STEPS = 3
 #: Grip force at ``FOR`` 255, N (a Robotiq 2F-85's 235 N; the client uses the same scale).

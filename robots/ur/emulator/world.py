@@ -15,6 +15,11 @@ import numpy as np
 
 from robots.ur.io_map import IOMap
 
+#: Contact force on one arm or hand link against one body that raises a protective stop, N.  Above
+#: a grasp (the fingers squeeze with at most 40 N each in the trees) and the rod's 25 N, below what
+#: the arm's joint servos push into the table with (the demo run on ur-emulated peaks at about 46 N).
+DEFAULT_FORCE_LIMIT = 250.0
+
 __all__ = ["GripperModel", "HandModel", "JointSpaceWorld", "World"]
 
 

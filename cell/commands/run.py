@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 from cell.cell import Cell
+from cell.commands.options import scenario_overrides
 from cell.recording import RunRecorder
 from cell.report import plot_phi, render_tree_png, write_json
 
@@ -83,12 +84,11 @@ def summary(report: dict) -> str:
 
 
 def run_command(args: argparse.Namespace) -> int:
-    from cell.cli import weights_option
-
+    """``pickcell run SCENARIO [--seed N] [--report DIR] [--gui]`` and the overrides (``--policy``,
+    ``--affordance``, ``--sensor``, ``--backend``, ``--policy-weights``, ``--affordance-weights``)."""
     report_dir = Path(args.report) if args.report else None
-    report = run_scenario(args.scenario, seed=args.seed, report_dir=report_dir, gui=args.gui, policy=args.policy,
-                          affordance=args.affordance, sensor=getattr(args, "sensor", None),
-                          backend=getattr(args, "backend", None), weights=weights_option(args))
+    report = run_scenario(args.scenario, seed=args.seed, report_dir=report_dir, gui=args.gui,
+                          **scenario_overrides(args))
     print(summary(report))
     if report_dir is not None:
         print(f"  report: {report_dir / 'report.json'}")
