@@ -26,13 +26,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
 from ruckig import InputParameter, Ruckig, Trajectory
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robots.description import ARM_JOINTS, TOOL_FRAME, arm_with_hand_urdf  # noqa: E402
 from robots.pybullet import ObjectSpec, build_sim_cell  # noqa: E402
+from robots.pybullet.bullet import pb  # noqa: E402
 from skills.grasp import GraspSkill, lift_point_from_pixel  # noqa: E402
 from skills.kinematics import Kinematics  # noqa: E402
 from skills.motion import ArmMotions, pose  # noqa: E402

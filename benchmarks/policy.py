@@ -182,9 +182,8 @@ def step_breakdown(steps: int = 15) -> tuple[dict[str, float], float]:
 def _render(cell: Cell, renderer: int, width: int | None = None, height: int | None = None):
     """The cell's camera view rendered by ``renderer`` at width x height (default the camera's), without
     the depth noise: an RGBDFrame when at the camera's resolution (for the map), else None."""
-    import pybullet as pb
-
     from robots.interface import RGBDFrame
+    from robots.pybullet.bullet import pb
     from robots.pybullet.camera import FAR, NEAR
 
     mount = cell.scenario.layout().camera
@@ -206,7 +205,7 @@ def _render(cell: Cell, renderer: int, width: int | None = None, height: int | N
 
 def capture_ms_by_resolution(repeats: int = 5) -> dict[str, float]:
     """One render of the staircase scene's camera view at three resolutions, ms (median)."""
-    import pybullet as pb
+    from robots.pybullet.bullet import pb
 
     with Cell.from_scenario(SCENE, policy="none", protocol="paper-sim") as cell:
         return {f"{w}x{h}": round(_median_ms(lambda w=w, h=h: _render(cell, pb.ER_TINY_RENDERER, w, h), repeats), 1)

@@ -44,7 +44,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -52,6 +51,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from cell.cell import Cell  # noqa: E402
 from cell.envs.scenes import procedural_source  # noqa: E402
 from cell.scenario import Scenario, parse_resolution  # noqa: E402
+from robots.pybullet.bullet import pb  # noqa: E402
 from skills.grasp import GraspError, lift_point_from_pixel  # noqa: E402
 from skills.perception.phi import evaluate_phi  # noqa: E402
 from skills.workspace import table_point, workspace_mask  # noqa: E402

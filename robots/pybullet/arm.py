@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
 
 from robots.interface import JointTrajectory, MotionStatus
 from robots.motion import DeviceMotion
+from robots.pybullet.bullet import pb
 from robots.pybullet.world import SimWorld
 
 #: Joint torque limits of the UR5 (base, shoulder, elbow: 150 N m; wrists: 28 N m).

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import pybullet as pb
 
+from robots.pybullet.bullet import pb
 from robots.pybullet.suction import _quaternion  # the one rotation -> quaternion conversion of the package
 from robots.pybullet.world import SimWorld, pose_matrix
 

@@ -6,10 +6,10 @@ from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 
 import numpy as np
-import pybullet as pb
 
 from robots.interface import CameraIntrinsics, RGBDFrame
 from robots.layout import CameraMount
+from robots.pybullet.bullet import pb
 from robots.pybullet.world import SimWorld
 from robots.sensor_model import pose_error_transform
 

@@ -11,7 +11,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
 
 from robots.description import (
     ARM_JOINTS,
@@ -25,6 +24,7 @@ from robots.description import (
 from robots.interface import Robot, SuctionOutcome
 from robots.layout import CellLayout
 from robots.pybullet.arm import SimArm
+from robots.pybullet.bullet import pb
 from robots.pybullet.camera import SimCamera
 from robots.pybullet.hand import SimHand
 from robots.pybullet.objects import ObjectSpec, spawn

@@ -5,10 +5,10 @@ from __future__ import annotations
 import collections
 
 import numpy as np
-import pybullet as pb
 
 from robots.interface import HandGeometry, MotionStatus, SuctionAttempt
 from robots.motion import DeviceMotion
+from robots.pybullet.bullet import pb
 from robots.pybullet.suction import SuctionCup
 from robots.pybullet.world import SimWorld
 

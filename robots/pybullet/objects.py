@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import pybullet as pb
-
 from robots.objects import CLASS_COLOURS, SHAPES, ObjectSpec, random_objects
+from robots.pybullet.bullet import pb
 
 __all__ = ["CLASS_COLOURS", "SHAPES", "ObjectSpec", "random_objects", "spawn"]
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-import pybullet as pb
 
 from robots.interface import HandGeometry, SuctionAttempt, SuctionOutcome
+from robots.pybullet.bullet import pb
 from robots.pybullet.world import SimWorld, pose_matrix
 
 #: Collision group of the robot's own links; rim rays ignore it.

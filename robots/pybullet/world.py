@@ -11,10 +11,10 @@ import os
 from collections.abc import Callable
 
 import numpy as np
-import pybullet as pb
 
 from robots.display import display_problem
 from robots.layout import Bin, CellLayout
+from robots.pybullet.bullet import pb
 
 PHYSICS_HZ = 240.0
 #: Colour of the table top (a light grey-beige work surface), RGBA in [0, 1].

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
-import pybullet as pb
 import pytest
 
 from robots.description import COMPOSITE_HAND
 from robots.interface import Arm, Camera, Clock, Hand, MotionStatus, SuctionOutcome
 from robots.pybullet import ObjectSpec
+from robots.pybullet.bullet import pb
 from robots.pybullet.objects import random_objects
 from skills.kinematics import Kinematics
 from skills.trajectory import MotionLimits, plan_joint_move

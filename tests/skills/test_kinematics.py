@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-import pybullet as p
 import pytest
 
 from robots.description import (
@@ -17,6 +16,7 @@ from robots.description import (
     arm_with_hand_urdf,
 )
 from robots.layout import CellLayout
+from robots.pybullet.bullet import pb as p
 from skills.kinematics import HAND_FRAMES, Kinematics
 
 ROD_EXTENSION = 0.05  # m

@@ -17,6 +17,8 @@ from robots.ur.emulator.emulator import EmulatorPorts, URControllerEmulator
 from robots.ur.emulator.world import World
 
 EXIT_USER_ERROR = 2
+#: Exit status after Ctrl-C (128 + SIGINT), as ``cell.cli.EXIT_INTERRUPTED``.
+EXIT_INTERRUPTED = 130
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,7 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def emulate_command(args: argparse.Namespace, stop: threading.Event | None = None, world: World | None = None) -> int:
-    """Run the emulator until Ctrl-C (or ``stop`` is set); 2 with one line on a bad option or a busy port.
+    """Run the emulator until Ctrl-C (or ``stop`` is set): 0 when stopped by ``stop``, 130 with the line
+    "... stopped (Ctrl-C)" on stderr after Ctrl-C; 2 with one line on a bad option or a busy port.
 
     ``world``: what the controller drives (default the joint-space model; ``pickcell emulate-ur
     --scenario`` passes the scenario's PyBullet cell, ``robots.ur.emulator.sim_world``)."""
@@ -64,11 +67,16 @@ def emulate_command(args: argparse.Namespace, stop: threading.Event | None = Non
     print(f"emulated UR controller on {args.host} ({addresses}) at {emu.ctrl.config.rate:g} Hz; Ctrl-C stops it",
           flush=True)
     stop = stop or threading.Event()
+    interrupted = False
     try:
         while not stop.wait(0.5):
             pass
     except KeyboardInterrupt:
-        pass
+        interrupted = True
     finally:
         emu.close()
+    if interrupted:
+        print(f"pickcell emulate-ur: stopped (Ctrl-C); the emulated controller on {args.host} is closed",
+              file=sys.stderr, flush=True)
+        return EXIT_INTERRUPTED
     return 0

@@ -27,12 +27,12 @@ import dataclasses
 from typing import Any
 
 import numpy as np
-import pybullet as pb
 
 from robots.interface import MotionStatus
 from robots.layout import Bin, CameraMount, CellLayout
 from robots.objects import ObjectSpec
 from robots.pybullet import build_sim_cell
+from robots.pybullet.bullet import pb
 from robots.ur.emulator.world import GripperModel
 from robots.ur.io_map import DigitalSignal, IOMap
 
