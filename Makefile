@@ -7,13 +7,18 @@ STAMP  := $(VENV)/.installed
 .PHONY: demo test lint bench graphviz libusb clean
 
 $(BIN)/python:
+	@echo "== creating the virtual environment $(VENV) ($(PYTHON) -m venv) and upgrading pip"
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install --upgrade pip
 
-# Reinstall only when the dependency set changes.
+# Reinstall only when the dependency set changes.  pip shows what it collects and installs.
 $(STAMP): $(BIN)/python pyproject.toml constraints.txt | libusb
-	$(BIN)/python -m pip install -q -c constraints.txt -e ".[dev,ur,camera,cluster]"
+	@echo "== installing pickcell (editable) and its dependencies, pinned by constraints.txt: torch (CPU),"
+	@echo "   pybullet, pinocchio, py_trees, OpenCV, ur-rtde, pyrealsense2, ray and the test tools"
+	@echo "   (about 2.7 GB installed): about 3-5 minutes with pip's cache warm, longer when it downloads"
+	$(BIN)/python -m pip install -c constraints.txt -e ".[dev,ur,camera,cluster]"
 	touch $(STAMP)
+	@echo "== installed: $(BIN)/pickcell, $(BIN)/python -m pytest"
 
 # `dot` renders trees to PNG (pickcell tree --format png, the run report).
 graphviz:
