@@ -30,6 +30,8 @@ naming the key, found before anything connects.
 from __future__ import annotations
 
 import os
+import sys
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -332,7 +334,7 @@ def _ur_emulated(scenario: Any, seed: int, settings: Mapping) -> BackendParts:
     from robots.description import COMPOSITE_HAND
     from robots.ur.emulator import ControllerConfig
     from robots.ur.emulator.emulator import check_loopback_host
-    from robots.ur.emulator.remote import start_emulated_cell
+    from robots.ur.emulator.remote import free_loopback_host, start_emulated_cell
     from robots.ur.emulator.sim_world import DEFAULT_FORCE_LIMIT
     from robots.ur.robot import URConfig, connect_ur_robot
 
@@ -350,17 +352,24 @@ def _ur_emulated(scenario: Any, seed: int, settings: Mapping) -> BackendParts:
     box = parse_box(scenario, settings, required=False)
     io_map = parse_io_map(scenario, settings)
     config = ControllerConfig(frequency=frequency, protective_stop_holdoff=holdoff)
+    started = time.perf_counter()
     try:
+        host = host or free_loopback_host()
+        _say(f"starting the emulated UR controller on {host} (its own process, simulating the scenario's cell) ...")
         emulated = start_emulated_cell(scenario.layout(), scenario.object_specs(seed), seed, host, io_map, force_limit,
                                        config)
     except (OSError, RuntimeError, TimeoutError, ValueError) as exc:
         raise UserError(f"{scenario.source}: cannot start the emulated UR controller: {exc}") from None
+    _say(f"emulated controller up after {time.perf_counter() - started:.1f} s; connecting the ur-rtde client to "
+         f"{emulated.host} (RTDE control and receive, I/O, dashboard) ...")
+    started = time.perf_counter()
     try:
         robot = connect_ur_robot(URConfig(emulated.host, frequency=frequency, io_map=io_map, geometry=COMPOSITE_HAND),
                                  emulated.camera)
     except BaseException:
         emulated.close()
         raise
+    _say(f"ur-rtde client connected after {time.perf_counter() - started:.1f} s")
     robot.name = f"ur-emulated@{emulated.host}"
     ur_arm = robot.arm
     _guard(robot, box, limits)
@@ -373,6 +382,11 @@ def _ur_emulated(scenario: Any, seed: int, settings: Mapping) -> BackendParts:
 
     return BackendParts(robot, SimJudge(emulated.oracle, "the emulator's oracle (absent on a real cell)"), close,
                         limits, health=ur_arm.health, emulator=emulated.emulator, kind="ur-emulated")
+
+
+def _say(message: str) -> None:
+    """One line of what the ur-emulated backend is doing while it starts (stderr: the start takes seconds)."""
+    print(f"ur-emulated: {message}", file=sys.stderr, flush=True)
 
 
 def _ur(scenario: Any, settings: Mapping, calibrating: bool = False) -> BackendParts:

@@ -433,7 +433,10 @@ class Cell:
         ``success``: the goal was reached (``goal_reached``) and the judge's ground truth agrees
         (:meth:`judge_goal`); ``stop_reason`` says why whenever ``success`` is false.  Without a judge
         (a real cell) the object counts are "unknown" and ``success`` is the tree's word
-        (``judged_by`` says which)."""
+        (``judged_by`` says which).  ``tree_pushes``: the tree has a push behaviour (without one
+        ``policy`` is never asked).  ``clock``: "simulated" or "robot (wall time)" (the robot clock's
+        ``simulated``), ``clock_seconds`` the run's time on it, ``sim_seconds`` the same on a
+        simulated clock and None on wall time."""
         record = self.record
         objects = self.object_accounting()
         verdicts = [o["verdict"] for o in objects.values()]
@@ -444,14 +447,18 @@ class Cell:
         success = success and record.finished
         stop_reason = "" if success else (record.stop_reason or judged or "not finished (the run is still going)")
         from cell.evaluation import lifts_by_mode  # here: cell.evaluation imports the cell through cell.envs
+        from cell.report import tree_pushes
 
         attempts_by_mode, succeeded_by_mode = lifts_by_mode(record.events)
+        clock_seconds = round(self.robot.clock.now(), 3)
+        simulated = bool(getattr(self.robot.clock, "simulated", False))  # a host's clock without it: wall time
         return {
             "scenario": self.scenario.source,
             "scenario_name": self.scenario.name,
             "seed": self.seed,
             "protocol": self.protocol,
             "tree": self.scenario.tree if self.protocol != "paper-sim" else "paper_sim",
+            "tree_pushes": tree_pushes(self.root),
             "policy": self.policy_name,
             "affordance": self.affordance_name,
             "backend": self.backend,
@@ -474,7 +481,9 @@ class Cell:
             "objects_lost": sum(v in ("dropped", "out of the workspace") for v in verdicts) if known else UNKNOWN,
             "objects": objects,
             "phi_history": list(record.phi_history),
-            "sim_seconds": round(self.robot.clock.now(), 3),
+            "clock": "simulated" if simulated else "robot (wall time)",
+            "clock_seconds": clock_seconds,
+            "sim_seconds": clock_seconds if simulated else None,
             "wall_seconds": round(self.wall_seconds, 3),
             "events": list(record.events),
         }

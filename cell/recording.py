@@ -3,13 +3,17 @@
 The overlays come from the frames the tree itself captured (read from the blackboard when Φ is
 evaluated) and are labelled with the decision the tree took next (the following ``lift_attempt``,
 ``push``, ``removed`` or ``pass_failed`` event, or the end of the run), so a push after a failed
-lift on a map above the threshold reads "PUSH", not "lift".
+lift on a map above the threshold reads "PUSH", not "lift".  A decision against Φ says why, from
+what the tree recorded: a push on a map above the threshold follows a failed lift; a lift below it
+is by the fingers (their grasp scored well enough), or the tree has no push (or no push policy), or
+the pushes since the last lift reached the cap (``max_pushes_before_lift``).
 
 The animation puts two views side by side above a caption: a second, low-resolution simulated
 camera at the tree's camera mount (so filming never changes what the tree sees) and, where the
 backend offers ``render_overview`` (the PyBullet cell does), a perspective view of the whole cell
-with its arm, table and bins.  Frames are taken every :data:`FILM_PERIOD` simulated seconds and
-played :data:`FRAME_MS` milliseconds each.
+with its arm, table and bins, seen from behind the arm as the camera view is (the bin on the arm's
+left is on the left in both).  Frames are taken every :data:`FILM_PERIOD` simulated seconds and
+played :data:`FRAME_MS` milliseconds each; the last frame, held :data:`RESULT_MS`, shows the result.
 """
 
 from __future__ import annotations
@@ -22,7 +26,8 @@ import numpy as np
 
 from behaviours.base import AFFORDANCE, FRAME, PHI
 from cell.cell import Cell
-from skills.perception.overlay import Decision, write_phi_overlay
+from cell.report import run_times, tree_and_policy, tree_pushes, verdict
+from skills.perception.overlay import Decision, text_panel, write_phi_overlay
 from skills.policy.actions import push_angle_rad
 
 #: Simulated seconds between two frames of the animation.
@@ -30,8 +35,14 @@ FILM_PERIOD = 0.25
 #: How long each frame shows, milliseconds (a multiple of 10: GIF delays are centiseconds); 100 ms
 #: for 0.25 s plays the run at 2.5 times its simulated speed.
 FRAME_MS = 100
+#: How long the last frame (the result) shows, milliseconds.
+RESULT_MS = 4000
 #: Size of each of the two views, pixels (width, height).
 VIEW_SIZE = (320, 240)
+#: Colour of the verdict on the last frame: a success, a stop (RGB).
+SUCCESS_RGB, STOPPED_RGB = (120, 255, 120), (255, 170, 80)
+#: Left and right margin of the result's panel on the last frame, pixels.
+RESULT_MARGIN = 24
 #: Height of the caption band under the views, pixels.
 CAPTION_PX = 24
 #: How far beyond the face's half width the overlay draws the finger pads of a turned suction lift, m.
@@ -65,6 +76,9 @@ class RunRecorder:
         self._pending: tuple | None = None  # the judged map waiting for its decision
         self._last_action = ""
         self._lift_failed = False  # the last operation was a lift that failed
+        self._pushes_since_lift = 0  # push events since the last lift_attempt
+        self._finger_score: float | None = None  # the score of the latest finger grasp chosen
+        self._tree_pushes = tree_pushes(cell.root)
         if film:
             if not getattr(cell.sim, "arm_visuals", True):
                 raise RuntimeError("a film of the run needs the arm's visual meshes; this cell was built without them")
@@ -98,15 +112,26 @@ class RunRecorder:
             if self._pending is not None:
                 self._write_pending(self._decision(event))
             self._lift_failed = False
+            if name == "push":
+                self._pushes_since_lift += 1
+            elif name == "lift_attempt":
+                self._pushes_since_lift = 0
+                if event.get("mode") == "fingers":
+                    self._last_action = "finger lift"
         elif name == "lift_failed":
             self._lift_failed = True
+        elif name == "finger_grasp":
+            self._finger_score = float(event["score"])
 
     def _decision(self, event: dict) -> Decision:
         """The overlay's :class:`Decision` for a decision event, with its marks in the judged frame."""
         name = event["event"]
         if name == "lift_attempt":
             cls = event.get("object_class")
-            return Decision("lift", f"a {cls} object" if cls else "", pixel=tuple(event["pixel"]),
+            what = f"a {cls} object" if cls else ""
+            why = "" if self._pending[3].above_threshold else self._why_lift_below_threshold(event)
+            return Decision("finger lift" if event.get("mode") == "fingers" else "lift",
+                            "; ".join(part for part in (what, why) if part), pixel=tuple(event["pixel"]),
                             finger_pixels=self._finger_pixels(event))
         if name == "push":
             frame, phi = self._pending[1], self._pending[3]
@@ -118,7 +143,13 @@ class RunRecorder:
                             pixel=frame.project(start), end_pixel=frame.project(end))
         if name == "removed":
             return Decision("remove", str(event.get("object", "")))
-        return Decision(DECISION_EVENTS[name], str(event.get("reason", ""))[:60])
+        return Decision(DECISION_EVENTS[name], str(event.get("reason", "")))
+
+    def _why_lift_below_threshold(self, event: dict) -> str:
+        services = self.cell.services
+        return lift_below_threshold_reason(event.get("mode"), self._tree_pushes, services.policy is not None,
+                                           services.max_pushes_before_lift, self._pushes_since_lift,
+                                           self._finger_score)
 
     def _finger_pixels(self, event: dict) -> tuple | None:
         """Where the finger pads close in the judged frame, for a suction lift that turns the fingers
@@ -142,11 +173,12 @@ class RunRecorder:
 
     # -- animation ---------------------------------------------------------------------------------
     def _overview_labels(self) -> list[tuple[str, tuple[int, int]]]:
-        """Bin names and where to write them in the overview (just beyond each bin's near rim)."""
+        """Bin names and where to write them in the overview: just beyond the rim of each bin nearer
+        the viewer (the lower of the two rims across x in the image)."""
         labels = []
         for b in self.cell.scenario.layout().bins:
-            near_rim = np.array([b.center[0] + b.size[0] / 2 + 0.03, b.center[1], 0.0])
-            row, col = self.cell.sim.overview_pixels(near_rim, *VIEW_SIZE)[0]
+            rims = np.array([[b.center[0] + side * (b.size[0] / 2 + 0.03), b.center[1], 0.0] for side in (1, -1)])
+            row, col = max(self.cell.sim.overview_pixels(rims, *VIEW_SIZE), key=lambda pixel: pixel[0])
             labels.append((b.name, (int(col), int(row))))
         return labels
 
@@ -166,19 +198,62 @@ class RunRecorder:
                    + (f"   last: {self._last_action}" if self._last_action else ""))
         self.frames.append(np.vstack([np.hstack(views), _caption(caption, len(views) * VIEW_SIZE[0])]))
 
-    def write_animation(self) -> Path | None:
+    def result_frame(self, report: dict) -> np.ndarray:
+        """The animation's last frame: the last filmed views, dimmed, with the run's result over
+        them (the verdict, the objects sorted, the operations, the tree and the times) and the last
+        caption under them."""
+        last = self.frames[-1]
+        height, width = VIEW_SIZE[1], last.shape[1]
+        views = (last[:height] * 0.3).astype(np.uint8)
+        colour = SUCCESS_RGB if report["success"] else STOPPED_RGB
+        pushes, attempts = report["pushes"], report["lift_attempts"]
+        lines = [(verdict(report), colour),
+                 (f"objects {report['objects_total']}: sorted correctly {report['objects_sorted_correctly']}, "
+                  f"picked {report['objects_picked']}, lost {report['objects_lost']}", (255, 255, 255)),
+                 (f"operations {report['operations']}: {pushes} push{'es' if pushes != 1 else ''}, "
+                  f"{attempts} lift attempt{'s' if attempts != 1 else ''}, {report['lifts_succeeded']} succeeded",
+                  (255, 255, 255)),
+                 (tree_and_policy(report), (200, 200, 200)), (run_times(report), (200, 200, 200))]
+        panel = text_panel(lines, width - 2 * RESULT_MARGIN, scale=0.5)
+        top = max(0, (height - panel.shape[0]) // 2)
+        shown = panel[: height - top]
+        views[top: top + shown.shape[0], RESULT_MARGIN: RESULT_MARGIN + shown.shape[1]] = shown
+        return np.vstack([views, last[height:]])
+
+    def write_animation(self, report: dict | None = None) -> Path | None:
         """``DIR/run.gif`` of the filmed frames, :data:`FRAME_MS` ms each, looping (None if nothing
-        was filmed).  Also writes the overlay of a map judged last, labelled "stop" (the run ended)."""
+        was filmed), ending with :meth:`result_frame` of ``report`` held :data:`RESULT_MS` ms (when
+        given).  Also writes the overlay of a map judged last, labelled "stop" (the run ended)."""
         reason = self.cell.record.stop_reason
-        self._write_pending(Decision("stop", reason[:60] if reason else "the run ended"))
+        self._write_pending(Decision("stop", reason or "the run ended"))
         if not self.frames:
             return None
         from PIL import Image
 
+        frames = self.frames + ([self.result_frame(report)] if report is not None else [])
+        durations = [FRAME_MS] * len(self.frames) + ([RESULT_MS] if report is not None else [])
         path = self.directory / "run.gif"
-        first, *rest = (Image.fromarray(frame) for frame in self.frames)
-        first.save(path, save_all=True, append_images=rest, duration=FRAME_MS, loop=0)
+        first, *rest = (Image.fromarray(frame) for frame in frames)
+        first.save(path, save_all=True, append_images=rest, duration=durations, loop=0)
         return path
+
+
+def lift_below_threshold_reason(mode: str | None, tree_pushes: bool, has_policy: bool, push_cap: int | None,
+                                pushes_since_lift: int, finger_score: float | None = None) -> str:
+    """Why a tree lifted although Φ was below the threshold, from what it recorded: the lift's
+    ``mode`` ("fingers": the finger grasp map found a grasp, ``finger_score``), whether the tree can
+    push at all, whether the cell has a push policy, and the pushes since the last lift against
+    the cell's ``push_cap`` (``max_pushes_before_lift``)."""
+    if mode == "fingers":
+        score = f" (grasp score {finger_score:.2f})" if finger_score is not None else ""
+        return f"Phi below the threshold: the fingers instead of the cup{score}"
+    if not tree_pushes:
+        return "Phi below the threshold: this tree never pushes"
+    if not has_policy:
+        return "Phi below the threshold: no push policy"
+    if push_cap is not None and pushes_since_lift >= push_cap:
+        return f"Phi below the threshold: {pushes_since_lift} pushes since the last lift (the cap)"
+    return "Phi below the threshold: the tree lifts anyway (its own rule)"
 
 
 def _label(view: np.ndarray, text: str) -> np.ndarray:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from cell.cell import Cell
 from cell.recording import RunRecorder
-from cell.report import plot_phi, render_tree_png, write_json
+from cell.report import map_outcomes, plot_phi, render_tree_png, run_times, tree_and_policy, verdict, write_json
 
 
 def progress_line(cell: Cell) -> str:
@@ -17,8 +17,9 @@ def progress_line(cell: Cell) -> str:
     record = cell.record
     phi = f"{record.phi_history[-1]:.3f}" if record.phi_history else "  -  "
     total = cell.scenario.object_count
+    clock = "sim" if getattr(cell.robot.clock, "simulated", False) else "robot clock"
     return (f"picked {record.lifts_succeeded}/{total}  ops {record.operations:3d} (pushes {record.pushes}, "
-            f"lifts {record.lift_attempts})  Φ {phi}  {'sim' if cell.sim is not None else 'clock'} "
+            f"lifts {record.lift_attempts})  Φ {phi}  {clock} "
             f"{cell.robot.clock.now():6.1f} s  "
             f"wall {cell.wall_seconds:5.1f} s")
 
@@ -54,32 +55,24 @@ def run_scenario(path: str | Path, seed: int | None = None, report_dir: Path | N
         report = cell.report()
         if report_dir is not None:
             write_json(report_dir / "report.json", report)
-            plot_phi(report_dir / "phi.png", {report["policy"]: report["phi_history"]}, cell.services.phi.threshold,
-                     f"{cell.scenario.name}: Φ over operations")
-            recorder.write_animation()
+            plot_phi(report_dir / "phi.png", {"Φ of each map": report["phi_history"]}, cell.services.phi.threshold,
+                     f"{cell.scenario.name}: Φ over operations\n{tree_and_policy(report)}",
+                     outcomes=map_outcomes(report["events"]))
+            recorder.write_animation(report)
         cell.close()
     report["wall_seconds_total"] = round(time.perf_counter() - started, 3)
     return report
 
 
-def achieved(report: dict) -> str:
-    """What a successful run did, in words: its goal and the objects placed (or removed)."""
-    done = [f"{n} {what}" for n, what in ((report["objects_picked"], "placed in a bin"),
-                                          (report["objects_removed"], "removed")) if n]
-    return f"goal reached, {report['goal']} ({', '.join(done) or 'nothing to do'})"
-
-
 def summary(report: dict) -> str:
-    """The closing lines printed after a run."""
-    verdict = f"success: {achieved(report)}" if report["success"] else f"stopped: {report['stop_reason']}"
-    return (f"{report['scenario_name']} (seed {report['seed']}, policy {report['policy']}, affordance "
-            f"{report['affordance']}): {verdict}\n"
+    """The closing lines printed after a run: its verdict, the tree and policy, the counts, the times."""
+    return (f"{report['scenario_name']} (seed {report['seed']}): {verdict(report)}\n"
+            f"  {tree_and_policy(report)}, affordance {report['affordance']}, backend {report['backend']}\n"
             f"  objects {report['objects_total']}: sorted correctly {report['objects_sorted_correctly']}, "
             f"picked {report['objects_picked']}, lost {report['objects_lost']}\n"
             f"  operations {report['operations']} (pushes {report['pushes']}, lift attempts {report['lift_attempts']}, "
             f"lifts succeeded {report['lifts_succeeded']})\n"
-            f"  {'simulated' if report.get('backend', 'sim') == 'sim' else 'clock'} {report['sim_seconds']:.1f} s, "
-            f"wall {report['wall_seconds']:.1f} s")
+            f"  {run_times(report)}")
 
 
 def run_command(args: argparse.Namespace) -> int:

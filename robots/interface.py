@@ -369,7 +369,14 @@ class Camera(Protocol):
 
 @runtime_checkable
 class Clock(Protocol):
-    """The cell's time.  The runner owns it: simulation steps physics, hardware waits."""
+    """The cell's time.  The runner owns it: simulation steps physics, hardware waits.
+
+    ``simulated`` says which time it is: True for a simulator's (it passes only when the runner
+    advances it), False for wall time (hardware, or an emulator running in real time); the run
+    report names the clock by it (``clock``, and ``sim_seconds`` only on simulated time).
+    """
+
+    simulated: bool
 
     def now(self) -> float:
         """Seconds since the cell started."""

@@ -162,11 +162,13 @@ class SimCell:
         """RGB image (``height`` x ``width`` x 3 uint8) of the whole cell -- arm, table, workspace
         and bins -- from a perspective viewpoint in front of the table, for films of a run.
 
-        Not a sensor of the cell (nothing the tree sees).  The viewpoint stands beyond the table's
-        far edge (+x), looks back at the arm's base from about 40 degrees above the table, and its
-        field of view spans the workspace, the bins and the arm; the world's +y is on the image's
-        right (the bin on the arm's left appears on the right).  PyBullet's CPU renderer, about
-        30 ms at 320 x 240.  RuntimeError for a cell built without the arm's visual meshes.
+        Not a sensor of the cell (nothing the tree sees).  The viewpoint stands behind the arm's
+        base (-x) and looks over it at the workspace from about 70 degrees above the table, as an
+        operator behind the robot would; its field of view spans the workspace and the bins, the
+        arm in the foreground.  The world's +y is on the image's left and +x up, as in the cell's
+        camera view (the bin on the arm's left appears on the left in both).  PyBullet's CPU
+        renderer, about 30 ms at 320 x 240.  RuntimeError for a cell built without the arm's
+        visual meshes.
         """
         if not self.arm_visuals:
             raise RuntimeError("this simulated cell was built without the arm's visual meshes (arm_visuals=False): "
@@ -198,10 +200,11 @@ class SimCell:
                 half = np.asarray(b.size, float) / 2
                 corners += [np.asarray(b.center, float) - half, np.asarray(b.center, float) + half]
             low, high = np.min(corners, axis=0), np.max(corners, axis=0)
-            target = np.array([(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, 0.25])
-            eye = target + float(np.max(high - low)) * np.array([0.9, 0.0, 0.85])
+            centre = np.mean(layout.workspace_bounds(), axis=0)  # the workspace's centre, (x, y) m
+            target = np.array([centre[0] - 0.03, (low[1] + high[1]) / 2, 0.05])
+            eye = target + float(np.max(high - low)) * np.array([-0.55, 0.0, 1.45])  # behind the base, high above it
             view = pb.computeViewMatrix(eye.tolist(), target.tolist(), [0.0, 0.0, 1.0])
-            projection = pb.computeProjectionMatrixFOV(48.0, width / height, 0.05, 5.0)
+            projection = pb.computeProjectionMatrixFOV(44.0, width / height, 0.05, 5.0)
             self._overview = ((width, height), view, projection)
         return self._overview[1], self._overview[2]
 

@@ -51,6 +51,9 @@ class SimWorld:
         self.bins = {b.name: self._make_bin(b) for b in layout.bins}
 
     # -- clock ------------------------------------------------------------------------------------
+    #: Its time is simulated (:class:`robots.interface.Clock`): it passes only in :meth:`advance`.
+    simulated = True
+
     def now(self) -> float:
         """Simulated seconds since the world was made."""
         return self._steps * self.dt

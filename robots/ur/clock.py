@@ -61,6 +61,9 @@ class WallClock:
         self.overruns = 0
         self.max_lateness = 0.0
 
+    #: Its time is wall time, not simulated (:class:`robots.interface.Clock`).
+    simulated = False
+
     def now(self) -> float:
         """Seconds since the clock was made (wall time)."""
         return time.perf_counter() - self._t0

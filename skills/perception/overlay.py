@@ -2,11 +2,12 @@
 
 The picture is the camera's RGB image blended with the map as a heat map (blue 0 -> red 1, more
 opaque where the map is higher), with the map's maximum p_M (white cross), the region around it
-(green contour, yellow bounding box), the other peaks (magenta circles) and, top left, the decision
-the tree took after judging the map (:class:`Decision`: lift, push, ... with its lift point as a
-cyan ring or its push as a cyan arrow) above the numbers Φ, Φ_f, Φ_d, v_M and σ.  Φ is shown
-against the threshold, but the label is the decision: a tree may push although Φ is above the
-threshold (the last lift failed there) or stop although it is below.
+(green contour, yellow bounding box), the other peaks (magenta circles) and the decision the tree
+took after judging the map (:class:`Decision`: its lift point as a cyan ring or its push as a cyan
+arrow).  The words are in a panel of their own under the image (no pixel of the scene is covered):
+the title, the decision (lift, push, ... and why), then Φ, Φ_f, Φ_d, v_M and σ.  Φ is shown against
+the threshold, but the label is the decision: a tree may push although Φ is above the threshold
+(the last lift failed there) or lift although it is below (no push policy, the push cap reached).
 """
 
 from __future__ import annotations
@@ -45,15 +46,16 @@ class Decision:
 
     @property
     def label(self) -> str:
-        """The first line of the overlay, e.g. ``"decision: PUSH (direction 3)"``."""
+        """The decision as the overlay writes it, e.g. ``"decision: PUSH (direction 3)"``."""
         return f"decision: {self.action.upper()}" + (f" ({self.detail})" if self.detail else "")
 
 
 def draw_phi_overlay(
     rgb: np.ndarray, affordance: np.ndarray, result: PhiResult, title: str = "", decision: Decision | None = None
 ) -> np.ndarray:
-    """The overlay picture, uint8 HxWx3 in RGB order (like the camera's ``rgb``, HxWx3 uint8), with
-    ``decision`` (when given) as its label and marks."""
+    """The overlay picture, uint8 (H + panel)xWx3 in RGB order: the camera's ``rgb`` (HxWx3 uint8)
+    blended with the map and marked in its top H rows, the text panel (:func:`text_panel`) under
+    it, with ``decision`` (when given) as its label and marks."""
     s = sanitize_affordance(affordance)
     rgb = np.asarray(rgb)
     if s.size == 0:
@@ -89,17 +91,15 @@ def draw_phi_overlay(
         cv2.drawMarker(picture, (col, row), _WHITE, cv2.MARKER_CROSS, marker, 1)
     if decision is not None:
         _draw_decision(picture, decision, marker)
-    lines = [title] if title else []
+    lines = [(title, _WHITE)] if title else []
     if decision is not None:
-        lines.append(decision.label)
-    lines += [
+        lines.append((decision.label, _CYAN))
+    lines += [(text, _WHITE) for text in (
         f"Phi = {result.phi:.3f} ({'above' if result.above_threshold else 'below'} the threshold)",
-        f"Phi_f = {result.phi_f:.3f}  sigma = {result.sigma:.4f}",
-        f"Phi_d = {result.phi_d:.3f}  peaks = {len(result.other_peaks)}",
-        f"v_M = {result.v_max:.3f}",
-    ]
-    _write_lines(picture, lines)
-    return picture
+        f"Phi_f = {result.phi_f:.3f}  sigma = {result.sigma:.4f}   Phi_d = {result.phi_d:.3f}  "
+        f"peaks = {len(result.other_peaks)}   v_M = {result.v_max:.3f}",
+    )]
+    return np.vstack([picture, text_panel(lines, picture.shape[1])])
 
 
 def write_phi_overlay(
@@ -140,16 +140,34 @@ def _draw_decision(picture: np.ndarray, decision: Decision, marker: int) -> None
         cv2.arrowedLine(picture, start, end, colour, width, cv2.LINE_AA, tipLength=0.2)
 
 
-def _write_lines(picture: np.ndarray, lines: list[str]) -> None:
-    """Write ``lines`` top-left, white on a dark translucent band, scaled to the picture's width."""
-    scale = max(0.35, picture.shape[1] / 1280)
+#: Background of the text panels (dark grey), RGB.
+PANEL_RGB = (32, 32, 32)
+
+
+def fitted_lines(text: str, width: int, scale: float, thickness: int = 1) -> list[str]:
+    """``text`` broken at spaces into lines no wider than ``width`` pixels in OpenCV's Hershey simplex
+    font at ``scale`` (a word wider than that stays whole, on a line of its own)."""
+    lines: list[str] = []
+    for word in text.split(" "):
+        line = f"{lines[-1]} {word}" if lines else word
+        if lines and cv2.getTextSize(line, _FONT, scale, thickness)[0][0] <= width:
+            lines[-1] = line
+        else:
+            lines.append(word)
+    return lines
+
+
+def text_panel(lines: list[tuple[str, tuple[int, int, int]]], width: int, scale: float | None = None) -> np.ndarray:
+    """A uint8 panel ``width`` pixels wide (RGB, :data:`PANEL_RGB`) with ``lines`` of (text, RGB colour)
+    one under the other, each broken to fit (:func:`fitted_lines`); the font scales with ``width``
+    unless ``scale`` is given."""
+    scale = scale if scale is not None else max(0.35, width / 1280)
     thickness = 1 if scale < 0.8 else 2
     (_, text_height), baseline = cv2.getTextSize("Ag", _FONT, scale, thickness)
     step = text_height + baseline + 4
-    widths = [cv2.getTextSize(line, _FONT, scale, thickness)[0][0] for line in lines]
-    band = picture[: step * len(lines) + 6, : max(widths) + 12]
-    band[:] = (band * 0.35).astype(np.uint8)
-    for i, line in enumerate(lines):
-        cv2.putText(
-            picture, line, (6, 4 + text_height + i * step), _FONT, scale, _WHITE, thickness, cv2.LINE_AA
-        )
+    rows = [(piece, colour) for text, colour in lines for piece in fitted_lines(text, width - 12, scale, thickness)]
+    panel = np.empty((step * len(rows) + 8, width, 3), np.uint8)
+    panel[:] = PANEL_RGB
+    for i, (text, colour) in enumerate(rows):
+        cv2.putText(panel, text, (6, 4 + text_height + i * step), _FONT, scale, colour, thickness, cv2.LINE_AA)
+    return panel

@@ -16,6 +16,7 @@ import pytest
 from cell.backends import GuardedArm, WorkspaceBox, make_backend
 from cell.cell import Cell
 from cell.errors import UserError
+from cell.runner import summary
 from cell.scenario import parse_scenario
 from robots.interface import JointTrajectory, MotionStatus
 from skills.kinematics import Kinematics
@@ -182,6 +183,21 @@ def test_a_real_cell_report_says_unknown_where_only_an_oracle_knows():
     assert report["objects"]["r"]["verdict"] == "unknown"
     assert report["judged_by"].startswith("the tree")
     assert set(report) >= {"objects_total", "objects_removed", "success", "stop_reason", "sim_seconds"}
+
+
+@pytest.mark.slow
+def test_the_emulated_ur_says_what_it_starts_and_its_report_names_the_wall_clock(capsys):
+    with Cell(scene(objects=(RED,)), backend="ur-emulated") as cell:
+        err = capsys.readouterr().err
+        for _ in range(5):
+            cell.tick()
+        report = cell.report()
+    lines = err.splitlines()
+    assert lines[0].startswith("ur-emulated: starting the emulated UR controller on 127.0.0."), err
+    assert "connecting the ur-rtde client to 127.0.0." in lines[1] and "ur-rtde client connected" in lines[2], err
+    assert report["clock"] == "robot (wall time)" and report["sim_seconds"] is None
+    assert report["clock_seconds"] >= 5 * 0.008, "five control periods at least"
+    assert "robot clock (wall time)" in summary(report) and "simulated" not in summary(report)
 
 
 def test_gui_on_the_emulated_ur_is_refused_before_starting_anything():

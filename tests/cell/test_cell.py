@@ -15,7 +15,7 @@ from skills.policy.policies import RandomPushPolicy
 DEMO = "scenarios/demo.yaml"
 REPORT_KEYS = {"scenario", "seed", "policy", "affordance", "success", "operations", "pushes", "lift_attempts",
                "lifts_succeeded", "objects_total", "objects_picked", "objects_sorted_correctly", "objects_lost",
-               "phi_history", "sim_seconds", "wall_seconds", "events"}
+               "phi_history", "sim_seconds", "clock", "clock_seconds", "tree", "tree_pushes", "wall_seconds", "events"}
 
 
 def small_scene(**extra) -> object:
@@ -66,6 +66,7 @@ def test_a_host_drives_the_cell_tick_by_tick():
     assert [e["event"] for e in seen[-2:]] == ["workspace_empty", "goal_reached"]
     settle = 1.0  # the scene settles before the first tick
     assert report["sim_seconds"] == pytest.approx(settle + ticks * 0.02, abs=0.01)
+    assert report["clock"] == "simulated" and report["clock_seconds"] == report["sim_seconds"]
 
 
 class CountingPolicy(RandomPushPolicy):

@@ -1,4 +1,5 @@
-"""The pictures a run writes: GIF timing and views, overlays labelled with decisions, tree PNGs."""
+"""The pictures a run writes: GIF timing, views and result, overlays labelled with decisions (their
+words beside the scene, not on it), tree PNGs with their key."""
 
 from __future__ import annotations
 
@@ -9,12 +10,21 @@ import pytest
 from PIL import Image
 
 from cell.cell import Cell
-from cell.recording import FILM_PERIOD, FRAME_MS, VIEW_SIZE, RunRecorder
-from cell.report import render_tree_png, tree_dot
+from cell.recording import (
+    FILM_PERIOD,
+    FRAME_MS,
+    RESULT_MARGIN,
+    RESULT_MS,
+    STOPPED_RGB,
+    SUCCESS_RGB,
+    VIEW_SIZE,
+    RunRecorder,
+)
+from cell.report import TREE_NODE_KINDS, render_tree_png, tree_dot
 from cell.runner import run_scenario
 from cell.scenario import parse_scenario
 from cell.trees import build_tree
-from skills.perception.overlay import Decision, draw_phi_overlay
+from skills.perception.overlay import PANEL_RGB, Decision, draw_phi_overlay
 from skills.perception.phi import evaluate_phi
 
 SCENE = """
@@ -47,12 +57,14 @@ def test_the_gif_plays_each_frame_for_its_delay_and_shows_two_views(report_dir):
             gif.seek(i)
             delays.append(gif.info["duration"])
     # one frame per FILM_PERIOD simulated seconds since the recorder started (the scene settles
-    # for about a second before), each shown FRAME_MS (identical frames are merged, their delays added)
-    filmed = sum(delays) / FRAME_MS
+    # for about a second before), each shown FRAME_MS (identical frames are merged, their delays
+    # added), then the result, held RESULT_MS
+    assert delays[-1] == RESULT_MS
+    filmed = sum(delays[:-1]) / FRAME_MS
     assert report["sim_seconds"] / FILM_PERIOD - 6 <= filmed <= report["sim_seconds"] / FILM_PERIOD + 1
     assert all(d > 0 and d % FRAME_MS == 0 for d in delays), delays
     with Image.open(folder / "run.gif") as gif:
-        gif.seek(gif.n_frames - 1)
+        gif.seek(gif.n_frames - 2)
         last = np.asarray(gif.convert("RGB"))
     top, overview = last[: VIEW_SIZE[1], : VIEW_SIZE[0]], last[: VIEW_SIZE[1], VIEW_SIZE[0]:]
     assert not np.array_equal(top, overview)
@@ -89,10 +101,91 @@ def test_the_report_writes_only_the_tree_png_and_says_nothing(report_dir, capsys
     assert [p.name for p in tmp_path.iterdir()] == ["tree.png"]
 
 
-def test_tree_pictures_spell_out_the_marks_fonts_lack():
-    dot = tree_dot(build_tree("active_pick_and_sort", "pick-and-sort"))
-    assert "[memory] active pick and sort" in dot
-    assert dot.isascii()
+def test_the_gifs_last_frame_shows_the_result_over_the_dimmed_views(report_dir):
+    folder, report = report_dir
+    with Image.open(folder / "run.gif") as gif:
+        gif.seek(gif.n_frames - 2)
+        before = np.asarray(gif.convert("RGB")).astype(int)
+        gif.seek(gif.n_frames - 1)
+        result = np.asarray(gif.convert("RGB")).astype(int)
+    views, inner = result[: VIEW_SIZE[1]], result[: VIEW_SIZE[1], RESULT_MARGIN: -RESULT_MARGIN]
+    assert views.mean() < 0.5 * before[: VIEW_SIZE[1]].mean(), "the views are dimmed under the result"
+    panel = (np.abs(inner - PANEL_RGB) <= 8).all(axis=2)
+    rows = np.nonzero(panel.mean(axis=1) > 0.5)[0]
+    assert rows.size >= 40, "a panel of text several lines high over the views"
+    text = inner[rows.min(): rows.max() + 1]
+    assert ((text > 180).all(axis=2)).sum() > 300, "white words in it"
+    colour = SUCCESS_RGB if report["success"] else STOPPED_RGB
+    assert (np.abs(text - colour) <= 40).all(axis=2).sum() > 50, "the verdict in its colour"
+
+
+def _red_columns(view: np.ndarray) -> np.ndarray:
+    red = (view[..., 0] > 150) & (view[..., 1] < 90) & (view[..., 2] < 90)
+    return np.nonzero(red)[1]
+
+
+@pytest.mark.slow
+def test_both_views_of_the_gif_agree_on_left_and_right(tmp_path):
+    """A red box on the arm's left (+y): on the left half of the camera view and of the cell view."""
+    scene = {"name": "left box", "tree": "static_pick_and_sort", "seed": 1, "policy": "none", "sort": {"red": "left"},
+             "objects": [{"name": "r", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05],
+                          "position": [0.5, 0.15]}]}
+    with Cell(parse_scenario(scene, "<left box>")) as cell:
+        recorder = RunRecorder(cell, tmp_path)
+        cell.tick()  # films the first frame
+        frame = recorder.frames[0]
+    width, height = VIEW_SIZE
+    for name, view in (("camera", frame[:height, :width]), ("cell", frame[:height, width:])):
+        columns = _red_columns(view)
+        assert columns.size > 20, f"the box shows in the {name} view"
+        assert columns.max() < width / 2, f"the box is on the left of the {name} view (columns {columns.min()}..)"
+
+
+def test_the_tree_picture_has_a_key_and_plain_names():
+    """Every node once under its own name (py_trees' export appends '*' to a repeated name), memory
+    composites with a double border, and a key to the shapes."""
+    root = build_tree("active_pick_and_sort", "pick-and-sort")
+    dot = tree_dot(root)
+    assert "*" not in dot and "[memory]" not in dot and "\u24c2" not in dot
+    names = [node.name for node in root.iterate()]
+    assert names.count("Release") == 2 and dot.count('label="Release"') == 2
+    assert dot.count('label="map good, no failed lift since the last push"') == 2
+    assert 'label="map not good\\n(Inverter)"' in dot, "a decorator says what it does"
+    assert "subgraph cluster_key" in dot
+    for _, _, meaning in TREE_NODE_KINDS.values():
+        assert meaning.replace("\n", "\\n") in dot
+    memory = sum(bool(getattr(node, "memory", False)) for node in root.iterate())
+    assert dot.count("peripheries=2") == memory + 1  # the composites with memory and the key's example
+
+
+def test_the_overlay_words_are_under_the_scene_not_on_it():
+    rng = np.random.default_rng(1)
+    rgb = rng.integers(0, 255, (120, 160, 3), dtype=np.uint8)
+    affordance = np.zeros((120, 160), np.float32)
+    affordance[50:70, 60:90] = 1.0
+    picture = draw_phi_overlay(rgb, affordance, evaluate_phi(affordance), "decision 0 | op 1 | t 1.0 s",
+                               Decision("lift", "a red object; Phi below the threshold: no push policy"))
+    assert picture.shape[0] > 120 + 40 and picture.shape[1:] == (160, 3)
+    away = np.ones((120, 160), bool)
+    away[40:80, 50:100] = False  # the map's region and its marks
+    assert np.array_equal(picture[:120][away], rgb[away]), "the scene where the map is 0 is the camera's image"
+    words = picture[120:]
+    assert ((words > 200).all(axis=2)).sum() > 100, "the words are in the panel"
+
+
+def test_a_lift_below_the_threshold_says_why_in_a_run(tmp_path):
+    """The touching pair without a push policy: the first lift fails, Φ drops below the threshold,
+    the finger grasp is not good enough, and the tree lifts by suction because it cannot push."""
+    pair = {"name": "red pair", "tree": "active_pick_and_sort", "seed": 7, "policy": "none",
+            "sort": {"red": "left"}, "limits": {"max_operations": 2},
+            "objects": [{"name": n, "shape": "box", "class": "red", "size": [0.05, 0.05, 0.04], "position": [0.46, y]}
+                        for n, y in (("a", 0.055), ("b", 0.105))]}
+    with Cell(parse_scenario(pair, "<red pair>")) as cell:
+        recorder = RunRecorder(cell, tmp_path, film=False)
+        report = cell.run()
+    assert report["phi_history"][1] < cell.services.phi.threshold
+    assert recorder.labels[:2] == ["decision: LIFT (a red object)",
+                                   "decision: LIFT (a red object; Phi below the threshold: no push policy)"]
 
 
 def test_verdicts_do_not_read_as_bin_names(report_dir):
@@ -113,6 +206,6 @@ def test_an_overlay_with_a_decision_shows_it_and_its_marks():
     push = Decision("push", "the last lift failed", pixel=(100, 20), end_pixel=(100, 60))
     assert push.label == "decision: PUSH (the last lift failed)"
     pushed = draw_phi_overlay(rgb, affordance, result, decision=push)
-    changed = np.any(pushed != plain, axis=2)
+    changed = np.any(pushed[:120] != plain[:120], axis=2)  # the scene (the words are under it)
     assert changed[98:103, 25:55].any(), "the push arrow is drawn along its path"
     assert not changed[110:, 100:].any(), "nothing else moves"

@@ -23,11 +23,12 @@ def scene():
 def test_draws_marks_and_text(scene):
     rgb, affordance, result = scene
     picture = draw_phi_overlay(rgb, affordance, result, title="test")
-    assert picture.shape == rgb.shape and picture.dtype == np.uint8
+    assert picture.shape[0] > rgb.shape[0] and picture.shape[1:] == rgb.shape[1:] and picture.dtype == np.uint8
     row, col = result.p_max
     assert tuple(picture[row, col]) == (255, 255, 255)  # the white cross on p_M
-    assert picture[5:60, 5:100].max() == 255  # white text in the top-left corner
-    assert tuple(picture[230, 5]) == (90, 90, 90)  # where the map is 0 the image shows through
+    assert (picture[5:60, 5:100] == 90).all()  # no words on the scene: the image shows through where the map is 0
+    assert tuple(picture[230, 5]) == (90, 90, 90)
+    assert picture[240:].max() == 255  # white words in the panel under it
 
 
 def test_a_lift_that_turns_the_fingers_draws_their_closing_axis(scene):
@@ -53,7 +54,8 @@ def test_writes_a_readable_png(scene, tmp_path):
 def test_a_map_with_nothing_to_lift_still_draws():
     blank = np.zeros((60, 80))
     picture = draw_phi_overlay(np.zeros((60, 80, 3), np.uint8), blank, evaluate_phi(blank))
-    assert picture.shape == (60, 80, 3)
+    assert picture.shape[0] > 60 and picture.shape[1:] == (80, 3)
+    assert not picture[:60].any(), "nothing to mark, no words on the scene"
 
 
 def test_mismatched_or_empty_inputs_are_refused(scene):
