@@ -162,7 +162,7 @@ def demo_run(path: str) -> dict:
         "success": report["success"],
         "objects_sorted_correctly": report["objects_sorted_correctly"],
         "objects_total": report["objects_total"],
-        "run_seconds": report["sim_seconds"],
+        "run_seconds": report["clock_seconds"],  # the robot clock (wall time): sim_seconds is null there
     }
 
 
