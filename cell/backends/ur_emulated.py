@@ -9,6 +9,7 @@ process's pipe), and the emulator's oracle answers over it.  It binds 127.0.0.x 
 from __future__ import annotations
 
 import sys
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -57,27 +58,31 @@ class EmulatedSettings:
 def _build(request: BuildRequest) -> BackendParts:
     from robots.description import COMPOSITE_HAND
     from robots.ur.emulator import ControllerConfig
-    from robots.ur.emulator.remote import start_emulated_cell
+    from robots.ur.emulator.remote import free_loopback_host, start_emulated_cell
     from robots.ur.io_map import IOMap
     from robots.ur.robot import URConfig, connect_ur_robot
 
     scenario, settings = request.scenario, request.settings
     io_map = settings.io_map or IOMap()
     config = ControllerConfig(frequency=settings.frequency, protective_stop_holdoff=settings.protective_stop_holdoff)
-    print(f"starting the emulated UR controller on {settings.host or 'a free 127.0.0.x'} ...", file=sys.stderr,
-          flush=True)
+    started = time.perf_counter()
     try:
-        emulated = start_emulated_cell(scenario.layout(), scenario.object_specs(request.seed), request.seed,
-                                       settings.host, io_map, settings.force_limit, config)
+        host = settings.host or free_loopback_host()
+        _say(f"starting the emulated UR controller on {host} (its own process, simulating the scenario's cell) ...")
+        emulated = start_emulated_cell(scenario.layout(), scenario.object_specs(request.seed), request.seed, host,
+                                       io_map, settings.force_limit, config)
     except (OSError, RuntimeError, TimeoutError, ValueError) as exc:
         raise UserError(f"{scenario.source}: cannot start the emulated UR controller: {exc}") from None
-    print(f"connecting the ur-rtde client to {emulated.host} ...", file=sys.stderr, flush=True)
+    _say(f"emulated controller up after {time.perf_counter() - started:.1f} s; connecting the ur-rtde client to "
+         f"{emulated.host} (RTDE control and receive, I/O, dashboard) ...")
+    started = time.perf_counter()
     try:
         robot = connect_ur_robot(URConfig(emulated.host, frequency=settings.frequency, io_map=io_map,
                                           geometry=COMPOSITE_HAND), emulated.camera)
     except BaseException:
         emulated.close()
         raise
+    _say(f"ur-rtde client connected after {time.perf_counter() - started:.1f} s")
     robot.name = f"ur-emulated@{emulated.host}"
     health = robot.arm.health
     limits = settings.limits.motion_limits()
@@ -92,6 +97,11 @@ def _build(request: BuildRequest) -> BackendParts:
 
     return BackendParts(robot, SimJudge(emulated.oracle, "the emulator's oracle (absent on a real cell)"), close,
                         limits, health=health, emulator=emulated.emulator)
+
+
+def _say(message: str) -> None:
+    """One line of what the backend is doing while it starts (stderr: the start takes seconds)."""
+    print(f"ur-emulated: {message}", file=sys.stderr, flush=True)
 
 
 def _show_board(parts: BackendParts, layout: Any, image: Any, size: tuple[float, float], tool_T_board: Any) -> Any:
