@@ -1,10 +1,24 @@
-"""Spawning the cell's objects (:mod:`robots.objects`) as PyBullet bodies."""
+"""Spawning the cell's objects (:mod:`robots.objects`) as PyBullet bodies.
+
+A primitive is a box, cylinder or convex prism shape.  A model is a compound of the convex pieces
+of its cached decomposition (:mod:`robots.pybullet.decomposition`; computed here the first time a
+model is spawned on this machine) and draws its mesh in its class's colour (any texture or colour of
+its file is not used: the cell sorts by colour); its mass is the spec's, its inertia the mesh's
+(:mod:`robots.objects.models`), its pose that of its body frame (the centre of mass, the file's axes).
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
 import pybullet as pb
 
-from robots.objects import CLASS_COLOURS, SHAPES, ObjectSpec, random_objects
+from robots.objects import CLASS_COLOURS, MODEL, SHAPES, ObjectSpec, random_objects
+from robots.objects.cache import cache_path, content_hash, write_atomically
+from robots.objects.meshes import obj_text
+from robots.objects.models import ModelGeometry, model_geometry
+from robots.pybullet.decomposition import model_decomposition
 
 __all__ = ["CLASS_COLOURS", "SHAPES", "ObjectSpec", "random_objects", "spawn"]
 
@@ -22,6 +36,8 @@ def _prism_vertices(size: tuple[float, float, float]) -> list[list[float]]:
 def spawn(spec: ObjectSpec, client: int) -> int:
     """Create the body of ``spec``; returns its PyBullet id."""
     colour = CLASS_COLOURS[spec.cls]
+    if spec.shape == MODEL:
+        return _spawn_model(spec, colour, client)
     if spec.shape == "box":
         half = [s / 2 for s in spec.size]
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
@@ -41,10 +57,41 @@ def spawn(spec: ObjectSpec, client: int) -> int:
     quat = pb.getQuaternionFromEuler(spec.rpy)
     body = pb.createMultiBody(spec.mass, col, vis, basePosition=[spec.position[0], spec.position[1], z],
                               baseOrientation=quat, physicsClientId=client)
+    _set_dynamics(body, spec, client)
+    return body
+
+
+def _set_dynamics(body: int, spec: ObjectSpec, client: int, **inertia: list[float]) -> None:
     # objects at rest sleep (Bullet wakes them on contact): most of the physics cost otherwise.
     # Rolling resistance ~2 mm (cardboard or plastic on a table): with Bullet's default of almost
     # none, a can knocked over by a push rolled 15 cm and more, out of the workspace.
     pb.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=ROLLING_FRICTION_M,
                       spinningFriction=1e-3,
-                      activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client)
+                      activationState=pb.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=client, **inertia)
+
+
+def _spawn_model(spec: ObjectSpec, colour: tuple[float, float, float, float], client: int) -> int:
+    geometry = model_geometry(spec.model)
+    scale = [spec.scale] * 3
+    col = pb.createCollisionShape(pb.GEOM_MESH, fileName=str(model_decomposition(spec.model).path), meshScale=scale,
+                                  physicsClientId=client)
+    vis = pb.createVisualShape(pb.GEOM_MESH, fileName=str(visual_file(geometry)), meshScale=scale, rgbaColor=colour,
+                               physicsClientId=client)
+    z = spec.position[2] if spec.position[2] is not None else spec.rest_height + 0.001
+    body = pb.createMultiBody(spec.mass, col, vis, basePosition=[spec.position[0], spec.position[1], z],
+                              baseOrientation=pb.getQuaternionFromEuler(spec.rpy), physicsClientId=client)
+    inertia = geometry.inertia_per_kg * spec.scale**2 * spec.mass
+    _set_dynamics(body, spec, client, localInertiaDiagonal=[float(i) for i in inertia])
     return body
+
+
+def visual_file(geometry: ModelGeometry) -> Path:
+    """The model's visual mesh in its body frame as an OBJ of the cache (no material: the class
+    colour is the only colour), written the first time."""
+    mesh = geometry.visual
+    key = content_hash(np.ascontiguousarray(mesh.vertices, "<f8").tobytes(),
+                       np.ascontiguousarray(mesh.faces, "<i8").tobytes())
+    path = cache_path("visuals", f"{key[:40]}.obj")
+    if not path.is_file():
+        write_atomically(path, obj_text(mesh, f"visual mesh of {geometry.ref}").encode())
+    return path
