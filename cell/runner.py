@@ -6,10 +6,10 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from cell.cell import Cell
-from cell.recording import RunRecorder
-from cell.report import plot_phi, render_tree_png, write_json
+if TYPE_CHECKING:
+    from cell.cell import Cell
 
 
 def progress_line(cell: Cell) -> str:
@@ -26,6 +26,10 @@ def progress_line(cell: Cell) -> str:
 def run_scenario(path: str | Path, seed: int | None = None, report_dir: Path | None = None, gui: bool = False,
                  live: bool = True, **options) -> dict:
     """Run one scenario; write ``report_dir`` (report.json, phi.png, tree.png, overlays/, run.gif)."""
+    from cell.cell import Cell
+    from cell.recording import RunRecorder
+    from cell.report import plot_phi, render_tree_png, write_json
+
     cell = Cell.from_scenario(path, seed=seed, gui=gui, **options)
     stream = sys.stderr
     recorder = None
@@ -84,7 +88,9 @@ def summary(report: dict) -> str:
 
 def run_command(args: argparse.Namespace) -> int:
     from cell.cli import weights_option
+    from cell.scenario import load_scenario
 
+    load_scenario(args.scenario)  # a bad file is refused now, before the cell's imports (seconds: torch, PyBullet)
     report_dir = Path(args.report) if args.report else None
     report = run_scenario(args.scenario, seed=args.seed, report_dir=report_dir, gui=args.gui, policy=args.policy,
                           affordance=args.affordance, sensor=getattr(args, "sensor", None),

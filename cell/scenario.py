@@ -52,13 +52,18 @@ from cell.schema import ARM_REACH, CLASSES, RANDOM_AREA_MARGIN, Node, default, s
 from cell.yaml_safe import read_yaml
 from robots.layout import Bin, CameraMount, CellLayout
 from robots.objects import (
+    MODEL,
+    SHAPES,
     ObjectSpec,
     footprint,
+    model_object,
     raise_clear,
+    random_models,
     random_objects,
     rectangles_overlap,
     starts_inside,
 )
+from robots.objects.meshes import MeshError
 
 if TYPE_CHECKING:
     from skills.perception.phi import PhiConfig
@@ -76,7 +81,8 @@ load_tree_factory = registry.load_tree_factory
 class RandomDrop:
     """Objects dropped at random (``robots.objects.random_objects``): ``count`` of them, each
     with a shape from ``shapes``, a class from ``classes``, sides in ``size_range`` (m), over the
-    rectangle ``area_center`` ± ``area_size``/2 (m), the bottom ``drop_height`` (m) above the table."""
+    rectangle ``area_center`` ± ``area_size``/2 (m), the bottom ``drop_height`` (m) above the table.
+    With ``models`` (model references), models drawn from them instead (``random_models``)."""
 
     count: int
     area_center: tuple[float, float]
@@ -86,6 +92,7 @@ class RandomDrop:
     size_range: tuple[float, float] = default("random_objects.size")
     drop_height: tuple[float, float] = default("random_objects.drop_height")
     prefix: str = default("random_objects.prefix")
+    models: tuple[str, ...] = ()
 
     def names(self) -> list[str]:
         """The names the dropped objects get."""
@@ -220,8 +227,12 @@ class Scenario:
         if drop is None:
             return placed
         rng = np.random.default_rng(self.seed if seed is None else seed)
-        dropped = random_objects(rng, drop.count, drop.area_center, drop.area_size, drop.shapes, drop.classes,
-                                 drop.size_range, drop.drop_height, drop.prefix)
+        if drop.models:
+            dropped = random_models(rng, drop.count, drop.area_center, drop.area_size, drop.models, drop.classes,
+                                    drop.drop_height, drop.prefix)
+        else:
+            dropped = random_objects(rng, drop.count, drop.area_center, drop.area_size, drop.shapes, drop.classes,
+                                     drop.size_range, drop.drop_height, drop.prefix)
         return raise_clear(placed, dropped)
 
 
@@ -418,7 +429,13 @@ def _read_objects(top: Node, workspace: CellLayout | None) -> list[ObjectSpec] |
         if workspace is not None:
             outline = footprint(obj)
             low, high = workspace.workspace_bounds()
-            if np.any(outline < low - 1e-9) or np.any(outline > high + 1e-9):
+            span = outline.max(axis=0) - outline.min(axis=0)
+            if obj.shape == MODEL and np.any(span > np.asarray(workspace.workspace_size)):
+                entry.problem("model", f"{shown(obj.model)} is {_metres(span[0])} x {_metres(span[1])} m on the "
+                                       f"table, larger than the workspace ({_metres(workspace.workspace_size[0])} x "
+                                       f"{_metres(workspace.workspace_size[1])} m); give a smaller scale")
+                continue
+            elif np.any(outline < low - 1e-9) or np.any(outline > high + 1e-9):
                 entry.problem("position", f"the object reaches outside the workspace x [{_metres(low[0])}, "
                                           f"{_metres(high[0])}], y [{_metres(low[1])}, {_metres(high[1])}] m")
         for other in read:
@@ -432,6 +449,13 @@ def _read_objects(top: Node, workspace: CellLayout | None) -> list[ObjectSpec] |
 def _read_object(entry: Node) -> ObjectSpec | None:
     value = entry.values("name", "shape", "class", "size", "position", "mass", "friction")
     shape, size, position = value["shape"], value["size"], value["position"]
+    if shape != MODEL and not entry.has("size"):
+        entry.problem("size", "missing (required)")
+    for key in ("model", "scale"):
+        if shape in SHAPES and entry.has(key):
+            entry.problem(key, f"only a model has a {key} (shape: model)")
+    if shape == MODEL and entry.has("size"):
+        entry.problem("size", "a model's size comes from its mesh; give a scale instead")
     if shape == "cylinder" and size is not None and not math.isclose(size[0], size[1], abs_tol=1e-9):
         size = entry.fail("size", f"a cylinder's size is [diameter, diameter, height], got {list(size)}")
     if position is not None:
@@ -455,7 +479,28 @@ def _read_object(entry: Node) -> ObjectSpec | None:
         rpy=None if rpy_deg is None else tuple(math.radians(a) for a in rpy_deg),
         mass=value["mass"], friction=value["friction"],
     )
+    if shape == MODEL:
+        return _read_model_object(entry, read)
     return None if None in read.values() else ObjectSpec(**read)
+
+
+def _read_model_object(entry: Node, read: dict[str, Any]) -> ObjectSpec | None:
+    """A ``shape: model`` object: its model read (a usable solid), its mass the model's unless given,
+    and a given z (the lowest point's height) turned into the height of its centre of mass."""
+    if not entry.has("model"):
+        entry.problem("model", "missing (required for shape: model)")
+    model, scale = entry.get("model"), entry.get("scale")
+    read.pop("size")
+    if model is None or scale is None or None in read.values():
+        return None
+    try:
+        obj = model_object(read["name"], model, read["cls"], (*read["position"][:2], None), read["rpy"], scale,
+                           read["mass"] if entry.has("mass") else None, read["friction"])
+    except (MeshError, ValueError) as error:
+        return entry.fail("model", clipped(str(error), 200))
+    if read["position"][2] is not None:
+        obj = replace(obj, position=(*read["position"][:2], read["position"][2] + obj.rest_height))
+    return obj
 
 
 def _read_random_drop(top: Node, workspace: CellLayout | None, objects: list[ObjectSpec] | None) -> RandomDrop | None:
@@ -463,15 +508,18 @@ def _read_random_drop(top: Node, workspace: CellLayout | None, objects: list[Obj
         return None
     node = top.section("random_objects")
     area = node.section("area")
-    value = node.values("count", "shapes", "classes", "size", "drop_height", "prefix")
+    value = node.values("count", "shapes", "classes", "size", "drop_height", "prefix", "models")
+    for key in ("shapes", "size"):
+        if node.has("models") and node.has(key):
+            node.problem(key, f"give models or {key}, not both ({key} is for shapes)")
     default_center = workspace.workspace_center if workspace else None
     default_size = tuple(s - 2 * RANDOM_AREA_MARGIN for s in workspace.workspace_size) if workspace else None
     drop = RandomDrop(
         count=value["count"], shapes=value["shapes"], classes=value["classes"], size_range=value["size"],
         area_center=area.get("center", default_center), area_size=area.get("size", default_size),
-        drop_height=value["drop_height"], prefix=value["prefix"],
+        drop_height=value["drop_height"], prefix=value["prefix"], models=value["models"] or (),
     )
-    if None in asdict(drop).values() or workspace is None:
+    if None in asdict(drop).values() or workspace is None or (node.has("models") and value["models"] is None):
         return None
     low, high = workspace.workspace_bounds()
     center, half = np.asarray(drop.area_center), np.asarray(drop.area_size) / 2

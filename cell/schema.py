@@ -35,7 +35,7 @@ from cell import registry
 from cell.errors import shown
 from cell.generated import replace_section
 from robots.layout import Bin, CameraMount, CellLayout
-from robots.objects import CLASS_COLOURS, MAX_SIZE, MIN_SIZE, SHAPES, ObjectSpec
+from robots.objects import CLASS_COLOURS, MAX_SIZE, MIN_SIZE, MODEL, SHAPES, ObjectSpec
 
 CLASSES = tuple(CLASS_COLOURS)
 ARM_REACH = 0.85  # m from the base axis: the UR5's reach
@@ -257,6 +257,61 @@ class FilePath(Kind):
 
 
 @dataclass(frozen=True)
+class ModelReference(Kind):
+    """A model: an identity of the object library, or a URDF / OBJ / STL path relative to the scenario
+    file (``context['folder']``) or inside the installed pybullet_data; read as its model reference
+    (``robots.objects.models.resolve_model``).  Whether the file is a usable solid is judged when
+    the object is read (``cell.scenario``)."""
+
+    def read(self, value: Any, context: Mapping[str, Any]) -> str:
+        from robots.objects.models import resolve_model
+
+        if not isinstance(value, str) or not value.strip():
+            raise Invalid(f"expected a model file or an identity name, got {shown(value)}")
+        try:
+            return resolve_model(value, context.get("folder", "."))
+        except ValueError as error:
+            raise Invalid(str(error)) from None
+
+    def allowed(self) -> str:
+        return ("an identity (`everyday:mugs:3`, `random_urdfs:123`), or a URDF, OBJ or STL file relative to the "
+                "scenario file or inside pybullet_data (`duck_vhacd.urdf`)")
+
+
+@dataclass(frozen=True)
+class ModelSet(Kind):
+    """Models to draw from: a split name (``everyday:test``), or a list of split names, identities and
+    model files (each as :class:`ModelReference` reads it); read as a tuple of model references."""
+
+    def read(self, value: Any, context: Mapping[str, Any]) -> tuple[str, ...]:
+        from robots.objects.library import is_identity_name, split_members, split_names
+        from robots.objects.models import PYBULLET_DATA
+
+        entries = [value] if isinstance(value, str) else value
+        if not isinstance(entries, list) or not entries:
+            raise Invalid(f"expected a split name or a list of models, got {shown(value)}")
+        refs: list[str] = []
+        for i, entry in enumerate(entries):
+            where = f"[{i}] " if isinstance(value, list) else ""
+            if isinstance(entry, str) and ":" in entry and not is_identity_name(entry) and not entry.startswith(
+                    PYBULLET_DATA):  # a split name (a file name with a colon: give it as ./name)
+                try:
+                    refs.extend(split_members(entry))
+                except ValueError:
+                    raise Invalid(f"{where}unknown split {shown(entry)}{suggest(entry, split_names())}") from None
+                continue
+            try:
+                refs.append(ModelReference().read(entry, context))
+            except Invalid as error:
+                raise Invalid(f"{where}{error}") from None
+        return tuple(refs)
+
+    def allowed(self) -> str:
+        return ("a split name (`everyday:test`, `everyday:mugs:validation`, `random_urdfs:train`) or a list of split "
+                "names, identities and model files")
+
+
+@dataclass(frozen=True)
 class Section(Kind):
     """A mapping whose keys are the table's keys below this one."""
 
@@ -349,23 +404,32 @@ SCHEMA: tuple[Key, ...] = (
     Key("cell.bins[].wall_height", Number(0.01, 0.3, " m"), "height of its walls", _BIN.wall_height),
     Key("objects", Items(), "explicit objects (this and/or `random_objects`)", default_doc="none"),
     Key("objects[].name", Text(), "unique name (messages name the object by it)", REQUIRED),
-    Key("objects[].shape", OneOf("shape", SHAPES), "`box`, `cylinder` (size = diameter, diameter, height), `prism` "
-        "(a triangular prism on a rectangular face: base width, length, apex height)", REQUIRED),
-    Key("objects[].class", OneOf("class", CLASSES), "sort class, shown as its colour", REQUIRED),
-    Key("objects[].size", Numbers((3,), *_SIDE), "(x, y, z) extents", REQUIRED),
+    Key("objects[].shape", OneOf("shape", (*SHAPES, MODEL)), "`box`, `cylinder` (size = diameter, diameter, height), "
+        "`prism` (a triangular prism on a rectangular face: base width, length, apex height), `model` (a mesh: "
+        "`model`, `scale`)", REQUIRED),
+    Key("objects[].class", OneOf("class", CLASSES), "sort class, shown as its colour (a model's too)", REQUIRED),
+    Key("objects[].size", Numbers((3,), *_SIDE), "(x, y, z) extents", default_doc="required (not for a model)"),
+    Key("objects[].model", ModelReference(), "the model of a `shape: model` object (collision shapes: its convex "
+        "decomposition, cached)", default_doc="required for a model", allowed_doc="a solid mesh that fits the "
+        "workspace"),
+    Key("objects[].scale", Number(0.0, 100.0, lo_open=True), "a model's scale (times its file's own)", 1.0),
     Key("objects[].position", Numbers((2, 3)), "`[x, y]` rests the object on the table; `[x, y, z]` puts its centre "
-        "at z (on another object, tilted)", REQUIRED,
+        "at z (on another object, tilted); a model: its centre of mass at (x, y), its lowest point on the table, or "
+        "dropped from z", REQUIRED,
         allowed_doc=f"the outline inside the workspace; {_REACH_DOC}; 0 ≤ z ≤ {ARM_REACH}"),
     Key("objects[].yaw_deg", Number(-360, 360, " deg"), "turn about z (not with `rpy_deg`)", 0.0),
     Key("objects[].rpy_deg", Numbers((3,), -360, 360, " deg"), "roll, pitch, yaw (not with `yaw_deg`)",
         default_doc="[0, 0, yaw_deg]"),
-    Key("objects[].mass", Number(0.0, 5.0, " kg", lo_open=True), "mass", _OBJECT.mass),
+    Key("objects[].mass", Number(0.0, 5.0, " kg", lo_open=True), "mass", _OBJECT.mass,
+        default_doc=f"{_OBJECT.mass:g}; a model: its file's, or its volume × its family's density"),
     Key("objects[].friction", Number(0.0, 2.0), "lateral friction coefficient (Bullet multiplies the two bodies' "
         "coefficients; the table's is 0.5)", _OBJECT.friction),
     Key("random_objects", Section(), "objects dropped at random from the seed, after the explicit ones",
         default_doc="none"),
     Key("random_objects.count", Whole(1, 50), "how many", REQUIRED),
     Key("random_objects.shapes", ListOf("shape", SHAPES), "the shapes they are drawn from", SHAPES),
+    Key("random_objects.models", ModelSet(), "draw models instead of shapes, each as likely", default_doc="none "
+        "(shapes)", allowed_doc="not with `shapes` or `size`"),
     Key("random_objects.classes", ListOf("class", CLASSES), "the classes they are drawn from", CLASSES),
     Key("random_objects.size", Span(*_SIDE), "range of each side", (0.03, 0.07)),
     Key("random_objects.area", Section(), "the rectangle they are dropped over", allowed_doc="inside the workspace"),

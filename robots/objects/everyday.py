@@ -87,10 +87,10 @@ def box(rng: np.random.Generator) -> Triangles:
     lying on its largest face, or (a quarter of the thicker ones) standing on a side."""
     import manifold3d
 
-    longest = rng.uniform(0.04, 0.15)
+    longest = rng.uniform(0.05, 0.15)
     second = longest * math.exp(rng.uniform(math.log(0.35), 0.0))
-    third = max(0.008, longest * math.exp(rng.uniform(math.log(0.06), 0.0)))
-    a, b, c = sorted((longest, min(second, 0.10), min(third, 0.10)), reverse=True)
+    third = max(0.01, longest * math.exp(rng.uniform(math.log(0.06), 0.0)))
+    a, b, c = sorted((longest, min(second, 0.09), min(third, 0.09)), reverse=True)
     size = (a, b, c) if c < 0.025 or rng.uniform() < 0.75 else (a, c, b)
     return _resting(_mesh(manifold3d.Manifold.cube(size)))
 
@@ -125,8 +125,8 @@ def tube(rng: np.random.Generator) -> Triangles:
     seal_half_thickness = 0.0012
     sections = [(0.0, cap_radius, cap_radius), (cap_length, cap_radius, cap_radius), (cap_length, radius, radius)]
     for t in np.linspace(0.0, 1.0, 6) ** 0.8:
-        sections.append((length - crimp * (1.0 - t), radius + (seal_half_width - radius) * t,
-                         radius + (seal_half_thickness - radius) * t))
+        sections.append((length - crimp * (1.0 - t), radius + (seal_half_thickness - radius) * t,
+                         radius + (seal_half_width - radius) * t))
     return _resting(_loft(sections), lying=True)
 
 
@@ -171,7 +171,7 @@ def _rounded_rectangle(length: float, width: float, corner: float):
 def tray(rng: np.random.Generator) -> Triangles:
     """A blister-like shallow tray: an open thermoformed cavity with a flat flange round its top."""
     length = rng.uniform(0.08, 0.15)
-    width = min(rng.uniform(0.06, 0.11), length)
+    width = min(rng.uniform(0.06, 0.09), length)
     depth = rng.uniform(0.015, 0.04)
     flange = rng.uniform(0.005, 0.010)
     wall = 0.003
@@ -188,7 +188,7 @@ def pouch(rng: np.random.Generator) -> Triangles:
     import manifold3d
 
     half_length = rng.uniform(0.045, 0.075)
-    half_width = min(rng.uniform(0.035, 0.055), half_length)
+    half_width = min(rng.uniform(0.03, 0.045), half_length)
     half_thickness = rng.uniform(0.008, 0.02)
     squareness = rng.uniform(3.0, 6.0)  # the superellipse exponent of its outline (2: an ellipse)
 

@@ -101,10 +101,13 @@ def convex_outline(points: np.ndarray) -> np.ndarray:
     if len(unique) < 3:
         return unique
 
+    def turns_left(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]) > 0
+
     def half(sequence: np.ndarray) -> list[np.ndarray]:
         chain: list[np.ndarray] = []
         for p in sequence:
-            while len(chain) >= 2 and np.cross(chain[-1] - chain[-2], p - chain[-2]) <= 0:
+            while len(chain) >= 2 and not turns_left(chain[-2], chain[-1], p):
                 chain.pop()
             chain.append(p)
         return chain

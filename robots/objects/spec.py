@@ -25,7 +25,7 @@ SHAPES = ("box", "cylinder", "prism")
 MODEL = "model"
 MIN_SIZE, MAX_SIZE = 0.025, 0.10  # object dimensions, m
 #: Smallest and largest side of a model, m (the workspace bounds it further; see cell.scenario).
-MODEL_MIN_SIDE, MODEL_MAX_SIDE = 0.001, 1.0
+MODEL_MIN_SIDE, MODEL_MAX_SIDE = 0.001, 10.0
 SPAWN_GAP = 0.005  # m left between a dropped object and what it is raised above
 OVERLAP_TOLERANCE = 5e-4  # m two objects resting on the table may interpenetrate (touching pairs)
 

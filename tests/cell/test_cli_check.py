@@ -41,7 +41,8 @@ def test_check_reports_a_bad_file_and_keeps_checking(bad_file, capsys):
     assert cli.main(["check", str(bad_file), str(ROOT / "scenarios" / "demo.yaml")]) == 2
     out, err = capsys.readouterr()
     assert out == f"ok  {ROOT / 'scenarios' / 'demo.yaml'}\n"
-    assert err == f"{bad_file}: objects['a'].shape: unknown shape 'cube' (expected one of: box, cylinder, prism)\n"
+    assert err == (f"{bad_file}: objects['a'].shape: unknown shape 'cube' (expected one of: box, cylinder, prism, "
+                   "model)\n")
 
 
 def test_the_installed_command_exits_2_without_a_traceback(bad_file):

@@ -278,7 +278,7 @@ def test_every_key_read_is_in_the_table():
     assert set(children("")) == {"name", "description", "seed", "tree", "cell", "objects", "random_objects", "sort",
                                  "perception", "policy", "protocol", "goal", "limits", "backend"}
     assert set(children("objects[]")) == {"name", "shape", "class", "size", "position", "yaw_deg", "rpy_deg",
-                                          "mass", "friction"}
+                                          "mass", "friction", "model", "scale"}
 
 
 def test_weights_are_paths_relative_to_the_file(tmp_path):
