@@ -13,7 +13,9 @@ in degrees)::
       bins: [{name: left, center: [0.25, 0.42]}, {name: right, center: [0.25, -0.42]}]
     objects:
       - {name: a, shape: box, class: red, size: [0.05, 0.05, 0.05], position: [0.50, 0.00]}
+      - {name: m, shape: model, model: "everyday:mugs:3", class: blue, position: [0.6, 0.1]}  # or a URDF/OBJ/STL
     random_objects: {count: 4}        # dropped at random from the run's seed, after the explicit ones
+                                      # ({count: 4, models: "everyday:test"}: models of a split)
     sort: {red: left, blue: right, default: left}   # required: class -> bin
     perception: {affordance: analytic, weights: {policy: my_dqn.pt}, phi: {threshold: 0.85}}
     policy: dqn

@@ -124,3 +124,13 @@ def test_a_model_dropped_from_a_height_falls_and_rests(make_cell):
     cell = make_cell(None, [high])
     pose = cell.ground_truth()[0].pose
     assert cell.ground_truth()[0].location == "workspace" and pose[2, 3] < high.position[2] - 0.07
+
+
+def test_the_cache_is_filled_beforehand_from_split_and_identity_names(counted_vhacd, capsys):
+    assert decomposition.main(["everyday:boxes:3", "random_urdfs:900", "duck_vhacd.urdf"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("everyday:boxes:3") and "convex parts" in out[0] and counted_vhacd == []
+    assert out[-1].startswith("3 models, 3 decomposed now")
+    assert decomposition.main(["everyday:boxes:3"]) == 0 and "cached" in capsys.readouterr().out
+    assert decomposition.main(["everyday:boxes:test:x"]) == 2
+    assert "error:" in capsys.readouterr().err
