@@ -5,7 +5,7 @@ Bullet collides convex shapes; a model's collision mesh becomes a compound of co
 - a mesh that already is a set of closed convex parts (PyBullet's random_urdfs blobs, the
   ``*_vhacd`` files, a box) is its own decomposition: each part's convex hull, exact, in milliseconds;
 - any other mesh goes through V-HACD as PyBullet ships it (``pybullet.vhacd``), with the parameters
-  of :data:`VHACD_PARAMETERS`: about 0.5 - 3 s a model on one core.
+  of :data:`VHACD_PARAMETERS`: 0.2 s (a bottle) to 5 s (a tray of 20 pieces) a model on one core.
 
 Why V-HACD rather than CoACD: it is in PyBullet already (no new dependency), deterministic (the
 same mesh and parameters give the same hulls, byte for byte), and its pieces keep the cavities of
