@@ -47,9 +47,10 @@ PYBULLET_DATA = "pybullet_data:"
 MIN_VOLUME = 1e-9
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ModelGeometry:
-    """One model at its own scale (multiply lengths by a spec's ``scale``), in its body frame.
+    """One model at its own scale (multiply lengths by a spec's ``scale``), in its body frame (compared
+    and hashed by identity: one per model file as read).
 
     Attributes:
         ref: the model reference.
@@ -158,11 +159,21 @@ def model_file(ref: str) -> Path:
     return Path(ref)
 
 
-@functools.lru_cache(maxsize=512)
 def model_geometry(ref: str) -> ModelGeometry:
-    """The geometry and mass of a model reference (read once per process); :class:`MeshError` naming
-    the file and the reason if it is not a usable solid."""
+    """The geometry and mass of a model reference (read once per process, and again when its file
+    changes); :class:`MeshError` naming the file and the reason if it is not a usable solid."""
     source = model_file(ref)
+    try:
+        stat = source.stat()
+        stamp = (stat.st_mtime_ns, stat.st_size)
+    except OSError:
+        stamp = (0, 0)  # read_model_file says what is wrong
+    return _model_geometry(ref, source, stamp)
+
+
+@functools.lru_cache(maxsize=512)
+def _model_geometry(ref: str, source: Path, stamp: tuple[int, int]) -> ModelGeometry:
+    """:func:`model_geometry` of ``ref`` read from ``source`` as it was at ``stamp`` (mtime, size)."""
     held = read_model_file(source)
     solid = solid_of(held.collision)
     volume, centre, inertia = solid.mass_properties() if len(solid.faces) else (0.0, np.zeros(3), np.zeros((3, 3)))

@@ -13,10 +13,14 @@ import functools
 import math
 from collections.abc import Sequence
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from robots.objects.spec import MODEL, OVERLAP_TOLERANCE, SPAWN_GAP, ObjectSpec
+
+if TYPE_CHECKING:
+    from robots.objects.models import ModelGeometry
 
 
 def rectangles_overlap(center_a: Sequence[float], size_a: Sequence[float], center_b: Sequence[float],
@@ -37,7 +41,9 @@ def footprint(obj: ObjectSpec) -> np.ndarray:
     """Corners (k, 2) of the object's outline on the table, m: a primitive's when upright (a cylinder
     as a 16-gon), a model's turned by its ``rpy``."""
     if obj.shape == MODEL:
-        return _model_outline(obj.model, obj.scale, obj.rpy) + np.asarray(obj.position[:2])
+        from robots.objects.models import model_geometry
+
+        return _model_outline(model_geometry(obj.model), obj.scale, obj.rpy) + np.asarray(obj.position[:2])
     if obj.shape == "cylinder":
         angles = np.linspace(0.0, 2 * np.pi, 16, endpoint=False)
         local = obj.size[0] / 2 * np.stack([np.cos(angles), np.sin(angles)], axis=1)
@@ -98,9 +104,7 @@ def _extent(obj: ObjectSpec) -> tuple[np.ndarray, float, float, float]:
 
 
 @functools.lru_cache(maxsize=4096)
-def _model_outline(model: str, scale: float, rpy: tuple[float, float, float]) -> np.ndarray:
-    from robots.objects.models import model_geometry
-
-    outline = model_geometry(model).outline(rpy) * scale
+def _model_outline(geometry: ModelGeometry, scale: float, rpy: tuple[float, float, float]) -> np.ndarray:
+    outline = geometry.outline(rpy) * scale
     outline.flags.writeable = False
     return outline

@@ -7,7 +7,7 @@ import pybullet as pb
 import pytest
 
 from robots.objects import CLASS_COLOURS, model_object
-from robots.objects.meshes import Triangles
+from robots.objects.meshes import Triangles, obj_text
 from robots.objects.models import model_geometry
 from robots.pybullet import decomposition
 from robots.pybullet.decomposition import decompose, decomposition_key
@@ -134,3 +134,19 @@ def test_the_cache_is_filled_beforehand_from_split_and_identity_names(counted_vh
     assert decomposition.main(["everyday:boxes:3"]) == 0 and "cached" in capsys.readouterr().out
     assert decomposition.main(["everyday:boxes:test:x"]) == 2
     assert "error:" in capsys.readouterr().err
+
+
+def test_a_changed_model_file_is_read_and_decomposed_anew(counted_vhacd, tmp_path):
+    from robots.objects.models import resolve_model
+    from robots.pybullet.decomposition import model_decomposition
+
+    path = tmp_path / "part.obj"
+    ell = _ell()
+    path.write_text(obj_text(ell))
+    ref = resolve_model("part.obj", tmp_path)
+    first = model_decomposition(ref)
+    assert model_decomposition(ref).cached and len(counted_vhacd) == 1
+    path.write_text(obj_text(Triangles(ell.vertices * 1.5, ell.faces)))
+    changed = model_decomposition(ref)
+    assert not changed.cached and changed.path != first.path and len(counted_vhacd) == 2
+    assert model_geometry(ref).extents == pytest.approx(1.5 * np.asarray([0.06, 0.04, 0.02]))
