@@ -6,11 +6,13 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from cell.cell import Cell
 from cell.commands.options import scenario_overrides
-from cell.recording import RunRecorder
-from cell.report import map_outcomes, plot_phi, render_tree_png, run_times, tree_and_policy, verdict, write_json
+from cell.scenario import Scenario, load_scenario
+
+if TYPE_CHECKING:
+    from cell.cell import Cell
 
 
 def progress_line(cell: Cell) -> str:
@@ -27,8 +29,16 @@ def progress_line(cell: Cell) -> str:
 
 def run_scenario(path: str | Path, seed: int | None = None, report_dir: Path | None = None, gui: bool = False,
                  live: bool = True, **options) -> dict:
-    """Run one scenario; write ``report_dir`` (report.json, phi.png, tree.png, overlays/, run.gif)."""
-    cell = Cell.from_scenario(path, seed=seed, gui=gui, **options)
+    """Run one scenario; write ``report_dir`` (report.json, phi.png, tree.png, overlays/, run.gif).
+
+    The file is read and checked first: the cell's own imports (torch, PyBullet) take seconds, and a
+    bad file is refused before them."""
+    scenario = path if isinstance(path, Scenario) else load_scenario(path)
+    from cell.cell import Cell
+    from cell.recording import RunRecorder
+    from cell.report import map_outcomes, plot_phi, render_tree_png, tree_and_policy, write_json
+
+    cell = Cell.from_scenario(scenario, seed=seed, gui=gui, **options)
     stream = sys.stderr
     recorder = None
     if report_dir is not None:
@@ -67,6 +77,8 @@ def run_scenario(path: str | Path, seed: int | None = None, report_dir: Path | N
 
 def summary(report: dict) -> str:
     """The closing lines printed after a run: its verdict, the tree and policy, the counts, the times."""
+    from cell.report import run_times, tree_and_policy, verdict  # the report's module loads the behaviours
+
     return (f"{report['scenario_name']} (seed {report['seed']}): {verdict(report)}\n"
             f"  {tree_and_policy(report)}, affordance {report['affordance']}, backend {report['backend']}\n"
             f"  objects {report['objects_total']}: sorted correctly {report['objects_sorted_correctly']}, "

@@ -13,7 +13,9 @@ each key is declared; lengths in metres, angles in degrees)::
       bins: [{name: left, center: [0.25, 0.42]}, {name: right, center: [0.25, -0.42]}]
     objects:
       - {name: a, shape: box, class: red, size: [0.05, 0.05, 0.05], position: [0.50, 0.00]}
+      - {name: m, shape: model, model: "everyday:mugs:3", class: blue, position: [0.6, 0.1]}  # or a URDF/OBJ/STL
     random_objects: {count: 4}        # dropped at random from the run's seed, after the explicit ones
+                                      # ({count: 4, models: "everyday:test"}: models of a split)
     sort: {red: left, blue: right, default: left}   # required: class -> bin
     perception: {affordance: analytic, weights: {policy: my_dqn.pt}, phi: {threshold: 0.85}}
     policy: dqn
@@ -62,7 +64,7 @@ from cell.scenario.sections import (
 from cell.settings import Node
 from cell.yaml_safe import read_yaml
 from robots.layout import CellLayout
-from robots.objects import ObjectSpec, raise_clear, random_objects
+from robots.objects import ObjectSpec, raise_clear, random_models, random_objects
 
 __all__ = ["ARM_REACH", "CLASSES", "MIN_RESOLUTION", "Scenario", "ScenarioError", "WeightFiles", "load_scenario",
            "parse_resolution", "parse_scenario"]
@@ -126,8 +128,12 @@ class Scenario:
         if drop is None:
             return placed
         rng = np.random.default_rng(self.seed if seed is None else seed)
-        dropped = random_objects(rng, drop.count, drop.area.center, drop.area.size, drop.shapes, drop.classes,
-                                 drop.size, drop.drop_height, drop.prefix)
+        if drop.models:
+            dropped = random_models(rng, drop.count, drop.area.center, drop.area.size, drop.models, drop.classes,
+                                    drop.drop_height, drop.prefix)
+        else:
+            dropped = random_objects(rng, drop.count, drop.area.center, drop.area.size, drop.shapes, drop.classes,
+                                     drop.size, drop.drop_height, drop.prefix)
         return raise_clear(placed, dropped)
 
     def with_overrides(self, *, seed: int | None = None, tree: str | None = None, policy: str | None = None,

@@ -33,7 +33,8 @@ from cell.scenario.sections import (
 )
 from cell.settings import Node, suggest
 from robots.layout import Bin, CameraMount, CellLayout
-from robots.objects import ObjectSpec, footprint, rectangles_overlap, starts_inside
+from robots.objects import MODEL, SHAPES, ObjectSpec, footprint, model_object, rectangles_overlap, starts_inside
+from robots.objects.meshes import MeshError
 
 
 def metres(value: float, decimals: int = 3) -> str:
@@ -154,6 +155,12 @@ def objects(top: Node, sections: tuple[ObjectSection, ...] | None, layout: CellL
         if layout is not None:
             outline = footprint(obj)
             low, high = layout.workspace_bounds()
+            span = outline.max(axis=0) - outline.min(axis=0)
+            if obj.shape == MODEL and np.any(span > np.asarray(layout.workspace_size)):
+                entry.problem("model", f"{shown(obj.model)} is {metres(span[0])} x {metres(span[1])} m on the "
+                                       f"table, larger than the workspace ({metres(layout.workspace_size[0])} x "
+                                       f"{metres(layout.workspace_size[1])} m); give a smaller scale")
+                continue
             if np.any(outline < low - 1e-9) or np.any(outline > high + 1e-9):
                 entry.problem("position", f"the object reaches outside the workspace x [{metres(low[0])}, "
                                           f"{metres(high[0])}], y [{metres(low[1])}, {metres(high[1])}] m")
@@ -168,6 +175,13 @@ def objects(top: Node, sections: tuple[ObjectSection, ...] | None, layout: CellL
 def object_spec(entry: Node, section: ObjectSection) -> ObjectSpec | None:
     """One object's description, or None if a key of it is unusable."""
     shape, size, position = section.shape, section.size, section.position
+    if shape != MODEL and not entry.has("size"):
+        entry.problem("size", "missing (required)")
+    for key in ("model", "scale"):
+        if shape in SHAPES and entry.has(key):
+            entry.problem(key, f"only a model has a {key} (shape: model)")
+    if shape == MODEL and entry.has("size"):
+        entry.problem("size", "a model's size comes from its mesh; give a scale instead")
     if shape == "cylinder" and size is not None and not math.isclose(size[0], size[1], abs_tol=1e-9):
         size = entry.fail("size", f"a cylinder's size is [diameter, diameter, height], got {list(size)}")
     if position is not None:
@@ -188,7 +202,27 @@ def object_spec(entry: Node, section: ObjectSection) -> ObjectSpec | None:
         rpy=None if rpy_deg is None else tuple(math.radians(a) for a in rpy_deg),
         mass=section.mass, friction=section.friction,
     )
+    if shape == MODEL:
+        return model_spec(entry, section, read)
     return None if None in read.values() else ObjectSpec(**read)
+
+
+def model_spec(entry: Node, section: ObjectSection, read: dict[str, Any]) -> ObjectSpec | None:
+    """A ``shape: model`` object: its model read (a usable solid), its mass the model's unless given,
+    and a given z (the lowest point's height) turned into the height of its centre of mass."""
+    if not entry.has("model"):
+        entry.problem("model", "missing (required for shape: model)")
+    read.pop("size")
+    if section.model is None or section.scale is None or None in read.values():
+        return None
+    try:
+        obj = model_object(read["name"], section.model, read["cls"], (*read["position"][:2], None), read["rpy"],
+                           section.scale, read["mass"] if entry.has("mass") else None, read["friction"])
+    except (MeshError, ValueError) as error:
+        return entry.fail("model", clipped(str(error), 200))
+    if read["position"][2] is not None:
+        obj = replace(obj, position=(*read["position"][:2], read["position"][2] + obj.rest_height))
+    return obj
 
 
 def random_drop(top: Node, drop: RandomObjectsSection | None, layout: CellLayout | None,
@@ -205,8 +239,9 @@ def random_drop(top: Node, drop: RandomObjectsSection | None, layout: CellLayout
         None if area_node.has("center") else layout.workspace_center)
     size = drop.area.size if drop.area.size is not None else (
         None if area_node.has("size") else tuple(s - 2 * RANDOM_AREA_MARGIN for s in layout.workspace_size))
-    drop = replace(drop, area=replace(drop.area, center=center, size=size))
-    if None in (drop.count, drop.shapes, drop.classes, drop.size, center, size, drop.drop_height, drop.prefix):
+    drop = replace(drop, area=replace(drop.area, center=center, size=size), models=drop.models or ())
+    if None in (drop.count, drop.shapes, drop.classes, drop.size, center, size, drop.drop_height, drop.prefix) or (
+            node.has("models") and not drop.models):
         return None
     low, high = layout.workspace_bounds()
     middle, half = np.asarray(center), np.asarray(size) / 2

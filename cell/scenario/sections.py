@@ -18,6 +18,7 @@ from typing import Any
 from behaviours.goal import Goal
 from cell import registry
 from cell.backends import backend_names, registered, settings_class, settings_classes
+from cell.scenario.model_refs import ModelReference, ModelSet
 from cell.settings import (
     REQUIRED,
     FilePath,
@@ -35,7 +36,7 @@ from cell.settings import (
     variant,
 )
 from robots.layout import Bin, CameraMount, CellLayout
-from robots.objects import CLASS_COLOURS, MAX_SIZE, MIN_SIZE, SHAPES, ObjectSpec
+from robots.objects import CLASS_COLOURS, MAX_SIZE, MIN_SIZE, MODEL, SHAPES, ObjectSpec
 from skills.perception.phi import PhiConfig
 
 #: The sort classes (an object's colour says its class).
@@ -130,18 +131,27 @@ class ObjectSection:
     """One explicit object."""
 
     name: str = setting(Text(), "unique name (messages name the object by it)", REQUIRED)
-    shape: str = setting(OneOf("shape", SHAPES), "`box`, `cylinder` (size = diameter, diameter, height), `prism` "
-                         "(a triangular prism on a rectangular face: base width, length, apex height)", REQUIRED)
-    cls: str = setting(OneOf("class", CLASSES), "sort class, shown as its colour", REQUIRED, key="class")
-    size: tuple[float, float, float] = setting(Numbers((3,), *_SIDE), "(x, y, z) extents", REQUIRED)
+    shape: str = setting(OneOf("shape", (*SHAPES, MODEL)), "`box`, `cylinder` (size = diameter, diameter, height), "
+                         "`prism` (a triangular prism on a rectangular face: base width, length, apex height), "
+                         "`model` (a mesh: `model`, `scale`)", REQUIRED)
+    cls: str = setting(OneOf("class", CLASSES), "sort class, shown as its colour (a model's too)", REQUIRED,
+                       key="class")
+    size: tuple[float, float, float] | None = setting(Numbers((3,), *_SIDE), "(x, y, z) extents",
+                                                      default_doc="required (not for a model)")
+    model: str | None = setting(ModelReference(), "the model of a `shape: model` object (collision shapes: its "
+                                "convex decomposition, cached)", default_doc="required for a model",
+                                allowed_doc="a solid mesh that fits the workspace")
+    scale: float = setting(Number(0.0, 100.0, lo_open=True), "a model's scale (times its file's own)", 1.0)
     position: tuple[float, ...] = setting(Numbers((2, 3)), "`[x, y]` rests the object on the table; `[x, y, z]` "
-                                          "puts its centre at z (on another object, tilted)", REQUIRED,
-                                          allowed_doc=f"the outline inside the workspace; {_REACH_DOC}; "
-                                                      f"0 ≤ z ≤ {ARM_REACH}")
+                                          "puts its centre at z (on another object, tilted); a model: its centre of "
+                                          "mass at (x, y), its lowest point on the table, or dropped from z",
+                                          REQUIRED, allowed_doc=f"the outline inside the workspace; {_REACH_DOC}; "
+                                                                f"0 ≤ z ≤ {ARM_REACH}")
     yaw_deg: float = setting(Number(-360, 360, " deg"), "turn about z (not with `rpy_deg`)", 0.0)
     rpy_deg: tuple[float, float, float] | None = setting(Numbers((3,), -360, 360, " deg"), "roll, pitch, yaw (not "
                                                          "with `yaw_deg`)", default_doc="[0, 0, yaw_deg]")
-    mass: float = setting(Number(0.0, 5.0, " kg", lo_open=True), "mass", _OBJECT.mass)
+    mass: float = setting(Number(0.0, 5.0, " kg", lo_open=True), "mass", _OBJECT.mass,
+                          default_doc=f"{_OBJECT.mass:g}; a model: its file's, or its volume × its family's density")
     friction: float = setting(Number(0.0, 2.0), "lateral friction coefficient (Bullet multiplies the two bodies' "
                               "coefficients; the table's is 0.5)", _OBJECT.friction)
 
@@ -159,10 +169,13 @@ class AreaSection:
 class RandomObjectsSection:
     """Objects dropped at random (``robots.objects.random_objects``): ``count`` of them, each with a
     shape from ``shapes``, a class from ``classes``, sides in ``size`` (m), over ``area``, the bottom
-    ``drop_height`` (m) above the table."""
+    ``drop_height`` (m) above the table; with ``models``, models drawn from them instead
+    (``robots.objects.random_models``)."""
 
     count: int = setting(Whole(1, 50), "how many", REQUIRED)
     shapes: tuple[str, ...] = setting(ListOf("shape", SHAPES), "the shapes they are drawn from", SHAPES)
+    models: tuple[str, ...] | None = setting(ModelSet(), "draw models instead of shapes, each as likely",
+                                             default_doc="none (shapes)", allowed_doc="not with `shapes` or `size`")
     classes: tuple[str, ...] = setting(ListOf("class", CLASSES), "the classes they are drawn from", CLASSES)
     size: tuple[float, float] = setting(Span(*_SIDE), "range of each side", (0.03, 0.07))
     area: AreaSection = section(AreaSection, "the rectangle they are dropped over", allowed_doc="inside the workspace")
@@ -174,6 +187,11 @@ class RandomObjectsSection:
     def names(self) -> list[str]:
         """The names the dropped objects get."""
         return [f"{self.prefix}{i}" for i in range(self.count)]
+
+    def validate(self, node: Any) -> None:
+        for key in ("shapes", "size"):
+            if node.has("models") and node.has(key):
+                node.problem(key, f"give models or {key}, not both ({key} is for shapes)")
 
 
 # -- sorting, perception, the run ---------------------------------------------------------------------------------

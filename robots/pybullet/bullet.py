@@ -14,13 +14,15 @@ error in the import is raised after the descriptors are back (nothing of it is l
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import importlib
 import os
 import sys
+from collections.abc import Iterator
 from types import ModuleType
 
-__all__ = ["import_quietly", "pb"]
+__all__ = ["import_quietly", "pb", "silenced"]
 
 #: The descriptors silenced during the import: standard output and standard error.
 _DESCRIPTORS = (1, 2)
@@ -42,11 +44,10 @@ def _flush_all() -> None:
         pass
 
 
-def import_quietly(name: str = "pybullet") -> ModuleType:
-    """Import module ``name`` (once per process) with descriptors 1 and 2 sent to the null device
-    while it loads, and return it."""
-    if name in sys.modules:
-        return sys.modules[name]
+@contextlib.contextmanager
+def silenced() -> Iterator[None]:
+    """Descriptors 1 and 2 sent to the null device for the block (what C code prints there: the
+    import's banner, V-HACD's progress), C's buffers flushed on the way in and out."""
     saved = {}
     for fd in _DESCRIPTORS:
         try:
@@ -54,19 +55,29 @@ def import_quietly(name: str = "pybullet") -> ModuleType:
         except OSError:  # not open: nothing to silence there
             pass
     if not saved:
-        return importlib.import_module(name)
+        yield
+        return
     _flush_all()
     null = os.open(os.devnull, os.O_WRONLY)
     try:
         for fd in saved:
             os.dup2(null, fd)
-        return importlib.import_module(name)
+        yield
     finally:
-        _flush_all()  # the banner, still in C's buffer, goes to the null device
+        _flush_all()  # what is still in C's buffer goes to the null device
         for fd, copy in saved.items():
             os.dup2(copy, fd)
             os.close(copy)
         os.close(null)
+
+
+def import_quietly(name: str = "pybullet") -> ModuleType:
+    """Import module ``name`` (once per process) with descriptors 1 and 2 sent to the null device
+    while it loads, and return it."""
+    if name in sys.modules:
+        return sys.modules[name]
+    with silenced():
+        return importlib.import_module(name)
 
 
 pb = import_quietly()

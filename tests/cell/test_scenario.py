@@ -277,7 +277,7 @@ def test_every_key_is_declared_once_and_the_backends_settings_are_in_the_table()
     assert set(declared(ScenarioFile)) == {"name", "description", "seed", "tree", "cell", "objects", "random_objects",
                                            "sort", "perception", "policy", "protocol", "goal", "limits", "backend"}
     assert set(declared(ObjectSection)) == {"name", "shape", "class", "size", "position", "yaw_deg", "rpy_deg",
-                                            "mass", "friction"}
+                                            "mass", "friction", "model", "scale"}
     for name, cls in settings_classes().items():  # every backend's settings, each under its kind
         for key in declared(cls):
             assert (f"backend.settings.{key}", f"kind: {name}") in paths
