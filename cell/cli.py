@@ -1,24 +1,31 @@
 """The ``pickcell`` command line: one subcommand per job (run, tree, check, eval, train-*).
 
 Each subcommand parses its arguments here and hands the ``argparse.Namespace`` to the function of
-the module that owns the job, imported only when that subcommand runs (:data:`HANDLERS`).  A
+``cell.commands`` that owns the job, imported only when that subcommand runs (:data:`HANDLERS`).  A
 handler returns the exit status (None means 0).  A :class:`cell.errors.UserError` it raises (a bad
 scenario file, an unreachable target, missing weights) is printed to stderr without a traceback and
 the exit status is 2; anything else is a bug and keeps its traceback.
+
+A mistake on the command line is one line too, from the subcommand's own parser, with "did you
+mean" for a flag or a choice that is close to one it knows (:class:`OneLineParser`), and exit 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
+import re
 import sys
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 from cell import registry
 from cell.backends import backend_names, registered
-from cell.commands.options import natural, positive, resolution, weight_file
+from cell.commands.options import goal_text, natural, positive, resolution, weight_file
 from cell.errors import UserError
 from cell.registry import AFFORDANCES, EVAL_PROTOCOLS, POLICIES
+from skills.weights import AFFORDANCE_CONVNET, PUSH_POLICY
 
 EXIT_USER_ERROR = 2
 EXIT_INTERRUPTED = 130
@@ -37,9 +44,41 @@ HANDLERS: dict[str, str] = {
 }
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose mistakes are one line on stderr (``PROG: what is wrong``, with
+    "did you mean" where a flag or a choice is close to one it knows) and exit status 2, instead of
+    argparse's usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"{self.prog}: {self._with_suggestion(message)}", file=sys.stderr)
+        raise SystemExit(EXIT_USER_ERROR)
+
+    def _with_suggestion(self, message: str) -> str:
+        choice = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)$", message)
+        if choice:
+            close = _closest(choice.group(1), re.findall(r"'([^']+)'", choice.group(2)))
+            if close:
+                return f"{message[:choice.start(0)]}invalid choice: {choice.group(1)!r} (did you mean {close!r}?)"
+            return message
+        unknown = re.search(r"unrecognized arguments: (\S+)", message)
+        if unknown:
+            flags = [flag for action in self._actions for flag in action.option_strings]
+            close = _closest(unknown.group(1).split("=")[0], flags)
+            return f"{message} (did you mean {close}?)" if close else message
+        return message
+
+
+def _closest(word: str, options: Sequence[str]) -> str | None:
+    close = difflib.get_close_matches(word, options, n=1, cutoff=0.6)
+    return close[0] if close else None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``pickcell`` with ``argv`` (default: the process's arguments); returns the exit status."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:  # said by the subcommand's parser, which knows the flags it could have been
+        parser.subcommands[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
     if getattr(args, "allow_import", False):
         registry.allow_imports()
     try:
@@ -67,10 +106,12 @@ def handler(command: str) -> Callable[[argparse.Namespace], int | None]:
     return found
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pickcell", description="Behaviour-tree pick-and-sort cell: run, "
-                                     "inspect, validate, evaluate and train.")
-    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+def build_parser() -> OneLineParser:
+    """The parser of every subcommand; ``parser.subcommands`` holds each subcommand's own, by name."""
+    parser = OneLineParser(prog="pickcell", description="Behaviour-tree pick-and-sort cell: run, inspect, validate, "
+                           "evaluate and train.")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=OneLineParser)
+    parser.subcommands = commands.choices
 
     run = commands.add_parser("run", help="run a scenario's tree until it finishes and write its report")
     run.add_argument("scenario", metavar="SCENARIO.yaml")
@@ -83,6 +124,12 @@ def build_parser() -> argparse.ArgumentParser:
     _allow_import(run)
     run.add_argument("--sensor", choices=registry.CAMERA_SENSORS,
                      help="depth-camera sensor preset instead of the scenario's")
+    run.add_argument("--tree", metavar="NAME|module:function",
+                     help="the tree to run instead of the scenario's: a built-in or installed tree's name, or "
+                          "module:function (with --allow-import)")
+    run.add_argument("--goal", type=goal_text, metavar='"[N] [CLASS,...]"',
+                     help='what done means instead of the scenario\'s goal, e.g. "3 blue,green" (3 objects of those '
+                          'classes), "red" (every red object), "2" (any 2 objects)')
     _weights(run)
 
     tree = commands.add_parser("tree", help="print or render the behaviour tree a scenario builds")
@@ -206,9 +253,9 @@ def _allow_import(command: argparse.ArgumentParser) -> None:
 def _weights(parser: argparse.ArgumentParser) -> None:
     """``--policy-weights`` / ``--affordance-weights``: weight files instead of the scenario's
     ``perception.weights`` (or the committed ones)."""
-    parser.add_argument("--policy-weights", type=weight_file, metavar="PATH",
+    parser.add_argument("--policy-weights", type=weight_file(PUSH_POLICY), metavar="PATH",
                         help="the push DQN's weight file (.pt, its .json sidecar beside it) instead of the scenario's")
-    parser.add_argument("--affordance-weights", type=weight_file, metavar="PATH",
+    parser.add_argument("--affordance-weights", type=weight_file(AFFORDANCE_CONVNET), metavar="PATH",
                         help="the affordance ConvNet's weight file (.pt, its .json sidecar beside it) instead of the "
                              "scenario's")
 

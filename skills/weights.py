@@ -10,6 +10,9 @@
   truncated file, a Git LFS pointer (what a clone without ``git lfs`` holds instead of the weights),
   a git-annex link whose content is absent, or an HTML page saved by a download get a message that
   says what the file is and how to get the real one.
+- What a weight file holds is told by its sidecar (:func:`weight_kind`): a push policy's or an
+  affordance ConvNet's; :func:`expect_weights` refuses the other kind by name ("an affordance
+  ConvNet's weights, not a push policy's") and anything that is not weights ("not a weight file").
 - Every failure is a :class:`WeightsError` naming the file and the reason (the cell reports it as a
   user error: one line, exit status 2).
 """
@@ -27,14 +30,19 @@ from pathlib import Path
 from typing import IO, Any
 
 __all__ = [
+    "AFFORDANCE_CONVNET",
     "AFFORDANCE_CONVNET_WEIGHTS",
     "PUSH_DQN_WEIGHTS",
+    "PUSH_POLICY",
     "WeightsError",
     "atomic_write",
     "describe_non_weights",
+    "expect_weights",
     "load_torch",
     "read_json",
     "save_torch",
+    "sidecar_path",
+    "weight_kind",
     "write_json",
 ]
 
@@ -42,6 +50,9 @@ __all__ = [
 #: only: this module imports torch when it reads or writes, so naming a default costs nothing.
 AFFORDANCE_CONVNET_WEIGHTS = Path(__file__).resolve().parent / "perception" / "weights" / "affordance_convnet.pt"
 PUSH_DQN_WEIGHTS = Path(__file__).resolve().parent / "policy" / "weights" / "push_dqn.pt"
+
+#: The kinds of weight file the cell loads, as messages name them.
+PUSH_POLICY, AFFORDANCE_CONVNET = "a push policy", "an affordance ConvNet"
 
 #: The first line of a Git LFS pointer file.
 LFS_POINTER_PREFIX = b"version https://git-lfs.github.com/spec/"
@@ -158,6 +169,49 @@ def describe_non_weights(path: str | os.PathLike) -> str | None:
         return None
     shown = head[:24].decode("ascii", "backslashreplace")
     return f"it is not a PyTorch file ({size:,} bytes starting with {shown!r})"
+
+
+def sidecar_path(weights_path: str | os.PathLike) -> Path:
+    """The JSON sidecar of a weight file: same name, ``.json`` suffix (how the weights were trained,
+    and the network's architecture)."""
+    return Path(weights_path).with_suffix(".json")
+
+
+def weight_kind(path: str | os.PathLike) -> str:
+    """What the weight file ``path`` holds: :data:`PUSH_POLICY` or :data:`AFFORDANCE_CONVNET`, as its
+    sidecar says (a ConvNet's names its ``network``, a push policy's gives its ``architecture``).
+
+    Raises:
+        WeightsError: the file is missing, not weights ("not a weight file": not a PyTorch file, or
+            an LFS pointer, an HTML page, ... with how to get the real one), or has no sidecar
+            saying what it is.
+    """
+    path = Path(path)
+    if not path.is_file() and not path.is_symlink():
+        raise WeightsError(path, "weight file not found")
+    problem = describe_non_weights(path)
+    if problem is not None:
+        raise WeightsError(path, f"not a weight file: {problem}")
+    sidecar = sidecar_path(path)
+    if not sidecar.is_file():
+        raise WeightsError(path, f"no sidecar {sidecar.name} beside it (pickcell's weight files come with one "
+                                 "saying what they are)")
+    data = read_json(sidecar, "weight sidecar")
+    if data.get("network") == "AffordanceConvNet":
+        return AFFORDANCE_CONVNET
+    if isinstance(data.get("architecture"), dict) and "in_channels" in data["architecture"]:
+        return PUSH_POLICY
+    raise WeightsError(path, f"not a weight file of the cell's: its sidecar {sidecar.name} names neither a push "
+                             "policy nor an affordance ConvNet")
+
+
+def expect_weights(path: str | os.PathLike, kind: str) -> Path:
+    """``path`` as a :class:`~pathlib.Path` when it holds weights of ``kind``; WeightsError otherwise
+    ("an affordance ConvNet's weights, not a push policy's")."""
+    found = weight_kind(path)
+    if found != kind:
+        raise WeightsError(path, f"{found}'s weights, not {kind}'s")
+    return Path(path)
 
 
 def write_json(path: str | os.PathLike, data: dict) -> None:

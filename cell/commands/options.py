@@ -4,6 +4,7 @@ argument types of the parser."""
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +22,8 @@ def weight_files(args: argparse.Namespace) -> Any:
 
 def scenario_overrides(args: argparse.Namespace) -> dict[str, Any]:
     """The keywords of ``Scenario.with_overrides`` the command's options give (only those given)."""
-    given = {name: getattr(args, name, None) for name in ("policy", "affordance", "sensor", "backend", "resolution")}
+    given = {name: getattr(args, name, None) for name in ("policy", "affordance", "sensor", "backend", "resolution",
+                                                          "tree", "goal")}
     given["weights"] = weight_files(args)
     return {name: value for name, value in given.items() if value is not None}
 
@@ -60,9 +62,37 @@ def resolution(text: str) -> tuple[int, int]:
     return width, height
 
 
-def weight_file(text: str) -> str:
-    """An existing file, as an absolute path (argparse type)."""
-    path = Path(text).expanduser()
-    if not path.is_file():
-        raise argparse.ArgumentTypeError(f"{text}: no such file" if not path.exists() else f"{text}: not a file")
-    return str(path.resolve())
+def weight_file(kind: str) -> Callable[[str], str]:
+    """The argparse type of a weight file of ``kind`` (``skills.weights.PUSH_POLICY`` or
+    ``AFFORDANCE_CONVNET``): the file as an absolute path, or one line saying what it is instead
+    (no such file, not a weight file, the other model's weights)."""
+    from skills.weights import WeightsError, expect_weights
+
+    def read(text: str) -> str:
+        path = Path(text).expanduser()
+        if not path.is_file():
+            raise argparse.ArgumentTypeError(f"{text}: no such file" if not path.exists() else f"{text}: not a file")
+        try:
+            expect_weights(path, kind)
+        except WeightsError as error:
+            raise argparse.ArgumentTypeError(f"{text}: {error.reason}") from None
+        return str(path.resolve())
+
+    read.__name__ = "weight file"  # argparse names the type in its messages
+    return read
+
+
+def goal_text(text: str) -> dict[str, Any]:
+    """``"[N] [CLASS,...]"`` as the mapping of a scenario's ``goal:`` (argparse type): ``"3 blue,green"``
+    is 3 objects of those classes, ``"red"`` every red object, ``"2"`` any 2 objects.  The classes and
+    the count are checked against the scene by the scenario (``Scenario.with_overrides``)."""
+    words = text.replace(",", " , ").split()
+    goal: dict[str, Any] = {}
+    if words and words[0].isdigit():
+        goal["objects"] = int(words.pop(0))
+    classes = [word for word in " ".join(words).replace(" , ", ",").replace(" ", ",").split(",") if word]
+    if classes:
+        goal["classes"] = classes
+    if not goal:
+        raise argparse.ArgumentTypeError(f"{text!r}: give a count and/or classes, e.g. \"3 blue,green\"")
+    return goal

@@ -35,7 +35,7 @@ from cell.training.push_trainer import BEST_NAME, DEFAULT_OUT, PushTrainer
 from cell.training.revision import source_revision
 from skills.perception.analytic import analytic_affordance
 from skills.perception.convnet import save_weights
-from skills.policy.files import PolicyFileError
+from skills.weights import WeightsError
 
 
 def train_push_command(args: argparse.Namespace) -> int:
@@ -61,7 +61,7 @@ def train_push_command(args: argparse.Namespace) -> int:
                 sensors=getattr(args, "sensors", None), resolution=getattr(args, "resolution", None))
             trainer = PushTrainer(config, out, collection)
             out.mkdir(parents=True, exist_ok=True)
-    except PolicyFileError as exc:
+    except WeightsError as exc:
         raise UserError(str(exc)) from None
     place_agent(trainer.agent, device)
     trainer.command = " ".join(["pickcell", *sys.argv[1:]])

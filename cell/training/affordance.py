@@ -52,7 +52,8 @@ from cell.training.affordance_loop import (
     TrainSettings,
 )
 from cell.training.affordance_scenes import HELDOUT_SEED0, SEEDS_PER_RUN
-from skills.perception.convnet import ConvNetConfig, sidecar_path
+from skills.perception.convnet import ConvNetConfig
+from skills.weights import sidecar_path
 
 DEFAULT_OUT = Path("runs/affordance")
 WEIGHTS_NAME = CONVNET_WEIGHTS.name

@@ -43,8 +43,8 @@ from cell.envs.push_env import PushToPickEnv
 from cell.hand_out import hand_out
 from cell.training.episodes import EpisodeTask, LiveEpisode, PlayedEpisode, play_episode
 from skills.policy.dqn import DQNAgent
-from skills.policy.files import load_torch_file
 from skills.policy.qnet import PushQNetwork
+from skills.weights import load_torch
 
 #: Entropy words (after the run's seed) of the seeds of episode k's scene and exploration.
 ENV_STREAM, EXPLORE_STREAM = 2, 3
@@ -364,5 +364,5 @@ def remote_collectors(settings: CollectorSettings, env_factory: EnvFactory, base
 
 def checkpoint_collectors(path: Path) -> dict | None:
     """The collectors' entry of the checkpoint at ``path`` (None: a one-environment run)."""
-    state = load_torch_file(path, "push training checkpoint")
+    state = load_torch(path, "push training checkpoint")
     return state.get("collectors") if isinstance(state, dict) else None

@@ -82,9 +82,8 @@ from cell.training.push_log import WINDOW, open_log, plot_learning_curve, write_
 from cell.training.revision import source_revision
 from cell.training.symmetries import SYMMETRY_STREAM, Symmetries
 from skills.policy.dqn import DQNAgent, Transition
-from skills.policy.files import PolicyFileError, load_torch_file
 from skills.policy.qnet import save_weights
-from skills.weights import save_torch
+from skills.weights import WeightsError, load_torch, save_torch
 
 CHECKPOINT_FORMAT = "pickcell.train-push/1"
 DEFAULT_OUT = Path("runs/push")
@@ -224,9 +223,9 @@ class PushTrainer:
         """The run saved in ``out``, ready to continue exactly as if never stopped; ``collection`` must
         be how it was collected (UserError otherwise), ``steps`` None or its own."""
         path = out / "checkpoint.pt"
-        state = load_torch_file(path, "push training checkpoint")
+        state = load_torch(path, "push training checkpoint")
         if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
-            raise PolicyFileError(path, f"not a {CHECKPOINT_FORMAT} checkpoint")
+            raise WeightsError(path, f"not a {CHECKPOINT_FORMAT} checkpoint")
         config = config_from_state(state["config"])
         if steps is not None and steps != config.steps:
             raise UserError(f"{path}: the run was sized for --steps {config.steps} (its decays and replay follow it); "

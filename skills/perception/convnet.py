@@ -25,7 +25,16 @@ from torch.nn import functional as F
 
 from robots.interface import RGBDFrame
 from skills.perception.geometry import height_above_table
-from skills.weights import AFFORDANCE_CONVNET_WEIGHTS, WeightsError, load_torch, save_torch, write_json
+from skills.weights import (
+    AFFORDANCE_CONVNET,
+    AFFORDANCE_CONVNET_WEIGHTS,
+    WeightsError,
+    expect_weights,
+    load_torch,
+    save_torch,
+    sidecar_path,
+    write_json,
+)
 
 #: The committed weights of the cell's Affordance ConvNet (with their sidecar ``.json``).
 DEFAULT_WEIGHTS = AFFORDANCE_CONVNET_WEIGHTS
@@ -126,11 +135,6 @@ def preprocess(frame: RGBDFrame, config: ConvNetConfig | None = None) -> torch.T
     return torch.from_numpy(np.ascontiguousarray(channels.transpose(2, 0, 1)))[None]
 
 
-def sidecar_path(path: str | Path) -> Path:
-    """The JSON sidecar next to weight file ``path``."""
-    return Path(path).with_suffix(".json")
-
-
 def save_weights(path: str | Path, model: AffordanceConvNet, sidecar: dict) -> Path:
     """Write ``model``'s state_dict to ``path`` and its sidecar (``config`` plus ``sidecar``, e.g. how
     it was trained, under ``training``) next to it, each atomically; returns ``path``."""
@@ -149,12 +153,8 @@ def load_weights(path: str | Path | None = None) -> AffordanceConvNet:
             LFS pointer, an HTML page, a truncated file...), or the weights do not fit the
             architecture the sidecar describes; the message names the file and the reason.
     """
-    path = DEFAULT_WEIGHTS if path is None else Path(path)
+    path = expect_weights(DEFAULT_WEIGHTS if path is None else path, AFFORDANCE_CONVNET)
     meta_path = sidecar_path(path)
-    if not path.is_file() and not path.is_symlink():
-        raise WeightsError(path, "weight file not found")
-    if not meta_path.is_file():
-        raise WeightsError(meta_path, f"sidecar of {path.name} not found")
     try:
         config = ConvNetConfig(**json.loads(meta_path.read_text())["config"])
     except (ValueError, KeyError, TypeError) as exc:

@@ -33,10 +33,9 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from skills.weights import save_torch
+from skills.weights import WeightsError, load_torch, save_torch
 
 from .actions import epsilon_greedy
-from .files import PolicyFileError, load_torch_file
 from .patch import NUM_CHANNELS, PATCH_CELLS
 from .qnet import PushQNetwork
 from .replay import ReplayBuffer, Transition, TransitionBatch
@@ -276,15 +275,15 @@ def load_checkpoint(path: str | os.PathLike) -> DQNAgent:
     """The agent saved by :func:`save_checkpoint`, ready to continue exactly where it stopped.
 
     Raises:
-        PolicyFileError: the file is missing, unreadable, not a push-DQN checkpoint, or damaged.
+        WeightsError: the file is missing, unreadable, not a push-DQN checkpoint, or damaged.
     """
-    state = load_torch_file(path, "DQN checkpoint")
+    state = load_torch(path, "DQN checkpoint")
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
         found = state.get("format") if isinstance(state, dict) else type(state).__name__
-        raise PolicyFileError(path, f"not a {CHECKPOINT_FORMAT} checkpoint (found {found!r})")
+        raise WeightsError(path, f"not a {CHECKPOINT_FORMAT} checkpoint (found {found!r})")
     try:
         agent = DQNAgent(DQNConfig(**state["config"]), seed=int(state["seed"]))
         agent.load_state_dict(state)
     except (KeyError, TypeError, ValueError, RuntimeError) as exc:
-        raise PolicyFileError(path, f"damaged DQN checkpoint ({type(exc).__name__}: {exc})") from exc
+        raise WeightsError(path, f"damaged DQN checkpoint ({type(exc).__name__}: {exc})") from exc
     return agent

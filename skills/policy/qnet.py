@@ -19,20 +19,28 @@ same way: branch i owns the i-th of 8 equal chunks along dimension 0.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from skills.weights import PUSH_DQN_WEIGHTS, save_torch
+from skills.weights import (
+    PUSH_DQN_WEIGHTS,
+    PUSH_POLICY,
+    WeightsError,
+    expect_weights,
+    load_torch,
+    read_json,
+    save_torch,
+    sidecar_path,
+    write_json,
+)
 
 from .actions import NUM_DIRECTIONS
-from .files import PolicyFileError, load_torch_file, read_json, write_json
 from .patch import NUM_CHANNELS
 
-__all__ = ["DEFAULT_WEIGHTS", "PushQNetwork", "load_weights", "save_weights", "sidecar_path"]
+__all__ = ["DEFAULT_WEIGHTS", "PushQNetwork", "load_weights", "save_weights"]
 
 #: The committed weights of the cell's push DQN (with their sidecar ``.json``).
 DEFAULT_WEIGHTS = PUSH_DQN_WEIGHTS
@@ -94,11 +102,6 @@ class PushQNetwork(nn.Module):
         return q.reshape(-1).cpu().numpy()
 
 
-def sidecar_path(weights_path: str | os.PathLike) -> Path:
-    """The JSON sidecar of a weight file: same name, ``.json`` suffix."""
-    return Path(weights_path).with_suffix(".json")
-
-
 def save_weights(path: str | os.PathLike, model: PushQNetwork, sidecar: dict) -> None:
     """Write ``model``'s state_dict to ``path`` and ``sidecar`` (how it was trained) beside it.
 
@@ -114,21 +117,21 @@ def load_weights(path: str | os.PathLike | None = None) -> PushQNetwork:
     :data:`DEFAULT_WEIGHTS`), in eval mode.
 
     Raises:
-        PolicyFileError: the weight file or its sidecar is missing, unreadable, or does not fit.
+        WeightsError: the weight file or its sidecar is missing, unreadable, or does not fit.
     """
-    path = DEFAULT_WEIGHTS if path is None else path
+    path = expect_weights(DEFAULT_WEIGHTS if path is None else path, PUSH_POLICY)
     sidecar_file = sidecar_path(path)
     architecture = read_json(sidecar_file, "weight sidecar").get("architecture")
     try:
         model = PushQNetwork(**architecture)
     except TypeError as exc:
-        raise PolicyFileError(sidecar_file, f"bad 'architecture' entry {architecture!r} ({exc})") from exc
-    state = load_torch_file(path, "Q-network weight")
+        raise WeightsError(sidecar_file, f"bad 'architecture' entry {architecture!r} ({exc})") from exc
+    state = load_torch(path, "Q-network weight")
     if not isinstance(state, dict):
-        raise PolicyFileError(path, f"holds a {type(state).__name__}, not a state_dict")
+        raise WeightsError(path, f"holds a {type(state).__name__}, not a state_dict")
     try:
         model.load_state_dict(state)
     except RuntimeError as exc:
         reason = " ".join(str(exc).split())[:400]
-        raise PolicyFileError(path, f"does not fit PushQNetwork{architecture}: {reason}") from exc
+        raise WeightsError(path, f"does not fit PushQNetwork{architecture}: {reason}") from exc
     return model.eval()

@@ -19,7 +19,7 @@ from skills.policy.dqn import (
     load_checkpoint,
     save_checkpoint,
 )
-from skills.policy.files import PolicyFileError
+from skills.weights import WeightsError
 
 OBS_SHAPE = (5, 32, 32)
 #: A small, fast learner: 4-channel branches, epsilon mid-way after a few steps.
@@ -203,18 +203,18 @@ def test_interrupted_save_keeps_the_previous_checkpoint(tmp_path, monkeypatch):
 
 def test_bad_checkpoints_give_clear_errors(tmp_path):
     path = tmp_path / "push_dqn.ckpt"
-    with pytest.raises(PolicyFileError, match="push_dqn.ckpt: DQN checkpoint file not found"):
+    with pytest.raises(WeightsError, match="push_dqn.ckpt: DQN checkpoint file not found"):
         load_checkpoint(path)
     path.write_bytes(b"garbage")
-    with pytest.raises(PolicyFileError, match="push_dqn.ckpt: not a readable DQN checkpoint file"):
+    with pytest.raises(WeightsError, match="push_dqn.ckpt: not a readable DQN checkpoint file"):
         load_checkpoint(path)
     torch.save({"weights": torch.zeros(3)}, path)
-    with pytest.raises(PolicyFileError, match="not a pickcell.push-dqn/1 checkpoint"):
+    with pytest.raises(WeightsError, match="not a pickcell.push-dqn/1 checkpoint"):
         load_checkpoint(path)
     state = DQNAgent(SMALL, seed=0).state_dict()
     del state["replay"]
     torch.save(state, path)
-    with pytest.raises(PolicyFileError, match="damaged DQN checkpoint.*replay"):
+    with pytest.raises(WeightsError, match="damaged DQN checkpoint.*replay"):
         load_checkpoint(path)
 
 

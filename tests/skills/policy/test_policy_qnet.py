@@ -7,8 +7,8 @@ import json
 import pytest
 import torch
 
-from skills.policy.files import PolicyFileError
-from skills.policy.qnet import PushQNetwork, load_weights, save_weights, sidecar_path
+from skills.policy.qnet import PushQNetwork, load_weights, save_weights
+from skills.weights import WeightsError, sidecar_path
 
 
 @pytest.fixture
@@ -70,23 +70,48 @@ def test_weights_round_trip_with_sidecar(model, tmp_path):
 
 def test_missing_corrupt_and_mismatched_weights_give_clear_errors(model, tmp_path):
     path = tmp_path / "push_qnet.pt"
-    with pytest.raises(PolicyFileError, match="push_qnet.json: weight sidecar file not found"):
+    with pytest.raises(WeightsError, match="push_qnet.pt: weight file not found"):
         load_weights(path)
 
     save_weights(path, model, {})
     path.unlink()
-    with pytest.raises(PolicyFileError, match="push_qnet.pt: Q-network weight file not found"):
+    with pytest.raises(WeightsError, match="push_qnet.pt: weight file not found"):
         load_weights(path)
 
     path.write_bytes(b"\x80\x02 certainly not a torch file")
-    with pytest.raises(PolicyFileError, match="push_qnet.pt: not a readable Q-network weight file"):
+    with pytest.raises(WeightsError, match="push_qnet.pt: not a readable Q-network weight file"):
         load_weights(path)
 
     save_weights(path, model, {})
     path.write_bytes(path.read_bytes()[:5000])  # an interrupted copy
-    with pytest.raises(PolicyFileError, match="push_qnet.pt: not a readable Q-network weight file"):
+    with pytest.raises(WeightsError, match="push_qnet.pt: not a readable Q-network weight file"):
         load_weights(path)
 
     torch.save(PushQNetwork(base_channels=4).state_dict(), path)
-    with pytest.raises(PolicyFileError, match=r"push_qnet.pt: does not fit PushQNetwork.*size mismatch"):
+    with pytest.raises(WeightsError, match=r"push_qnet.pt: does not fit PushQNetwork.*size mismatch"):
         load_weights(path)
+
+
+def test_a_weight_file_is_told_by_kind_and_anything_else_is_not_a_weight_file(tmp_path):
+    from skills.weights import (
+        AFFORDANCE_CONVNET,
+        AFFORDANCE_CONVNET_WEIGHTS,
+        PUSH_DQN_WEIGHTS,
+        PUSH_POLICY,
+        expect_weights,
+        weight_kind,
+    )
+
+    assert weight_kind(PUSH_DQN_WEIGHTS) == PUSH_POLICY
+    assert weight_kind(AFFORDANCE_CONVNET_WEIGHTS) == AFFORDANCE_CONVNET
+    with pytest.raises(WeightsError, match="affordance_convnet.pt: an affordance ConvNet's weights, not a push "
+                                           "policy's"):
+        load_weights(AFFORDANCE_CONVNET_WEIGHTS)
+    text = tmp_path / "README.md"
+    text.write_text("# pickcell\n\nA behaviour-tree framework.\n")
+    with pytest.raises(WeightsError, match=r"README.md: not a weight file: it is not a PyTorch file"):
+        expect_weights(text, PUSH_POLICY)
+    lone = tmp_path / "lone.pt"
+    lone.write_bytes(PUSH_DQN_WEIGHTS.read_bytes())
+    with pytest.raises(WeightsError, match="lone.pt: no sidecar lone.json beside it"):
+        weight_kind(lone)
