@@ -1,10 +1,11 @@
-# pickcell — set-up and the two main jobs.  `make demo` runs the default scenario, `make test` the suite.
+# pickcell — set-up and the two main jobs.  `make demo` runs the default scenario, `make test` the checks
+# (ruff, the documentation's build, pytest).  `make docs` builds the documentation site into site/.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint bench graphviz libusb clean
+.PHONY: demo test docs lint bench graphviz libusb clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -12,7 +13,7 @@ $(BIN)/python:
 
 # Reinstall only when the dependency set changes.
 $(STAMP): $(BIN)/python pyproject.toml constraints.txt | libusb
-	$(BIN)/python -m pip install -q -c constraints.txt -e ".[dev,ur,camera,cluster]"
+	$(BIN)/python -m pip install -q -c constraints.txt -e ".[dev,ur,camera,cluster,docs]"
 	touch $(STAMP)
 
 # `dot` renders trees to PNG (pickcell tree --format png, the run report).
@@ -34,7 +35,12 @@ demo: $(STAMP) graphviz
 
 test: $(STAMP) graphviz
 	$(BIN)/ruff check .
+	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --quiet --site-dir site
 	$(BIN)/python -m pytest
+
+# The documentation site (mkdocs.yml, docs/): a warning fails the build.  Open site/index.html.
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --site-dir site
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -43,4 +49,4 @@ bench: $(STAMP)
 	for b in benchmarks/*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) reports .pytest_cache .ruff_cache
+	rm -rf $(VENV) reports site .pytest_cache .ruff_cache

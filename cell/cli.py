@@ -118,8 +118,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     reference = commands.add_parser("reference", help="print the reference for tree authors (Markdown, generated "
                                     "from the code: building blocks, behaviours' blackboard keys, services)")
-    reference.add_argument("--write-readme", action="store_true",
-                           help="rewrite README.md's section 'Reference for tree authors' instead of printing")
+    reference.add_argument("--write-docs", action="store_true",
+                           help="rewrite the reference in docs/tree-reference.md instead of printing it")
 
     check = commands.add_parser("check", help="validate scenario files (exit 0 if all are valid, 2 otherwise)")
     check.add_argument("scenarios", nargs="+", metavar="SCENARIO.yaml")

@@ -2,12 +2,13 @@
 
 :data:`SCHEMA` is the single description of a scenario file.  Validation runs from it (:class:`Node`
 reads a mapping of the file against the table: unknown keys, missing required keys, each value's type
-and range, defaults) and the key table of ``scenarios/README.md`` is generated from it::
+and range, defaults) and the key table of the documentation page ``docs/scenarios.md`` is generated
+from it::
 
     python -m cell.schema --markdown        # print the table
-    python -m cell.schema --write-readme    # replace the table in scenarios/README.md
+    python -m cell.schema --write-docs      # replace the table in docs/scenarios.md
 
-(a test checks that the README's table is the generated one).  Checks that relate several keys (the
+(a test checks that the page's table is the generated one).  Checks that relate several keys (the
 workspace within the arm's reach, objects inside each other, a sort rule naming a bin that exists)
 live in ``cell.scenario``, which reads each section through this table.
 
@@ -55,7 +56,7 @@ _ABSENT = object()
 # -- kinds of value -----------------------------------------------------------------------------------------------
 class Kind:
     """What a key's value must be.  ``read`` returns the converted value, or raises :class:`Invalid`
-    with the reason; ``allowed`` is the README's "allowed" text."""
+    with the reason; ``allowed`` is the key table's "allowed" text."""
 
     def read(self, value: Any, context: Mapping[str, Any]) -> Any:
         raise NotImplementedError
@@ -82,7 +83,7 @@ def suggest(word: Any, options: Iterable[str]) -> str:
 
 @dataclass(frozen=True)
 class Text(Kind):
-    """Text (non-blank unless ``allow_empty``); ``what`` is the README's "allowed" text."""
+    """Text (non-blank unless ``allow_empty``); ``what`` is the key table's "allowed" text."""
 
     allow_empty: bool = False
     what: str = "text"
@@ -280,10 +281,10 @@ class Key:
     Attributes:
         path: where it is (``cell.camera.width``, ``objects[].name``).
         kind: what its value must be.
-        doc: what it means (the README's "meaning"); with ``used_by``, who reads it.
+        doc: what it means (the key table's "meaning"); with ``used_by``, who reads it.
         default: its value when absent; :data:`REQUIRED` when it must be given; None when absence
             means "none" or is worked out from other keys (``default_doc`` says how).
-        default_doc, allowed_doc: the README's "default" and "allowed" text when the value alone
+        default_doc, allowed_doc: the key table's "default" and "allowed" text when the value alone
             does not say it (cross-key rules, derived defaults).
     """
 
@@ -540,9 +541,10 @@ class Node:
                 for i, (item, name, ok) in enumerate(zip(value, names, usable, strict=True))]
 
 
-# -- the README table ---------------------------------------------------------------------------------------------
-README = Path(__file__).resolve().parents[1] / "scenarios" / "README.md"
-TABLE_START = "<!-- key table: generated from cell/schema.py by `python -m cell.schema --write-readme` -->"
+# -- the documentation's key table ---------------------------------------------------------------------------------
+#: The documentation page that shows the key table (between :data:`TABLE_START` and :data:`TABLE_END`).
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "scenarios.md"
+TABLE_START = "<!-- key table: generated from cell/schema.py by `python -m cell.schema --write-docs` -->"
 TABLE_END = "<!-- end of the key table -->"
 
 
@@ -566,7 +568,7 @@ def _render_default(key: Key) -> str:
 
 
 def markdown_table() -> str:
-    """The README's key table: one row per key of :data:`SCHEMA`."""
+    """The documentation's key table: one row per key of :data:`SCHEMA`."""
     rows = ["| key | meaning | default | allowed |", "|---|---|---|---|"]
     for key in SCHEMA:
         meaning = key.doc + (f" (used by {key.used_by})" if key.used_by else "")
@@ -575,22 +577,22 @@ def markdown_table() -> str:
     return "\n".join(rows)
 
 
-def readme_with_table(text: str) -> str:
-    """``text`` (the README) with the part between the table markers replaced by :func:`markdown_table`."""
+def page_with_table(text: str) -> str:
+    """``text`` (the page) with the part between the table markers replaced by :func:`markdown_table`."""
     return replace_section(text, TABLE_START, TABLE_END, f"\n{markdown_table()}\n")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m cell.schema --markdown | --write-readme``."""
+    """``python -m cell.schema --markdown | --write-docs``."""
     args = list(sys.argv[1:] if argv is None else argv)
     if args == ["--markdown"]:
         print(markdown_table())
         return 0
-    if args == ["--write-readme"]:
-        README.write_text(readme_with_table(README.read_text(encoding="utf-8")), encoding="utf-8")
-        print(f"wrote the key table of {README}")
+    if args == ["--write-docs"]:
+        PAGE.write_text(page_with_table(PAGE.read_text(encoding="utf-8")), encoding="utf-8")
+        print(f"wrote the key table into {PAGE}")
         return 0
-    print("usage: python -m cell.schema --markdown | --write-readme", file=sys.stderr)
+    print("usage: python -m cell.schema --markdown | --write-docs", file=sys.stderr)
     return 2
 
 

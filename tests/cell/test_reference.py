@@ -1,14 +1,10 @@
-"""The tree authors' reference (``pickcell reference``) is generated from the code and is what the README shows."""
+"""The tree authors' reference (``pickcell reference``) is generated from the code (tests/docs/test_pages.py checks
+that docs/tree-reference.md shows it)."""
 
 from __future__ import annotations
 
 from cell.cli import main
-from cell.reference import README, readme_with_reference, reference
-
-
-def test_the_readme_reference_is_the_generated_one():
-    text = README.read_text(encoding="utf-8")
-    assert readme_with_reference(text) == text, "run: pickcell reference --write-readme"
+from cell.reference import reference
 
 
 def test_the_reference_lists_blocks_keys_behaviours_services_and_ends():

@@ -262,15 +262,6 @@ def test_the_demo_settles_inside_the_workspace(make_cell):
     assert {state.location for state in cell.ground_truth()} == {"workspace"}
 
 
-def test_the_readme_key_table_is_the_generated_one():
-    from cell.schema import README, readme_with_table
-
-    text = README.read_text(encoding="utf-8")
-    assert readme_with_table(text) == text, "run: python -m cell.schema --write-readme"
-    for key in ("cell.camera.sensor", "perception.weights.policy", "goal.objects", "backend.kind", "objects[].name"):
-        assert f"| `{key}` |" in text
-
-
 def test_every_key_read_is_in_the_table():
     from cell.schema import KEYS, SCHEMA, children
 
