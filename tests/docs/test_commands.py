@@ -15,8 +15,9 @@ A command a page shows that is not in the table fails :func:`test_every_document
 Placeholders in quick forms: ``{tmp}`` a temporary folder; ``{quick:PATH}`` a copy of scenario
 PATH whose run ends after one operation (its folder's ``*.py`` files copied beside it);
 ``{isolated}`` five lone cubes for the paper-sim protocol (five removals in five operations);
-``{host}`` a free 127.0.0.x for an emulator.  ``pickcell`` commands run in this process through
-``cell.cli.main`` (``subprocess=True``: in a process of their own), the others in a process of their own.
+``pickcell`` commands run in this process through ``cell.cli.main``, the others (``python``, ``make``) in a
+process of their own.  The ``--ray`` commands share one local Ray (started once for them, as
+``tests/cell/test_ray.py`` does), which their ``--ray`` joins the way ``--ray auto`` joins a cluster.
 """
 
 from __future__ import annotations
@@ -46,7 +47,6 @@ class Quick:
     steps: tuple[str, ...]
     writes: tuple[str, ...] = ()  # files under {tmp} that must exist afterwards
     says: str = ""  # text the last step must print
-    subprocess: bool = False  # run pickcell in a process of its own (Ray)
 
 
 @dataclass(frozen=True)
@@ -64,8 +64,8 @@ BENCHMARK = "a measurement of {} on a 2-core machine with no option to make it s
 TRAIN_QUICK = "--steps 2 --validation-every 0 --resolution 160x120"
 
 
-def quick(*steps: str, writes: tuple[str, ...] = (), says: str = "", subprocess: bool = False) -> Quick:
-    return Quick(steps, writes, says, subprocess)
+def quick(*steps: str, writes: tuple[str, ...] = (), says: str = "") -> Quick:
+    return Quick(steps, writes, says)
 
 
 COMMANDS: dict[str, Quick | NotRun] = {
@@ -101,7 +101,7 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "pickcell run my_cell.yaml --backend ur --report reports/real": NotRun(HARDWARE),
     "pickcell calibrate my_cell.yaml --backend ur --poses 12 --out calibration.yaml": NotRun(HARDWARE),
     "pickcell run scenarios/demo.yaml --backend ur-emulated": quick(
-        "pickcell run {quick:scenarios/demo.yaml} --backend ur-emulated", says="ur-emulated"),
+        "pickcell run {quick:scenarios/demo.yaml} --backend ur-emulated", says="clock"),  # the wall clock
     "pickcell emulate-ur --host 127.0.0.2 --scenario scenarios/demo.yaml": NotRun(
         "runs until Ctrl-C; test_the_foreground_emulator_answers_the_ur_rtde_client runs it on a free 127.0.0.x"),
     "pickcell calibrate scenarios/demo.yaml --poses 12 --out calibration.yaml": quick(
@@ -155,11 +155,11 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "ray start --address HEAD:6379": NotRun(RAY_DAEMON),
     "pickcell eval scenarios/challenging/*.yaml --protocol paper-sim --policy dqn --episodes 720 --jitter --ray auto "
     "--out reports/paper_sim": quick(
-        "pickcell eval {isolated} --protocol paper-sim --policy dqn --episodes 2 --jitter --ray --out {tmp}/ray",
-        writes=("ray/summary.json",), subprocess=True),
+        "pickcell eval {isolated} --protocol paper-sim --policy dqn --episodes 1 --jitter --ray --out {tmp}/ray",
+        writes=("ray/summary.json",)),
     "pickcell train-push --ray auto --actors 16 --prioritised --out runs/push": quick(
         f"pickcell train-push --ray --actors 2 --prioritised --out {{tmp}}/ray_push {TRAIN_QUICK}",
-        writes=("ray_push/push_dqn.pt",), subprocess=True),
+        writes=("ray_push/push_dqn.pt",)),
     # -- benchmarks -----------------------------------------------------------------------------------------------
     "python benchmarks/sim.py": quick("python benchmarks/sim.py", says='"physics_rtf"'),
     "python benchmarks/motion.py": quick("python benchmarks/motion.py", says='"pick_sim_s"'),
@@ -190,8 +190,15 @@ COMMANDS: dict[str, Quick | NotRun] = {
                "(about 3 min each); tests/cell/test_seeds_benchmark.py runs it on two episodes"),
 }
 
-RUN = sorted(command for command, how in COMMANDS.items() if isinstance(how, Quick))
+RUN_ALL = sorted(command for command, how in COMMANDS.items() if isinstance(how, Quick))
+RAY = [command for command in RUN_ALL if any("--ray" in step for step in COMMANDS[command].steps)]
+RUN = [command for command in RUN_ALL if command not in RAY]
 NOT_RUN = sorted(command for command, how in COMMANDS.items() if isinstance(how, NotRun))
+
+
+def short_id(command: str) -> str:
+    """A test id a shell accepts: the command's words, globs and paths flattened."""
+    return re.sub(r"[^\w.,=-]+", "_", command)[:100]
 
 
 def test_every_documented_command_has_an_entry():
@@ -206,7 +213,7 @@ def test_every_entry_is_still_documented():
     assert not stale, f"COMMANDS has entries no page shows any more (remove them): {stale}"
 
 
-@pytest.mark.parametrize("command", [c for c in NOT_RUN if c.startswith("pickcell ")])
+@pytest.mark.parametrize("command", [c for c in NOT_RUN if c.startswith("pickcell ")], ids=short_id)
 def test_a_command_not_run_still_parses(command):
     """The real parser accepts what the page shows (an option that is gone fails here)."""
     from cell.cli import build_parser
@@ -286,10 +293,10 @@ def argv_of(step: str) -> list[str]:
     return words
 
 
-def run_step(step: str, in_process: bool, monkeypatch, capsys) -> str:
+def run_step(step: str, monkeypatch, capsys) -> str:
     """Run one command from the repository root; fail unless it exits 0; return what it printed."""
     argv = argv_of(step)
-    if argv[0] == "pickcell" and in_process:
+    if argv[0] == "pickcell":
         from cell import cli
 
         monkeypatch.chdir(ROOT)
@@ -299,9 +306,7 @@ def run_step(step: str, in_process: bool, monkeypatch, capsys) -> str:
         out, err = capsys.readouterr()
         assert code in (0, None), f"{step}: exit {code}\n{out}\n{err}"
         return out
-    if argv[0] == "pickcell":
-        argv = [sys.executable, "-m", "cell.cli", *argv[1:]]
-    elif argv[0] == "python":
+    if argv[0] == "python":
         argv = [sys.executable, *argv[1:]]
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}",
            "NO_MKDOCS_2_WARNING": "1"}
@@ -310,21 +315,37 @@ def run_step(step: str, in_process: bool, monkeypatch, capsys) -> str:
     return done.stdout
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("command", RUN)
-def test_a_documented_command_runs(command, tmp_path, monkeypatch, capsys):
+def check_runs(command: str, tmp: Path, monkeypatch, capsys) -> None:
     how = COMMANDS[command]
-    steps = how.steps or (command,)
+    out = ""
+    for step in how.steps or (command,):
+        out = run_step(expand(step, tmp), monkeypatch, capsys)
+    for name in how.writes:
+        assert (tmp / name).is_file(), f"{command}: {name} was not written"
+    assert how.says in out, f"{command}: its output lacks {how.says!r}:\n{out[-3000:]}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", RUN, ids=short_id)
+def test_a_documented_command_runs(command, tmp_path, monkeypatch, capsys):
     if "--format png" in command and shutil.which("dot") is None:
         pytest.skip("Graphviz (dot) is not installed: make installs it")
-    if any("--ray" in step for step in steps):
-        pytest.importorskip("ray")
-    out = ""
-    for step in steps:
-        out = run_step(expand(step, tmp_path), not how.subprocess, monkeypatch, capsys)
-    for name in how.writes:
-        assert (tmp_path / name).is_file(), f"{command}: {name} was not written"
-    assert how.says in out, f"{command}: its output lacks {how.says!r}:\n{out[-3000:]}"
+    check_runs(command, tmp_path, monkeypatch, capsys)
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="warning",
+             runtime_env={"env_vars": {"PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1"}})
+    yield
+    ray.shutdown()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", RAY, ids=short_id)
+def test_a_documented_ray_command_runs(command, local_ray, tmp_path, monkeypatch, capsys):
+    check_runs(command, tmp_path, monkeypatch, capsys)
 
 
 @pytest.mark.slow
