@@ -23,6 +23,7 @@ process of their own.  The ``--ray`` commands share one local Ray (started once 
 from __future__ import annotations
 
 import glob
+import json
 import os
 import re
 import shlex
@@ -31,13 +32,14 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 import yaml
 
-from tests.docs.pages import ROOT, documented_commands
+from tests.docs.pages import DOCS, ROOT, documented_commands
 
 
 @dataclass(frozen=True)
@@ -47,6 +49,7 @@ class Quick:
     steps: tuple[str, ...]
     writes: tuple[str, ...] = ()  # files under {tmp} that must exist afterwards
     says: str = ""  # text the last step must print
+    check: Callable[[Path], None] | None = None  # more checks of what was written under {tmp}
 
 
 @dataclass(frozen=True)
@@ -64,8 +67,33 @@ BENCHMARK = "a measurement of {} on a 2-core machine with no option to make it s
 TRAIN_QUICK = "--steps 2 --validation-every 0 --resolution 160x120"
 
 
-def quick(*steps: str, writes: tuple[str, ...] = (), says: str = "") -> Quick:
-    return Quick(steps, writes, says)
+def quick(*steps: str, writes: tuple[str, ...] = (), says: str = "",
+          check: Callable[[Path], None] | None = None) -> Quick:
+    return Quick(steps, writes, says, check)
+
+
+def documented_keys(page: str, heading: str) -> set[str]:
+    """The keys in the first column of the table under ``heading`` of ``page`` (`a`, `b` -> {a, b})."""
+    text = (DOCS / page).read_text(encoding="utf-8").split(heading, 1)[1]
+    table = re.search(r"((?:^\|[^\n]*\n)+)", text, re.M).group(1)
+    return {key for row in table.splitlines()[2:] for key in re.findall(r"`(\w+)`", row.split("|")[1])}
+
+
+def report_has_the_documented_keys(tmp: Path) -> None:
+    keys = documented_keys("getting-started.md", "### `report.json`")
+    report = json.loads((tmp / "demo" / "report.json").read_text())
+    assert keys and keys <= set(report), f"docs/getting-started.md lists keys report.json lacks: {keys - set(report)}"
+
+
+def summary_has_the_documented_keys(tmp: Path) -> None:
+    keys = documented_keys("experiments.md", "## What `summary.json` holds")
+    summary = json.loads((tmp / "eval" / "summary.json").read_text())
+    assert {"protocol", "sensor", "resolution", "rows"} <= set(summary)
+    row = summary["rows"][0]
+    assert keys and keys <= set(row), f"docs/experiments.md lists keys a summary row lacks: {keys - set(row)}"
+    episode = json.loads((tmp / "eval" / "episodes.json").read_text())
+    episode = episode[0] if isinstance(episode, list) else episode["rows"][0]
+    assert {"policy", "scenario", "seed", "success", "operations", "objects_picked", "stop_reason"} <= set(episode)
 
 
 COMMANDS: dict[str, Quick | NotRun] = {
@@ -77,7 +105,8 @@ COMMANDS: dict[str, Quick | NotRun] = {
     # -- running, looking, checking -------------------------------------------------------------------------------
     "pickcell run scenarios/demo.yaml --report reports/demo": quick(
         "pickcell run {quick:scenarios/demo.yaml} --report {tmp}/demo",
-        writes=("demo/report.json", "demo/phi.png", "demo/run.gif", "demo/overlays/decision_000.png")),
+        writes=("demo/report.json", "demo/phi.png", "demo/run.gif", "demo/overlays/decision_000.png"),
+        check=report_has_the_documented_keys),
     "pickcell run scenarios/failure_gathering.yaml --policy none": quick(
         "pickcell run {quick:scenarios/failure_gathering.yaml} --policy none", says="policy none"),
     "pickcell run scenarios/demo.yaml --sensor d435": quick("pickcell run {quick:scenarios/demo.yaml} --sensor d435"),
@@ -114,7 +143,8 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "pickcell eval scenarios/challenging/*.yaml --protocol paper-sim --policy random --policy dqn --episodes 36 "
     "--jitter --workers 2 --out reports/eval_paper_sim": quick(
         "pickcell eval {isolated} --protocol paper-sim --policy random --policy dqn --episodes 2 --jitter --workers 2 "
-        "--out {tmp}/eval", writes=("eval/summary.json", "eval/episodes.json", "eval/phi.png")),
+        "--out {tmp}/eval", writes=("eval/summary.json", "eval/episodes.json", "eval/phi.png"),
+        check=summary_has_the_documented_keys),
     "pickcell eval scenarios/challenging/*.yaml --protocol paper-sim --policy random --policy dqn --episodes 36 "
     "--jitter --workers 2 --sensor d435 --out reports/eval_paper_sim_d435": quick(
         "pickcell eval {isolated} --protocol paper-sim --policy random --policy dqn --episodes 1 --jitter "
@@ -198,7 +228,7 @@ NOT_RUN = sorted(command for command, how in COMMANDS.items() if isinstance(how,
 
 def short_id(command: str) -> str:
     """A test id a shell accepts: the command's words, globs and paths flattened."""
-    return re.sub(r"[^\w.,=-]+", "_", command)[:100]
+    return re.sub(r"[^\w.,=-]+", "_", command)[:200]
 
 
 def test_every_documented_command_has_an_entry():
@@ -323,6 +353,8 @@ def check_runs(command: str, tmp: Path, monkeypatch, capsys) -> None:
     for name in how.writes:
         assert (tmp / name).is_file(), f"{command}: {name} was not written"
     assert how.says in out, f"{command}: its output lacks {how.says!r}:\n{out[-3000:]}"
+    if how.check is not None:
+        how.check(tmp)
 
 
 @pytest.mark.slow
