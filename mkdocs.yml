@@ -26,8 +26,8 @@ markdown_extensions:
   - toc:
       permalink: true
   - pymdownx.superfences
-  - pymdownx.snippets:           # --8<-- "FILE" shows a file of docs/examples/ (the tests run the same file)
-      base_path: [docs/examples]
+  - pymdownx.snippets:           # --8<-- "FILE" shows a file of docs/examples/ or cell/examples/ (the tests run it)
+      base_path: [docs/examples, cell/examples]
       check_paths: true
   - pymdownx.highlight
   - pymdownx.inlinehilite

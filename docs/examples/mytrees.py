@@ -1,35 +1,13 @@
-"""A tree of your own: sort only the blue objects and leave the others on the table.
-
-Name it in a scenario file as ``tree: mytrees:sort_only_blue`` (this file beside the scenario) and
-run with ``--allow-import``; see docs/writing-trees.md.
-"""
+"""A module of trees beside the scenario that names them: ``tree: mytrees:sort_only_blue``
+(docs/examples/blue_only.yaml), run with ``--allow-import``; see docs/writing-trees.md."""
 
 from __future__ import annotations
 
 from py_trees.behaviour import Behaviour
-from py_trees.common import Status
 
-from behaviours.base import AFFORDANCE, FRAME, CellBehaviour
 from behaviours.goal import Goal
-from behaviours.perception import class_pixels
+from cell.examples.one_class import KeepOnlyClass
 from cell.trees import judge, lift_or_push, operation_tree
-
-
-class KeepOnlyClass(CellBehaviour):
-    """Zero the affordance map outside the pixels of class ``cls``."""
-
-    reads = (FRAME, AFFORDANCE)
-    writes = (AFFORDANCE,)
-
-    def __init__(self, cls: str) -> None:
-        super().__init__(f"KeepOnly({cls})")
-        self.cls = cls
-
-    def update(self) -> Status:
-        keep = class_pixels(self.read(FRAME), self.services.layout, (self.cls,))
-        self.write(AFFORDANCE, self.read(AFFORDANCE) * keep)
-        self.feedback_message = f"{int(keep.sum())} {self.cls} pixels"
-        return Status.SUCCESS
 
 
 def sort_only_blue(goal_objects: int | None = None) -> Behaviour:

@@ -12,8 +12,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
-#: Where ``--8<-- "FILE"`` lines (pymdownx.snippets) find their files: mkdocs.yml's ``base_path``.
-SNIPPETS = DOCS / "examples"
+#: Where ``--8<-- "FILE"`` lines (pymdownx.snippets) find their files, in order: mkdocs.yml's ``base_path``.
+SNIPPETS = (DOCS / "examples", ROOT / "cell" / "examples")
 #: Every page a user reads: the site's pages, the README, the scenarios folder's pointer.
 PAGES = (*sorted(DOCS.glob("*.md")), ROOT / "README.md", ROOT / "scenarios" / "README.md")
 #: Fenced blocks in these languages hold shell commands.
@@ -42,9 +42,17 @@ def blocks(page: Path) -> list[Block]:
     """The fenced code blocks of ``page``, in order, with ``--8<-- "FILE"`` lines replaced by the file."""
     found = []
     for match in _FENCE.finditer(page.read_text(encoding="utf-8")):
-        text = _SNIPPET.sub(lambda m: (SNIPPETS / m.group(1)).read_text(encoding="utf-8"), match.group(2))
+        text = _SNIPPET.sub(lambda m: snippet(m.group(1)), match.group(2))
         found.append(Block(page, match.group(1).lower(), text))
     return found
+
+
+def snippet(name: str) -> str:
+    """The text of the file a ``--8<-- "name"`` line shows (the first of :data:`SNIPPETS` that has it)."""
+    for folder in SNIPPETS:
+        if (folder / name).is_file():
+            return (folder / name).read_text(encoding="utf-8")
+    raise FileNotFoundError(f"--8<-- {name!r}: in none of {[str(f) for f in SNIPPETS]}")
 
 
 def commands(block: Block) -> list[str]:
