@@ -39,6 +39,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from cell.registry import ALLOW_IMPORT_ENV
 from tests.docs.pages import DOCS, ROOT, documented_commands
 
 
@@ -330,9 +331,14 @@ def run_step(step: str, monkeypatch, capsys) -> str:
         from cell import cli
 
         monkeypatch.chdir(ROOT)
-        monkeypatch.delenv("PICKCELL_ALLOW_IMPORT", raising=False)  # --allow-import sets it for the workers
+        allowed = os.environ.pop(ALLOW_IMPORT_ENV, None)
         capsys.readouterr()
-        code = cli.main(argv[1:])
+        try:
+            code = cli.main(argv[1:])
+        finally:  # --allow-import sets it (for the workers): it must not outlive the command
+            os.environ.pop(ALLOW_IMPORT_ENV, None)
+            if allowed is not None:
+                os.environ[ALLOW_IMPORT_ENV] = allowed
         out, err = capsys.readouterr()
         assert code in (0, None), f"{step}: exit {code}\n{out}\n{err}"
         return out
