@@ -1,10 +1,11 @@
-# pickcell — set-up and the two main jobs.  `make demo` runs the default scenario, `make test` the suite.
+# pickcell — set-up and the two main jobs.  `make demo` runs the default scenario, `make test` the checks
+# (ruff, the documentation's build, pytest).  `make docs` builds the documentation site into site/.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint bench graphviz libusb clean
+.PHONY: demo test docs lint bench graphviz libusb clean
 
 $(BIN)/python:
 	@echo "== creating the virtual environment $(VENV) ($(PYTHON) -m venv) and upgrading pip"
@@ -16,7 +17,7 @@ $(STAMP): $(BIN)/python pyproject.toml constraints.txt | libusb
 	@echo "== installing pickcell (editable) and its dependencies, pinned by constraints.txt: torch (CPU),"
 	@echo "   pybullet, pinocchio, py_trees, OpenCV, ur-rtde, pyrealsense2, ray and the test tools"
 	@echo "   (about 2.7 GB installed): about 3-5 minutes with pip's cache warm, longer when it downloads"
-	$(BIN)/python -m pip install -c constraints.txt -e ".[dev,ur,camera,cluster]"
+	$(BIN)/python -m pip install -c constraints.txt -e ".[dev,ur,camera,cluster,docs]"
 	touch $(STAMP)
 	@echo "== installed: $(BIN)/pickcell, $(BIN)/python -m pytest"
 
@@ -40,7 +41,12 @@ demo: $(STAMP) graphviz
 test: $(STAMP) graphviz
 	$(BIN)/ruff check .
 	$(BIN)/lint-imports
+	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --quiet --site-dir site
 	$(BIN)/python -m pytest
+
+# The documentation site (mkdocs.yml, docs/): a warning fails the build.  Open site/index.html.
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --site-dir site
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -50,4 +56,4 @@ bench: $(STAMP)
 	for b in benchmarks/*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) reports .pytest_cache .ruff_cache
+	rm -rf $(VENV) reports site .pytest_cache .ruff_cache

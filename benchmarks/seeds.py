@@ -1,4 +1,4 @@
-"""How much does the DQN's result depend on its training seed?  The README's experiments, once per weight file.
+"""How much does the DQN's result depend on its training seed?  The documented experiments (docs/benchmarks.md), once per weight file.
 
 Run from the repository root::
 
@@ -7,7 +7,7 @@ Run from the repository root::
 Each weight file is a push DQN (``pickcell train-push`` writes ``best.pt``, the checkpoint that
 scored best on its procedural validation scenes; its ``.json`` sidecar must lie beside it), e.g.
 the committed ``skills/policy/weights/push_dqn.pt`` and the ``best.pt`` of runs with other
-``--seed`` s.  Each runs the DQN, alone, through the experiments of the README -- the same
+``--seed`` s.  Each runs the DQN, alone, through the experiments of docs/benchmarks.md -- the same
 episodes, seeds and jitter as ``pickcell eval`` (``cell.evaluation``), every scene one it never
 trained on:
 

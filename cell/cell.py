@@ -426,7 +426,7 @@ class Cell:
         return check_goal(self.record.reached, objects)
 
     def report(self) -> dict:
-        """The run's report (``report.json``; the keys are listed in the README).
+        """The run's report (``report.json``; docs/getting-started.md lists the keys).
 
         ``success``: the goal was reached (``goal_reached``) and the judge's ground truth agrees
         (:meth:`judge_goal`); ``stop_reason`` says why whenever ``success`` is false.  Without a judge

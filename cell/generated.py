@@ -1,7 +1,7 @@
-"""README sections generated from the code (the scenario key table, the tree reference).
+"""Documentation sections generated from the code (the scenario key table, the tree reference).
 
-A generated section sits between two marker lines of the README; :func:`replace_section` puts a
-new body there, and the tests compare the README with what the code generates now.
+A generated section sits between two marker lines of its page (``docs/``); :func:`replace_section`
+puts a new body there, and the tests compare the page with what the code generates now.
 """
 
 from __future__ import annotations
@@ -13,5 +13,5 @@ def replace_section(text: str, start: str, end: str, body: str) -> str:
     head, found_start, rest = text.partition(start)
     _, found_end, tail = rest.partition(end)
     if not found_start or not found_end:
-        raise ValueError(f"the README has no {start!r} ... {end!r} markers")
+        raise ValueError(f"the page has no {start!r} ... {end!r} markers")
     return f"{head}{start}{body}{end}{tail}"

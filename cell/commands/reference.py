@@ -1,18 +1,19 @@
 """``pickcell reference``: print the reference for tree authors (generated from the code), or rewrite
-its page."""
+its documentation page."""
 
 from __future__ import annotations
 
 import argparse
 
-from cell.reference import README, readme_with_reference, reference
+import cell.reference as pages
 
 
 def reference_command(args: argparse.Namespace) -> int:
-    """``pickcell reference [--write-readme]``: print the reference, or rewrite README.md's section."""
-    if getattr(args, "write_readme", False):
-        README.write_text(readme_with_reference(README.read_text(encoding="utf-8")), encoding="utf-8")
-        print(f"wrote the tree reference of {README}")
+    """``pickcell reference [--write-docs]``: print the reference, or rewrite it into docs/tree-reference.md."""
+    if getattr(args, "write_docs", False):
+        page = pages.PAGE
+        page.write_text(pages.page_with_reference(page.read_text(encoding="utf-8")), encoding="utf-8")
+        print(f"wrote the tree reference into {page}")
     else:
-        print(reference(), end="")
+        print(pages.reference(), end="")
     return 0

@@ -24,7 +24,7 @@ tests): ``completion_rate`` (tests whose every object ended in a bin, or was rem
 operations).  The counts per grasp mode are the run record's (the report's
 ``lift_attempts_by_mode`` and ``lifts_succeeded_by_mode``).
 
-``--out DIR`` receives ``summary.json`` (README, *Contracts*: ``protocol`` and one row per policy),
+``--out DIR`` receives ``summary.json`` (docs/experiments.md lists its keys: ``protocol`` and one row per policy),
 ``episodes.json`` (one row per episode) and ``phi.png`` (mean Φ at each evaluated map, the paper's
 "Metric Over Operations").  ``--workers N`` runs episodes in N processes; the results do not
 depend on N.

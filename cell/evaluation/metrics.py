@@ -41,7 +41,7 @@ def grasp_metrics(rows: Sequence[dict]) -> dict:
 
 
 def summarise(rows: Sequence[dict]) -> dict:
-    """One policy's metrics over its episode rows (the README's summary row, plus a few counts)."""
+    """One policy's metrics over its episode rows (a row of ``summary.json``, plus a few counts)."""
     increments = [d for row in rows for d in row["phi_increments"]]
     grasps = grasp_metrics(rows)
     return {

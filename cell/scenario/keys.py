@@ -3,7 +3,7 @@
 ::
 
     python -m cell.scenario.keys --markdown        # print the table
-    python -m cell.scenario.keys --write           # replace the table in the documentation page
+    python -m cell.scenario.keys --write-docs      # replace the table in docs/scenarios.md
 
 A test checks that the page's table is the generated one.
 """
@@ -19,8 +19,9 @@ from cell.scenario.sections import ScenarioFile
 from cell.settings import markdown_table
 
 #: The page that shows the table, and the markers around it.
-PAGE = Path(__file__).resolve().parents[2] / "scenarios" / "README.md"
-TABLE_START = "<!-- key table: generated from cell/scenario/sections.py by `python -m cell.scenario.keys --write` -->"
+PAGE = Path(__file__).resolve().parents[2] / "docs" / "scenarios.md"
+TABLE_START = ("<!-- key table: generated from cell/scenario/sections.py by `python -m cell.scenario.keys --write-docs`"
+               " -->")
 TABLE_END = "<!-- end of the key table -->"
 
 
@@ -35,16 +36,16 @@ def page_with_table(text: str) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m cell.scenario.keys --markdown | --write``."""
+    """``python -m cell.scenario.keys --markdown | --write-docs``."""
     args = list(sys.argv[1:] if argv is None else argv)
     if args == ["--markdown"]:
         print(key_table())
         return 0
-    if args == ["--write"]:
+    if args == ["--write-docs"]:
         PAGE.write_text(page_with_table(PAGE.read_text(encoding="utf-8")), encoding="utf-8")
-        print(f"wrote the key table of {PAGE}")
+        print(f"wrote the key table into {PAGE}")
         return 0
-    print("usage: python -m cell.scenario.keys --markdown | --write", file=sys.stderr)
+    print("usage: python -m cell.scenario.keys --markdown | --write-docs", file=sys.stderr)
     return 2
 
 

@@ -35,7 +35,7 @@ REQUIRED: Any = _Required()
 # -- kinds of value -----------------------------------------------------------------------------------------------
 class Kind:
     """What a key's value must be.  ``read`` returns the converted value, or raises :class:`Invalid`
-    with the reason; ``allowed`` is the README's "allowed" text."""
+    with the reason; ``allowed`` is the key table's "allowed" text."""
 
     def read(self, value: Any, context: Mapping[str, Any]) -> Any:
         raise NotImplementedError
@@ -62,7 +62,7 @@ def suggest(word: Any, options: Iterable[str]) -> str:
 
 @dataclass(frozen=True)
 class Text(Kind):
-    """Text (non-blank unless ``allow_empty``); ``what`` is the README's "allowed" text."""
+    """Text (non-blank unless ``allow_empty``); ``what`` is the key table's "allowed" text."""
 
     allow_empty: bool = False
     what: str = "text"

@@ -120,7 +120,7 @@ class PhiConfig:
             default): the paper's argmax, first in row-major order on exact ties.  0.1 makes the
             lift point resolution-proof where 0.01 does not: a face that scores 0.9999 at 640 x 480
             scores down to ~0.94 at 320 x 240 (the normals' stencil is pixels wide).  It is not
-            the default because it costs the cell suction success (README, *Decision resolution*).
+            the default because it costs the cell suction success (docs/benchmarks.md, *Decision resolution*).
         variant: "paper" (the paper's axis-aligned box, flatness alone) or "boundary" (the region in
             its own axes, and Φ_b from the frame; module docstring).
         colour_step: "boundary": a colour difference between 4-neighbours above this, in some RGB

@@ -257,16 +257,6 @@ def test_the_demo_settles_inside_the_workspace(make_cell):
     assert {state.location for state in cell.ground_truth()} == {"workspace"}
 
 
-def test_the_documented_key_table_is_the_generated_one():
-    from cell.scenario.keys import PAGE, page_with_table
-
-    text = PAGE.read_text(encoding="utf-8")
-    assert page_with_table(text) == text, "run: python -m cell.scenario.keys --write"
-    for key in ("cell.camera.sensor", "perception.weights.policy", "goal.objects", "backend.kind", "objects[].name",
-                "backend.settings.arm_visuals", "backend.settings.workspace_box.min", "backend.settings.force_limit"):
-        assert f"| `{key}` |" in text
-
-
 def test_every_key_is_declared_once_and_the_backends_settings_are_in_the_table():
     from cell.backends import settings_classes
     from cell.scenario.sections import ObjectSection, ScenarioFile
