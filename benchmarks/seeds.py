@@ -1,4 +1,5 @@
-"""How much does the DQN's result depend on its training seed?  The documented experiments (docs/benchmarks.md), once per weight file.
+"""How much does the DQN's result depend on its training seed?  The documented experiments
+(docs/benchmarks.md), once per weight file.
 
 Run from the repository root::
 

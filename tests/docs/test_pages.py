@@ -77,8 +77,9 @@ def test_the_write_commands_rewrite_the_pages(tmp_path, monkeypatch, capsys):
     import cell.scenario.keys
     from cell.cli import main
 
-    for module, page, command in ((cell.reference, "tree-reference.md", lambda: main(["reference", "--write-docs"])),
-                                  (cell.scenario.keys, "scenarios.md", lambda: cell.scenario.keys.main(["--write-docs"]))):
+    writers = ((cell.reference, "tree-reference.md", lambda: main(["reference", "--write-docs"])),
+               (cell.scenario.keys, "scenarios.md", lambda: cell.scenario.keys.main(["--write-docs"])))
+    for module, page, command in writers:
         copy = tmp_path / page
         stale = (DOCS / page).read_text(encoding="utf-8").replace("| `", "| `stale", 1).replace("- `", "- `stale", 1)
         copy.write_text(stale, encoding="utf-8")
