@@ -14,6 +14,8 @@ line printed is one JSON object:
   before the map's cost was cut (the docstring of
   :func:`skills.perception.analytic.analytic_affordance` says how) it took 33 ms at a load of ~1
   and 34-69 ms at ~3.
+* ``finger_map_ms``: median milliseconds of the finger grasp map (:mod:`skills.perception.finger_map`)
+  of a frame, over the workspace: the tick loop runs it on the executor (tens of ms on one core).
 * ``analytic_stage_ms``: median milliseconds of each stage of ``analytic_ms`` (``preprocess``,
   ``foreground``, ``smooth``, ``normals``, ``flatness`` (the window means and the noise floor),
   ``score``, ``shape``), from the ``stage_ms`` of :func:`analytic_affordance`.
@@ -56,14 +58,16 @@ from cell.models import make_affordance
 from cell.scenes.failure_cases import covering_pair, gathered_pair, isolated_boxes, tilted_box
 from cell.training.affordance_scenes import heldout_seeds
 from cell.training.affordance_top1 import top1_success
+from robots.description import COMPOSITE_HAND
 from robots.interface import RGBDFrame
-from robots.layout import CameraMount
+from robots.layout import CameraMount, CellLayout
 from robots.objects import CLASS_COLOURS, ObjectSpec
 from robots.sensor_model import PRESETS
 from skills.lift_point import GraspError, lift_point_from_pixel
 from skills.perception import depth_filter
 from skills.perception.analytic import AnalyticConfig, analytic_affordance
 from skills.perception.convnet import AffordanceConvNet
+from skills.perception.finger_map import finger_grasp_map
 from skills.perception.phi import PhiConfig, evaluate_phi, phi_separation
 from skills.perception.synthetic import Box, box_on_table, render_boxes
 
@@ -237,6 +241,10 @@ def analytic_stages(frames: list[RGBDFrame], repeats: int = 5) -> dict[str, floa
     return {name: round(statistics.median(ms), 2) for name, ms in laps.items()}
 
 
+#: The workspace the finger grasp map is timed over (the default layout's), m.
+FINGER_BOUNDS = CellLayout().workspace_bounds()
+
+
 def timings(frames: list[RGBDFrame], maps: list[np.ndarray], repeats: int = 5) -> dict[str, float]:
     """Median ms per frame of the analytic map (with and without the preprocessing, and per stage)
     and the ConvNet, per map of Φ, and of the preprocessing steps; all on one CPU thread (torch's
@@ -251,6 +259,8 @@ def timings(frames: list[RGBDFrame], maps: list[np.ndarray], repeats: int = 5) -
             "analytic_ms": _median_ms(lambda fr: analytic_affordance(_fresh(fr)), frames, repeats),
             "analytic_raw_ms": _median_ms(lambda fr: analytic_affordance(fr, raw), frames, repeats),
             "convnet_ms": _median_ms(AffordanceConvNet().eval().predict, frames, repeats),
+            "finger_map_ms": _median_ms(lambda fr: finger_grasp_map(fr, FINGER_BOUNDS, COMPOSITE_HAND), frames,
+                                        repeats),
             "analytic_stage_ms": analytic_stages(frames, repeats),
         } | preprocessing_timings(frames, repeats)
     finally:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -87,18 +85,6 @@ def test_a_neighbour_beside_the_finger_footprint_lowers_the_score():
 def test_an_empty_table_has_no_grasp():
     grasps = grasp_map([])
     assert grasps.best is None and grasps.score.size == 0
-
-
-def test_the_map_is_fast_enough_for_the_tick_loop():
-    frame = render_boxes([box_on_table(0.42 + 0.05 * i, -0.1 + 0.05 * i, (0.03, 0.06, 0.03 + 0.01 * i), yaw=0.4 * i)
-                          for i in range(5)])
-    frame.point_cloud()
-    finger_grasp_map(frame, BOUNDS, COMPOSITE_HAND)
-    started = time.perf_counter()
-    best = finger_grasp_map(frame, BOUNDS, COMPOSITE_HAND).best
-    elapsed = time.perf_counter() - started
-    assert best is not None
-    assert elapsed < 0.5, f"{elapsed * 1e3:.0f} ms (tens of ms on one core; loose bound for a shared machine)"
 
 
 def test_a_colour_edge_tells_two_touching_objects_of_the_same_height_apart():
