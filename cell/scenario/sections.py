@@ -306,7 +306,7 @@ class LimitsSection:
 class BackendSection:
     """Where the cell runs (``kind``) and that backend's own declared ``settings``."""
 
-    kind: str = setting(OneOf("backend", backend_names()), "where the cell runs: " + "; ".join(
+    kind: str = setting(OneOf("backend", options_of=backend_names), "where the cell runs: " + "; ".join(
         f"`{name}`, {plugin.summary}" for name, plugin in registered().items()), "sim", used_by="the backends")
     settings: Any = variant("kind", settings_class, settings_classes, "the backend's own settings (the keys below, "
                             "by backend)", default_doc="each setting's default", used_by="the backends")

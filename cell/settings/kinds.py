@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -156,20 +156,28 @@ class Span(Kind):
 
 @dataclass(frozen=True)
 class OneOf(Kind):
-    """One of ``options``, or of ``context[options_from]`` (names known only while reading, e.g. bins)."""
+    """One of ``options``, of ``context[options_from]`` (names known only while reading, e.g. bins),
+    or of ``options_of()`` (names a registry knows when the value is read, e.g. the backends)."""
 
     what: str
     options: tuple[str, ...] = ()
     options_from: str = ""
+    options_of: Callable[[], Iterable[str]] | None = None
+
+    def choices(self, context: Mapping[str, Any]) -> tuple[str, ...]:
+        if self.options_of is not None:
+            return tuple(self.options_of())
+        return tuple(context.get(self.options_from, ())) if self.options_from else self.options
 
     def read(self, value: Any, context: Mapping[str, Any]) -> str:
-        options = tuple(context.get(self.options_from, ())) if self.options_from else self.options
+        options = self.choices(context)
         if not isinstance(value, str) or value not in options:
             raise Invalid(f"unknown {self.what} {shown(value)}{suggest(value, options)}")
         return value
 
     def allowed(self) -> str:
-        return ", ".join(f"`{o}`" for o in self.options) if self.options else f"a {self.what}'s name"
+        options = tuple(self.options_of()) if self.options_of is not None else self.options
+        return ", ".join(f"`{o}`" for o in options) if options else f"a {self.what}'s name"
 
 
 @dataclass(frozen=True)
