@@ -101,7 +101,7 @@ def test_a_cell_asks_the_registration_not_the_name(bench_backend):
     assert report["backend"] == "bench" and report["success"]
     assert report["objects_sorted_correctly"] == "unknown", "no judge: nobody says where the object ended"
     with pytest.raises(Exception, match="the bench backend has none"):
-        Cell(scene(kind="bench").with_overrides(protocol="paper-sim"))
+        Cell.from_scenario(scene(kind="bench").with_overrides(protocol="paper-sim"))
 
 
 def test_a_grasp_mode_of_an_installed_package_gets_behaviours_and_counts(tips_mode):
