@@ -175,8 +175,9 @@ def build_parser() -> OneLineParser:
     for name, what in (("train-affordance", "the affordance ConvNet"), ("train-push", "the push Q-network")):
         train = trainers[name] = commands.add_parser(name, help=f"train {what}")
         train.add_argument("scenarios", nargs="*", metavar="SCENARIO.yaml",
-                           help="procedural scene sources to train on (train-push: procedural, clutter, packed, "
-                                "tight; shipped scenario files are refused: they are the tests)")
+                           help="procedural scene sources to train on (train-push: world, the default: toy blocks "
+                                "and everyday:train products; procedural, clutter, packed, tight, products; shipped "
+                                "scenario files are refused: they are the tests)")
         train.add_argument("--out", metavar="DIR", help="folder of the checkpoints and the trained weights")
         train.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
         train.add_argument("--steps", type=positive, help="training steps")

@@ -25,7 +25,8 @@ action and ticks the cell until the tree asks for the next push or the test is o
   after a step also ``phi_before`` and ``phi_after``; after a reset ``skipped_scenes``.
 
 At the end of an episode the observation is the patch of its last decision.
-``reset()`` draws the scene and the cell's seed from ``self.np_random`` and only observes: it runs
+``reset()`` draws the scene and the cell's seed from ``self.np_random`` (``options={"validation":
+True}``: a scene of the source's validation set, e.g. ``everyday:validation`` products) and only observes: it runs
 the tree up to its first push decision, and a scene where the tree would remove an object first
 (Φ already passes) or clears without a single push is skipped (``info["skipped_scenes"]`` counts
 them), so after a reset ``info["operations"]``, ``removed`` and ``pushes`` are 0.
@@ -112,8 +113,9 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
     # -- Gymnasium API ------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
+        validation = bool((options or {}).get("validation", False))
         for skipped in range(MAX_SKIPPED_SCENES):
-            scenario = self.scenes.sample(self.np_random)
+            scenario = self.scenes.sample(self.np_random, validation)
             sensor = None if self.sensors is None else self.sensors[int(self.np_random.integers(len(self.sensors)))]
             self._start_cell(scenario, int(self.np_random.integers(2**31 - 1)), sensor)
             if self._run_to_decision() and self.cell.record.operations == 0:

@@ -15,7 +15,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from robots.objects import ObjectSpec
+from robots.objects import MODEL, ObjectSpec, model_object
 
 #: Decimals kept when a spec is written as a scenario entry: 0.01 mm and 0.001 degree.
 POSITION_DECIMALS, ANGLE_DECIMALS = 5, 3
@@ -44,7 +44,9 @@ def renamed(specs: Sequence[ObjectSpec], prefix: str) -> list[ObjectSpec]:
 def entry(spec: ObjectSpec, decimals: int | None = None) -> dict:
     """The scenario-file entry of ``spec``: metres and degrees, ``yaw_deg`` when it only turns about z,
     else ``rpy_deg``; mass and friction only where they differ from the defaults.  ``decimals`` rounds
-    positions to that many decimals (and angles to :data:`ANGLE_DECIMALS`); None keeps every digit."""
+    positions to that many decimals (and angles to :data:`ANGLE_DECIMALS`); None keeps every digit.
+    A model is written by its ``model`` (and ``scale``), no ``size``; a given z is its lowest point's,
+    as the file has it, and its mass is written only where it differs from its model's."""
     def length(value: float) -> float:
         return float(value) if decimals is None else round(float(value), decimals)
 
@@ -52,14 +54,24 @@ def entry(spec: ObjectSpec, decimals: int | None = None) -> dict:
         degrees = math.degrees(value)
         return degrees if decimals is None else round(degrees, ANGLE_DECIMALS)
 
-    out: dict = {"name": spec.name, "shape": spec.shape, "class": spec.cls,
-                 "size": [length(s) for s in spec.size],
-                 "position": [length(v) for v in spec.position if v is not None]}
+    out: dict = {"name": spec.name, "shape": spec.shape, "class": spec.cls}
+    position = list(spec.position)
+    default_mass = ObjectSpec.mass
+    if spec.shape == MODEL:
+        out["model"] = spec.model
+        if spec.scale != 1.0:
+            out["scale"] = spec.scale
+        if position[2] is not None:
+            position[2] -= spec.rest_height
+        default_mass = model_object(spec.name, spec.model, spec.cls, (0.0, 0.0, None), scale=spec.scale).mass
+    else:
+        out["size"] = [length(s) for s in spec.size]
+    out["position"] = [length(v) for v in position if v is not None]
     if spec.rpy[0] == 0.0 and spec.rpy[1] == 0.0:
         out["yaw_deg"] = angle(_wrap(spec.rpy[2]))
     else:
         out["rpy_deg"] = [angle(spec.rpy[0]), angle(spec.rpy[1]), angle(_wrap(spec.rpy[2]))]
-    if spec.mass != ObjectSpec.mass:
+    if not math.isclose(spec.mass, default_mass, rel_tol=1e-9):
         out["mass"] = spec.mass
     if spec.friction != ObjectSpec.friction:
         out["friction"] = spec.friction

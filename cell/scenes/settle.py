@@ -1,9 +1,9 @@
 """Does a scene rest as built?  Build it in the simulator, let it settle, and watch it.
 
 The check every shipped scene passes (``tests/cell/test_shipped_scenes.py``) and every generator
-is tested with: after ``build_sim_cell``'s settle (1 s), every object is in the workspace and none
-moves more than 3 mm in 2 s more.  :attr:`SettleCheck.shifted_m` also says how far each object
-ended from where it was placed (hand-placed scenes keep it to a few millimetres).
+is tested with: after ``build_sim_cell``'s settle (1 s, and on while something still moves), every
+object is in the workspace and none moves more than 3 mm in 2 s more.  :attr:`SettleCheck.shifted_m`
+also says how far each object ended from where it was placed (hand-placed scenes keep it to a few millimetres).
 """
 
 from __future__ import annotations

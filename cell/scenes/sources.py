@@ -13,9 +13,15 @@ Procedural sources (the push DQN trains on these only; they never read a file):
   side, like ``scenarios/challenging``;
 - :class:`TightMixed` (``tight``): two tight arrangements of mixed toy blocks (cubes, bricks,
   posts, prisms, cans, discs, thin boxes: packed, touching, leaning, stacked);
-- ``procedural``: each draw from one of the three, chosen uniformly (:data:`TRAINING_SCENES`).
-  The validation scenes of a training run are its draws from the seeds :func:`validation_seeds`
-  (a seed range no training run starts from).
+- ``procedural``: each draw from one of the three, chosen uniformly (:data:`TRAINING_SCENES`);
+- :class:`~cell.scenes.products.ProductClutter` (``products``): 6-9 everyday products of the
+  object library's ``everyday:train`` identities, touching, stacked and leaning;
+- ``world``: half ``procedural``, half ``products`` (:data:`WORLD_SCENES`, what the committed
+  weights are trained on).
+
+The validation scenes of a training run are its draws from the seeds :func:`validation_seeds` (a
+seed range no training run starts from) with ``validation=True``: product scenes then hold
+``everyday:validation`` identities, never a training one.
 
 Shipped sources (for evaluation and the environment, never for training):
 :class:`ShippedScenes` (``shipped``: the files of ``scenarios/challenging/`` and
@@ -29,7 +35,7 @@ half procedural, half shipped.  The generators themselves live in :mod:`cell.sce
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Protocol
@@ -37,33 +43,32 @@ from typing import Protocol
 import numpy as np
 
 from cell.errors import UserError
-from cell.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
+from cell.scenario import Scenario, load_scenario
+from cell.scenes.drawing import PAPER_SIM_OPERATIONS, draws, procedural_scenario, scatter
 from cell.scenes.failure_cases import bridge, covered, square, touching_row
 from cell.scenes.packed import packed_mass
-from cell.scenes.placing import POSITION_DECIMALS, entry, place
+from cell.scenes.products import ProductClutter
 from cell.scenes.toy_blocks import tight_arrangement
 from robots.objects import ObjectSpec
 
-#: The paper's simulation test: 5 removals within this many operations.
-PAPER_SIM_OPERATIONS = 30
 #: Where the shipped challenging scenes (the experiment's) and the failure situations are.
 SHIPPED_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 CHALLENGING_DIR = SHIPPED_DIR / "challenging"
 SITUATIONS_DIR = SHIPPED_DIR / "situations"
 #: Names of the procedural sources (the only ones training takes).
-PROCEDURAL_SOURCES = ("procedural", "clutter", "packed", "tight")
+PROCEDURAL_SOURCES = ("procedural", "clutter", "packed", "tight", "products", "world")
 #: Names :func:`make_scene_source` knows besides file and folder paths.
 SCENE_SOURCES = (*PROCEDURAL_SOURCES, "shipped", "mixed")
 #: First seed of the validation scenes: training runs take seeds below it.
 VALIDATION_SEED0 = 2**31
 
-_SORT = {"red": "left", "yellow": "left", "blue": "right", "green": "right"}
-
 
 class SceneSource(Protocol):
-    """Draws one paper-sim scene from ``rng``."""
+    """Draws one paper-sim scene from ``rng``; ``validation``: a scene of the source's validation set
+    (a training source of library products draws its validation identities; the others' validation
+    scenes differ from their training ones by seed, :func:`validation_seeds`)."""
 
-    def sample(self, rng: np.random.Generator) -> Scenario: ...
+    def sample(self, rng: np.random.Generator, validation: bool = False) -> Scenario: ...
 
 
 def paper_sim(scenario: Scenario) -> Scenario:
@@ -132,7 +137,7 @@ class ShippedScenes:
         files = scenario_files(paths)
         return cls(tuple(paper_sim(load_scenario(path)) for path in files), jitter)
 
-    def sample(self, rng: np.random.Generator) -> Scenario:
+    def sample(self, rng: np.random.Generator, validation: bool = False) -> Scenario:
         scenario = self.scenarios[int(rng.integers(len(self.scenarios)))]
         return scenario if self.jitter is None else self.jitter.apply(scenario, rng)
 
@@ -158,47 +163,6 @@ def scenario_files(paths: Sequence[str | Path]) -> list[Path]:
 
 
 # -- procedural scenes ---------------------------------------------------------------------------------------
-def procedural_scenario(name: str, description: str, objects: Sequence[ObjectSpec]) -> Scenario:
-    """A paper-sim scene of ``objects``, validated as a scenario file would be (workspace, overlaps)."""
-    data = {"name": name, "description": description, "tree": "active_pick_and_sort",
-            "objects": [entry(obj, POSITION_DECIMALS) for obj in objects], "sort": dict(_SORT),
-            "protocol": "paper-sim", "limits": {"max_operations": PAPER_SIM_OPERATIONS}}
-    return parse_scenario(data, f"procedural {name}")
-
-
-def scatter(rng: np.random.Generator, groups: Sequence[Sequence[ObjectSpec]], area_m: float,
-            gap_m: tuple[float, float]) -> list[ObjectSpec] | None:
-    """The ``groups`` (each built around the origin) at random centres in the square of side
-    ``area_m``, m, around the workspace centre, each turned by a random yaw, their circumscribed
-    circles ``gap_m`` (least, most), m, apart; None when one did not fit in 50 draws."""
-    placed: list[tuple[np.ndarray, float]] = []  # group centre, radius
-    objects: list[ObjectSpec] = []
-    for group in groups:
-        radius = max(math.hypot(abs(o.position[0]) + o.size[0] / 2, abs(o.position[1]) + o.size[1] / 2) for o in group)
-        for _ in range(50):
-            centre = np.array([0.5, 0.0]) + rng.uniform(-area_m / 2, area_m / 2, size=2)
-            gap = rng.uniform(*gap_m)
-            if all(np.linalg.norm(centre - c) >= radius + r + gap for c, r in placed):
-                break
-        else:
-            return None
-        placed.append((centre, radius))
-        objects += place(group, centre, float(rng.uniform(-math.pi, math.pi)))
-    return objects
-
-
-def _draws(what: str, draw: Callable[[], Scenario | None]) -> Scenario:
-    """The first of 100 ``draw()`` calls that gives a valid scene."""
-    for _ in range(100):
-        try:
-            scenario = draw()
-        except ScenarioError:
-            continue
-        if scenario is not None:
-            return scenario
-    raise RuntimeError(f"could not place a procedural {what} in 100 draws; widen its area")
-
-
 #: Cluster kinds of :class:`ProceduralClutter` and how many blocks each has ("single" only completes a scene).
 _CLUSTERS = {"pair": 2, "row": 3, "square": 4, "bridge": 3, "covered": 2, "single": 1}
 
@@ -225,8 +189,8 @@ class ProceduralClutter:
     area_m: float = 0.28
     gap_m: tuple[float, float] = (0.0, 0.03)
 
-    def sample(self, rng: np.random.Generator) -> Scenario:
-        return _draws("clutter", lambda: self._draw(rng))
+    def sample(self, rng: np.random.Generator, validation: bool = False) -> Scenario:
+        return draws("clutter", lambda: self._draw(rng))
 
     def _draw(self, rng: np.random.Generator) -> Scenario | None:
         kinds, left = [], self.blocks
@@ -255,8 +219,8 @@ class PackedMasses:
     two_masses: float = 0.35
     area_m: float = 0.12
 
-    def sample(self, rng: np.random.Generator) -> Scenario:
-        return _draws("packed mass", lambda: self._draw(rng))
+    def sample(self, rng: np.random.Generator, validation: bool = False) -> Scenario:
+        return draws("packed mass", lambda: self._draw(rng))
 
     def _draw(self, rng: np.random.Generator) -> Scenario | None:
         if rng.random() < self.two_masses:
@@ -287,8 +251,8 @@ class TightMixed:
     area_m: float = 0.20
     gap_m: tuple[float, float] = (0.0, 0.02)
 
-    def sample(self, rng: np.random.Generator) -> Scenario:
-        return _draws("tight arrangement", lambda: self._draw(rng))
+    def sample(self, rng: np.random.Generator, validation: bool = False) -> Scenario:
+        return draws("tight arrangement", lambda: self._draw(rng))
 
     def _draw(self, rng: np.random.Generator) -> Scenario | None:
         groups = [list(tight_arrangement(rng, int(rng.integers(self.per_arrangement[0], self.per_arrangement[1] + 1)),
@@ -305,12 +269,15 @@ class MixedScenes:
 
     sources: tuple[SceneSource, ...]
 
-    def sample(self, rng: np.random.Generator) -> Scenario:
-        return self.sources[int(rng.integers(len(self.sources)))].sample(rng)
+    def sample(self, rng: np.random.Generator, validation: bool = False) -> Scenario:
+        return self.sources[int(rng.integers(len(self.sources)))].sample(rng, validation)
 
 
-#: What the push DQN trains on: clutters, packed masses and tight mixed arrangements, in equal parts.
+#: Toy-block scenes: clutters, packed masses and tight mixed arrangements, in equal parts.
 TRAINING_SCENES = MixedScenes((ProceduralClutter(), PackedMasses(), TightMixed()))
+#: What the push DQN and its committed weights train on: toy-block scenes and clutters of everyday
+#: products (``everyday:train``; validation: ``everyday:validation``), in equal parts.
+WORLD_SCENES = MixedScenes((TRAINING_SCENES, ProductClutter()))
 
 
 def validation_seeds(count: int) -> range:
@@ -322,7 +289,7 @@ def validation_seeds(count: int) -> range:
 def procedural_source(name: str) -> SceneSource:
     """The procedural source ``name`` (one of :data:`PROCEDURAL_SOURCES`)."""
     sources = {"procedural": TRAINING_SCENES, "clutter": ProceduralClutter(), "packed": PackedMasses(),
-               "tight": TightMixed()}
+               "tight": TightMixed(), "products": ProductClutter(), "world": WORLD_SCENES}
     return sources[name]
 
 
@@ -331,7 +298,7 @@ def make_scene_source(spec: str | Sequence[str | Path] = "mixed", jitter: SceneJ
     """The scenes named by ``spec``.
 
     Args:
-        spec: a procedural source ("procedural", "clutter", "packed", "tight"), "shipped"
+        spec: a procedural source ("procedural", "clutter", "packed", "tight", "products", "world"), "shipped"
             (``scenarios/challenging/`` and ``scenarios/situations/``), "mixed" (half procedural,
             half shipped), or scenario files and folders (a list of one name is the name).
         jitter: the move of each draw of a shipped scene (None: exactly as written).

@@ -39,6 +39,11 @@ class EpisodeTask:
     epsilon: float
     max_transitions: int
 
+    @property
+    def validation(self) -> bool:
+        """A validation episode (negative ``episode``): its scene is drawn from the validation set."""
+        return self.episode < 0
+
 
 def validation_task(index: int, env_seed: int) -> EpisodeTask:
     """Validation episode ``index`` on the scene of ``env_seed``: greedy (ε = 0: the argmax of Q
@@ -80,7 +85,7 @@ Choose = Callable[[np.ndarray, np.ndarray], int]  # (observation, allowed pushes
 def _pushes(env: PushToPickEnv, choose: Choose, task: EpisodeTask, end: dict) -> Iterator[PlayedPush]:
     """The pushes of ``task`` in ``env``, each chosen by ``choose`` when it is asked for; ``end``
     receives the removals and operations when the episode stops."""
-    observation, info = env.reset(seed=task.env_seed)
+    observation, info = env.reset(seed=task.env_seed, options={"validation": True} if task.validation else None)
     stored, done = 0, False
     while not done and stored < task.max_transitions:
         action = choose(observation, info["action_mask"])

@@ -33,7 +33,7 @@ class PushTrainingConfig:
     """
 
     steps: int = 5000
-    scenes: str | tuple[str, ...] = "procedural"
+    scenes: str | tuple[str, ...] = "world"
     seed: int = 0
     updates_per_step: int = 1
     symmetries: bool = True

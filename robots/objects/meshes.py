@@ -392,3 +392,13 @@ def rotation_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
                      [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
                      [-sp, cp * sr, cp * cr]])
+
+
+def rpy_of(rotation: np.ndarray) -> tuple[float, float, float]:
+    """The roll, pitch, yaw (rad) of a rotation matrix, the inverse of :func:`rotation_matrix`
+    (pitch in [-pi/2, pi/2]; at gimbal lock the roll is 0)."""
+    r = np.asarray(rotation, float)
+    pitch = math.asin(max(-1.0, min(1.0, -r[2, 0])))
+    if abs(r[2, 0]) < 1.0 - 1e-9:
+        return math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])
+    return 0.0, pitch, math.atan2(-r[0, 1], r[1, 1])

@@ -33,6 +33,9 @@ from robots.pybullet.world import SimWorld
 
 #: A body below this height (m) has fallen off the table.
 FALLEN_Z = -0.05
+#: Settling after a spawn: on in steps of SETTLE_STEP_S, s, while an object moves faster than
+#: STILL_SPEED, m/s (0.25 mm in a step), up to SETTLE_MAX_S, s, of simulated time in all.
+SETTLE_STEP_S, STILL_SPEED, SETTLE_MAX_S = 0.25, 0.001, 4.0
 
 
 @dataclass(frozen=True)
@@ -76,7 +79,9 @@ class SimCell:
         return self.robot.hand  # type: ignore[return-value]
 
     def add_objects(self, specs: Sequence[ObjectSpec], settle: float = 1.0) -> None:
-        """Spawn objects and let them come to rest for ``settle`` seconds of simulated time."""
+        """Spawn objects and let them come to rest: ``settle`` seconds of simulated time, then on in
+        steps of :data:`SETTLE_STEP_S` while any of them still moves faster than :data:`STILL_SPEED`
+        (a product dropped onto another slides or tips for a while), at most :data:`SETTLE_MAX_S` in all."""
         for spec in specs:
             if spec.name in self.specs:
                 raise ValueError(f"two objects are named {spec.name!r}")
@@ -84,6 +89,16 @@ class SimCell:
             self.bodies[spec.name] = spawn(spec, self.world.client)
         if settle > 0:
             self.world.advance(settle)
+            spent = settle
+            while spent < SETTLE_MAX_S and self._fastest_speed() > STILL_SPEED:
+                self.world.advance(SETTLE_STEP_S)
+                spent += SETTLE_STEP_S
+
+    def _fastest_speed(self) -> float:
+        """The largest speed of an object's centre, m/s (0 without objects)."""
+        speeds = [np.linalg.norm(pb.getBaseVelocity(body, physicsClientId=self.world.client)[0])
+                  for name, body in self.bodies.items() if name not in self.removed]
+        return float(max(speeds, default=0.0))
 
     def remove_object(self, name: str) -> None:
         """Take an object out of the world (the paper's simulation protocol removes it at Φ ≥ 0.85)."""

@@ -28,8 +28,8 @@ QUICK_ENV = functools.partial(PushToPickEnv, STAIRCASE, max_operations=3)
 
 def tiny_config() -> PushTrainingConfig:
     """A few pushes of a tiny network, without validation (six 30-operation scenes: most of the test's time)."""
-    return PushTrainingConfig(steps=9, checkpoint_every=3, base_channels=4, batch_size=4, learning_starts=4,
-                              target_sync_every=2, validation_every=0)
+    return PushTrainingConfig(steps=9, scenes="procedural", checkpoint_every=3, base_channels=4, batch_size=4,
+                              learning_starts=4, target_sync_every=2, validation_every=0)
 
 
 def two_envs(round_episodes: int = 1, pipeline: bool = False) -> CollectorSettings:

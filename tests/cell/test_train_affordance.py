@@ -19,6 +19,7 @@ from cell.training.affordance_labels import DataSettings, cached_labels, seal_ou
 from cell.training.affordance_loop import CHECKPOINT_NAME, TrainingState, TrainSettings, label_metrics, train
 from cell.training.affordance_scenes import heldout_seeds, procedural_scenario
 from robots.interface import SuctionOutcome
+from robots.objects.library import split_of
 from robots.pybullet import ObjectSpec
 from skills.perception.convnet import ConvNetConfig, load_weights
 
@@ -53,6 +54,14 @@ def test_procedural_scenes_are_valid_and_hold_every_failure_case():
     assert len(FAILURE_CASES) == 3
     counts = [procedural_scenario(seed).object_count for seed in range(30)]
     assert min(counts) >= 4 and max(counts) <= 11
+
+
+def test_half_the_scenes_are_products_of_the_training_split_and_held_out_ones_of_validation():
+    for seeds, split in ((range(24), "train"), (heldout_seeds(24), "validation")):
+        scenes = [procedural_scenario(seed) for seed in seeds]
+        products = [s for s in scenes if s.name.startswith("products-")]
+        assert 6 <= len(products) <= 18, len(products)
+        assert {split_of(o.model) for s in products for o in s.objects} == {split}
     assert set(DataSettings(seed=3).training_seeds()).isdisjoint(heldout_seeds())
 
 

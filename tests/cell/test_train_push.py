@@ -64,8 +64,8 @@ def _arrow(direction: int, world_T_camera: np.ndarray) -> np.ndarray:
 
 def tiny_config() -> PushTrainingConfig:
     """6 pushes, learning from the 4th; a validation every 2 updates and at the end, on 1 scene."""
-    return PushTrainingConfig(steps=6, checkpoint_every=3, base_channels=4, batch_size=4, learning_starts=4,
-                              target_sync_every=2, validation_every=2, validation_scenes=1)
+    return PushTrainingConfig(steps=6, scenes="procedural", checkpoint_every=3, base_channels=4, batch_size=4,
+                              learning_starts=4, target_sync_every=2, validation_every=2, validation_scenes=1)
 
 
 def quick_env() -> PushToPickEnv:

@@ -20,6 +20,7 @@ import pytest
 
 from cell.errors import UserError
 from cell.scenario import load_scenario
+from cell.scenes.products import ProductClutter
 from cell.scenes.settle import settle_check
 from cell.scenes.sources import (
     PROCEDURAL_SOURCES,
@@ -33,6 +34,8 @@ from cell.scenes.toy_blocks import TOYS, tight_arrangement
 from cell.training.affordance import settings_from_args
 from cell.training.push_config import PushTrainingConfig
 from cell.training.push_trainer import PushTrainer, check_training_scenes
+from robots.objects import OVERLAP_TOLERANCE, footprint, overlap_depth
+from robots.objects.library import split_of
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 SHIPPED = sorted(SCENARIOS.rglob("*.yaml"))
@@ -150,3 +153,29 @@ def test_tight_arrangements_rest_as_placed_and_hold_every_toy():
     singles = {t for t in TOYS if t not in ("stacked", "leaning")}
     toys = {"lean_board", "lean_support", "stack_base", "stack_top", *singles}
     assert seen == toys
+
+
+def test_product_scenes_draw_training_identities_and_their_validation_scenes_validation_ones():
+    source = make_scene_source("products")
+    for validation, split in ((False, "train"), (True, "validation")):
+        for seed in range(4):
+            scenario = source.sample(np.random.default_rng(seed), validation=validation)
+            models = [o.model for o in scenario.objects]
+            assert 6 <= len(models) <= 9 and all(o.shape == "model" for o in scenario.objects)
+            assert {split_of(m) for m in models} == {split}, (seed, models)
+            assert len({m.split(":")[1] for m in models}) >= 2  # mixed families
+    with pytest.raises(ValueError, match="not a training split"):
+        ProductClutter(split="everyday:test").sample(np.random.default_rng(0), validation=True)
+
+
+def test_product_scenes_are_clutters_of_touching_and_stacked_products():
+    touching = stacked = 0
+    for seed in range(6):
+        objects = make_scene_source("products").sample(np.random.default_rng(seed)).objects
+        resting = [o for o in objects if o.position[2] is None]
+        stacked += len(objects) - len(resting)
+        outlines = [footprint(o) for o in resting]
+        depths = [overlap_depth(a, b) for i, a in enumerate(outlines) for b in outlines[i + 1:]]
+        assert max(depths) <= OVERLAP_TOLERANCE  # none starts inside another
+        touching += sum(d > -0.002 for d in depths)  # outlines within 2 mm
+    assert touching >= 12 and stacked >= 2, (touching, stacked)
