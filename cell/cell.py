@@ -49,6 +49,7 @@ from cell.judge import (
     IN_A_BIN,
     IN_ANOTHER_BIN,
     IN_ITS_BIN,
+    LOST_VERDICTS,
     UNKNOWN,
     VERDICT_OF_LOCATION,
     SimJudge,
@@ -127,7 +128,8 @@ class Cell:
             push_policy, self.policy_name = policy, policy.name
         else:
             self.policy_name = scenario.policy
-            push_policy = make_policy(self.policy_name, scenario.perception.weights.policy)
+            push_policy = make_policy(self.policy_name, scenario.perception.weights.policy,
+                                      workspace=scenario.layout().workspace_bounds())
         self.affordance_name = scenario.perception.affordance
         if self.protocol == "paper-sim" and parts is None and not backend(scenario.backend.kind).judged:
             raise UserError(f"{scenario.source}: the paper-sim protocol removes objects by the simulator's "
@@ -162,6 +164,8 @@ class Cell:
                                   else None),
                 executor=executor,
             )
+            if self.judge is not None:  # it follows the run to name what moved an object out of the workspace
+                self.services.events.subscribe(self.judge.observe)
             self.max_sim_seconds = limits.max_sim_seconds
             self.blackboard = cell_blackboard(self.namespace, name=f"cell{self.namespace}")
             self.goal: Goal = given or getattr(self.root, "goal", None) or Goal(objects=protocol_goal)
@@ -473,7 +477,7 @@ class Cell:
             "objects_picked": picked,
             "objects_removed": removed,
             "objects_sorted_correctly": verdicts.count(IN_ITS_BIN) if known else UNKNOWN,
-            "objects_lost": sum(v in ("dropped", "out of the workspace") for v in verdicts) if known else UNKNOWN,
+            "objects_lost": sum(v in LOST_VERDICTS for v in verdicts) if known else UNKNOWN,
             "objects": objects,
             "phi_history": list(record.phi_history),
             "clock": "simulated" if simulated else "robot (wall time)",

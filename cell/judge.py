@@ -23,8 +23,8 @@ import numpy as np
 
 from behaviours.goal import Goal
 
-__all__ = ["DONE_VERDICTS", "IN_ANOTHER_BIN", "IN_A_BIN", "IN_ITS_BIN", "UNKNOWN", "VERDICT_OF_LOCATION", "Oracle",
-           "SimJudge", "check_goal"]
+__all__ = ["DONE_VERDICTS", "IN_ANOTHER_BIN", "IN_A_BIN", "IN_ITS_BIN", "LOST_VERDICTS", "UNKNOWN",
+           "VERDICT_OF_LOCATION", "Oracle", "SimJudge", "check_goal", "lost_objects"]
 
 #: Where an object ended, as ``report.json``'s ``verdict`` says it: phrases that cannot be read as
 #: a bin's name (bins are called "left", "right", ... in scenarios).
@@ -32,12 +32,23 @@ IN_ITS_BIN, IN_ANOTHER_BIN = "in its bin", "in another bin"
 IN_A_BIN = (IN_ITS_BIN, IN_ANOTHER_BIN)
 VERDICT_OF_LOCATION = {"workspace": "on the table", "table": "out of the workspace", "fallen": "dropped",
                        "held": "in the hand", "removed": "removed"}
+#: Verdicts of an object lost from the workspace (``report.json``'s ``objects_lost`` counts them).
+LOST_VERDICTS = ("dropped", "out of the workspace")
 #: Verdicts of an object that counts as done.
 DONE_VERDICTS = (*IN_A_BIN, "removed")
 #: What a report says where only an oracle could know (a real cell).
 UNKNOWN = "unknown"
 #: Largest distance from a judged point to the object the paper-sim protocol removes, m.
 REMOVE_RADIUS = 0.04
+#: Events that begin an operation (``behaviours.services.RunRecord`` counts them): the judge looks
+#: where the objects are at each, to name the operation that moved one out of the workspace.
+OPERATION_EVENTS = ("push", "lift_attempt", "removed")
+#: Events that end a run: the judge's last look before the report.
+END_EVENTS = ("goal_reached", "stopped")
+#: Locations of an object lost from the workspace (on the table beyond it, or off the table).
+LOST_LOCATIONS = ("table", "fallen")
+#: Fields of an operation's event copied to the verdict of an object it moved out (where it was).
+OPERATION_FIELDS = ("mode", "direction", "start", "distance", "position", "object_class")
 
 
 class Oracle(Protocol):
@@ -60,6 +71,29 @@ class SimJudge:
     def __init__(self, oracle: Oracle, source: str = "the simulator's ground truth") -> None:
         self.oracle = oracle
         self.source = source
+        self._operations = 0
+        self._operation: dict | None = None  # the operation under way: what an object lost now is blamed on
+        self._lost_by: dict[str, dict] = {}  # object name -> the operation during which it left the workspace
+        self._lost_now: set[str] = set()  # the objects out of the workspace at the last look
+
+    def observe(self, event: dict) -> None:
+        """Follow the run (a subscriber of the cell's event bus): at the start of every operation and
+        at the run's end, see which objects left the workspace since the last look, and blame the
+        operation in between -- the push that shoved one out, the lift that dropped or knocked one
+        off (:meth:`object_accounting` names it in the verdict)."""
+        kind = event["event"]
+        if kind in OPERATION_EVENTS or kind in END_EVENTS:
+            self._look()
+        if kind in OPERATION_EVENTS:
+            self._operations += 1
+            self._operation = {"operation": self._operations, "event": kind, "t": event["t"],
+                               **{k: event[k] for k in OPERATION_FIELDS if k in event}}
+
+    def _look(self) -> None:
+        lost = {s.name for s in self.oracle.ground_truth() if s.location in LOST_LOCATIONS}
+        for name in sorted(lost - self._lost_now):
+            self._lost_by[name] = self._operation or {"operation": 0, "event": "settle"}
+        self._lost_now = lost
 
     def remove_object_at(self, point: np.ndarray) -> str | None:
         """Remove the object nearest ``point`` (within 4 cm); the paper-sim protocol's oracle."""
@@ -75,7 +109,14 @@ class SimJudge:
         return best
 
     def object_accounting(self, bin_for: Callable[[str], str | None]) -> dict[str, dict]:
-        """Where every object ended and whether it is where the sort rule (``bin_for(class)``) wants it."""
+        """Where every object ended and whether it is where the sort rule (``bin_for(class)``) wants it.
+
+        An object out of the workspace or dropped also says which operation moved it out
+        (``moved_out_by``: its number in the run, its event -- ``push``, ``lift_attempt`` or
+        ``removed`` -- and that event's ``t`` and where it was; ``{"operation": 0, "event": "settle"}``
+        for one that left before the first operation), as far as :meth:`observe` followed the run.
+        """
+        self._look()
         rows = {}
         for state in self.oracle.ground_truth():
             wanted = bin_for(state.cls)
@@ -85,6 +126,8 @@ class SimJudge:
                 verdict = VERDICT_OF_LOCATION[state.location]
             rows[state.name] = {"class": state.cls, "location": state.location, "wanted_bin": wanted,
                                 "verdict": verdict, "position": state.pose[:3, 3].round(4).tolist()}
+            if state.location in LOST_LOCATIONS and state.name in self._lost_by:
+                rows[state.name]["moved_out_by"] = self._lost_by[state.name]
         return rows
 
 
@@ -103,3 +146,11 @@ def check_goal(reached: dict | None, objects: dict[str, dict]) -> tuple[bool, st
         return True, ""
     where = ", ".join(f"{n} {verdict}" for verdict, n in sorted(missing.items()))
     return False, f"the tree reported its goal ({reached['goal']}) reached, but of those objects {where}"
+
+
+def lost_objects(objects: dict[str, dict]) -> list[dict]:
+    """The judged ``objects`` lost from the workspace (:data:`LOST_VERDICTS`), each as ``{"object",
+    "verdict", "moved_out_by"}`` (the operation that moved it out, None where the judge did not
+    follow the run): what an evaluation's per-episode rows list."""
+    return [{"object": name, "verdict": row["verdict"], "moved_out_by": row.get("moved_out_by")}
+            for name, row in objects.items() if row["verdict"] in LOST_VERDICTS]

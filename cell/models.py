@@ -69,9 +69,12 @@ def make_affordance(name: str, weights: Path | None = None) -> AffordanceModel:
     raise UserError(f"unknown affordance model {name!r} (one of {', '.join(AFFORDANCE_MODELS)})")
 
 
-def make_policy(name: str, weights: Path | None = None) -> PushPolicy | None:
+def make_policy(name: str, weights: Path | None = None,
+                workspace: tuple[np.ndarray, np.ndarray] | None = None) -> PushPolicy | None:
     """The push policy called ``name``: "dqn", "random" or "none" (static affordance: None);
-    ``weights`` is the DQN's weight file (default :data:`DQN_WEIGHTS`, sidecar beside it).
+    ``weights`` is the DQN's weight file (default :data:`DQN_WEIGHTS`, sidecar beside it);
+    ``workspace`` the cell's ((x_min, y_min), (x_max, y_max), m): the DQN makes no push that would
+    carry an object past its edge.
 
     Raises:
         UserError: an unknown name, or weights that are missing or unreadable (the message says why).
@@ -81,5 +84,5 @@ def make_policy(name: str, weights: Path | None = None) -> PushPolicy | None:
     if name == "random":
         return RandomPushPolicy()
     if name == "dqn":
-        return DQNPushPolicy(_dqn(str(weights or DQN_WEIGHTS)))
+        return DQNPushPolicy(_dqn(str(weights or DQN_WEIGHTS)), workspace=workspace)
     raise UserError(f"unknown push policy {name!r} (one of {', '.join(POLICIES)})")

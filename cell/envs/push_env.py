@@ -11,10 +11,12 @@ action and ticks the cell until the tree asks for the next push or the test is o
   at most 2 m above the table).
 - Action: ``Discrete(8192)``, the flat push index (:mod:`skills.policy.actions`).  Every index is
   legal; a push starting outside the image is clipped or refused by the cell (still one operation).
-  ``info["action_mask"]`` marks the pushes worth making: they start inside the image and can touch
+  ``info["action_mask"]`` marks the pushes worth making: they start inside the image, can touch
   something (:func:`~skills.policy.actions.pushes_worth_making`: some cell near the push path stands
-  above the table), so a push over empty table under its whole path is ruled out; when no push can
-  touch anything it marks those starting inside the image.
+  above the table) and carry nothing past the workspace's edge, so a push over empty table under
+  its whole path, or one that would shove an object out, is ruled out; when no push is left it
+  marks those starting inside the image that carry nothing out (the cell's DQN chooses among the
+  same).
 - Reward (paper, "Reward design"): +1 if the Φ after the push exceeds the Φ before it by more than
   δ = 0.01, else -1.  When the push spends the last operation the test ends before the cell looks
   again: there is no Φ after it, ``info["phi_after"]`` is None and the reward is -1.
@@ -163,9 +165,11 @@ class PushToPickEnv(gym.Env[np.ndarray, np.int64]):
         return self.policy.request.observation.copy()
 
     def _action_mask(self) -> np.ndarray:
-        """The pushes that start inside the image and can touch something (module docstring)."""
+        """The pushes that start inside the image, can touch something and carry nothing out of the
+        workspace (module docstring)."""
         request = self.policy.request
-        return pushes_worth_making(request.patch, request.frame.world_T_camera)
+        return pushes_worth_making(request.patch, request.frame.world_T_camera,
+                                   self.cell.services.layout.workspace_bounds())
 
     def _info(self, **extra: Any) -> dict[str, Any]:
         record = self.cell.record

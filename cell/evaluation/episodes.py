@@ -14,6 +14,7 @@ import numpy as np
 
 from cell.cell import Cell
 from cell.distributed import map_on_ray
+from cell.judge import UNKNOWN, lost_objects
 from cell.scenario import load_scenario
 from cell.scenes.sources import DEFAULT_JITTER, paper_sim
 
@@ -47,7 +48,8 @@ def plan_episodes(paths: Sequence[Path], policies: Sequence[str], episodes: int,
 
 
 def run_episode(episode: Episode) -> dict:
-    """Run one test through the cell; its per-episode row (no event log)."""
+    """Run one test through the cell; its per-episode row (no event log; ``lost``: the objects lost
+    from the workspace and the operation that moved each out, :func:`cell.judge.lost_objects`)."""
     scenario = load_scenario(episode.path)
     if episode.protocol == "paper-sim":
         scenario = paper_sim(scenario)
@@ -68,6 +70,7 @@ def run_episode(episode: Episode) -> dict:
                                         "objects_total", "objects_picked", "objects_removed",
                                         "objects_lost", "phi_history", "sim_seconds", "wall_seconds")},
         "phi_increments": phi_increments(report["events"]),
+        "lost": lost_objects(report["objects"]) if report["objects_lost"] != UNKNOWN else UNKNOWN,
     }
 
 

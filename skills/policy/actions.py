@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from skills.push import LANDING_OFFSET, LANDING_RADIUS, sweep_height
+from skills.push import EDGE_MARGIN, END_MARGIN, LANDING_OFFSET, LANDING_RADIUS, MIN_PUSH, sweep_height
 
 from .patch import HEIGHT_UNIT_M, PATCH_CELLS, PATCH_SIDE_M, Patch
 
@@ -43,6 +43,7 @@ __all__ = [
     "push_touch_mask",
     "pushes_worth_making",
     "push_distance_m",
+    "push_keeps_inside_mask",
     "push_vector_image",
     "push_vector_world",
     "sample_action",
@@ -132,42 +133,121 @@ def push_touch_mask(patch: Patch, world_T_camera: np.ndarray, min_height_m: floa
     Cells outside the patch count as empty table (the patch is all the observation shows).
     ``world_T_camera``: the pose of the camera the patch's frame came from.
     """
-    cells = patch.cells
+    heights = _patch_heights(patch, reach_cells)
+    return np.concatenate([np.isfinite(_first_contact(patch, heights, world_T_camera, direction, patch.cells // 2,
+                                                      min_height_m)[0]).ravel()
+                           for direction in range(NUM_DIRECTIONS)])
+
+
+def _patch_heights(patch: Patch, reach_cells: int) -> tuple[np.ndarray, np.ndarray]:
+    """(the tallest height within ``reach_cells`` of each cell, the tallest within LANDING_RADIUS of
+    each), m above the table, float32 (cells, cells)."""
     height = np.maximum(patch.observation[3] * HEIGHT_UNIT_M, 0.0).astype(np.float32)
     side = 2 * reach_cells + 1
-    reached = cv2.dilate(height, np.ones((side, side), np.uint8))  # tallest within the fingers' reach
+    reached = cv2.dilate(height, np.ones((side, side), np.uint8))
     radius = max(1, int(round(LANDING_RADIUS / patch.cell_m)))
     disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1,) * 2)
-    under_landing = cv2.dilate(height, disk)  # tallest within LANDING_RADIUS of each cell
-    behind = LANDING_OFFSET / patch.cell_m
-    steps = cells // 2
+    return reached, cv2.dilate(height, disk)
+
+
+def _first_contact(patch: Patch, heights: tuple[np.ndarray, np.ndarray], world_T_camera: np.ndarray, direction: int,
+                   steps: int | np.ndarray, min_height_m: float, ahead: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Where the sweep of ``direction`` from each start cell first meets something, and where that
+    something ends ahead of it: (contact, end), float (cells, cells), in cells along the push from
+    its start (inf: no contact within ``steps`` cells -- an int, or one per start cell).  ``heights``:
+    :func:`_patch_heights` of the patch.  The contact is the first cell of the path (the fingers'
+    band) that stands
+    higher than the sweep (:func:`~skills.push.sweep_height` over the landing) and ``min_height_m``;
+    the end, the first cell after it, at most ``ahead`` cells past ``steps``, where the band holds
+    nothing above ``min_height_m`` (only looked for with ``ahead`` > 0; inf otherwise)."""
+    cells = patch.cells
+    reached, under_landing = heights
+    d_row, d_col = push_vector_image(direction, world_T_camera)
     rows, cols = np.mgrid[0:cells, 0:cells]
+    behind = LANDING_OFFSET / patch.cell_m
+    land_r, land_c = np.rint(rows - behind * d_row).astype(int), np.rint(cols - behind * d_col).astype(int)
+    inside = (land_r >= 0) & (land_r < cells) & (land_c >= 0) & (land_c < cells)
+    landing = np.zeros((cells, cells), np.float32)
+    landing[inside] = under_landing[land_r[inside], land_c[inside]]
+    level = np.maximum(min_height_m, sweep_height(landing))
+    steps = np.broadcast_to(np.asarray(steps, float), (cells, cells))
+    contact = np.full((cells, cells), np.inf)
+    end = np.full((cells, cells), np.inf)
+    last = int(np.ceil(steps.max())) + (ahead if ahead > 0 else 0)
+    for t in range(last + 1):
+        r, c = np.rint(rows + t * d_row).astype(int), np.rint(cols + t * d_col).astype(int)
+        inside = (r >= 0) & (r < cells) & (c >= 0) & (c < cells)
+        here = np.zeros((cells, cells), np.float32)
+        here[inside] = reached[r[inside], c[inside]]
+        contact[np.isinf(contact) & (here > level) & (t <= steps)] = t
+        if ahead > 0:
+            end[np.isfinite(contact) & np.isinf(end) & (here <= min_height_m)] = t
+    if ahead > 0:
+        end[np.isfinite(contact) & np.isinf(end)] = last + 1
+    return contact, end
+
+
+#: How far (m) a struck object goes on past where the fingers stop: the sweep runs at the arm's
+#: Cartesian speed, and a 5 cm cube struck by it slides on by about 5 cm.
+SLIDE_M = 0.05
+
+
+def push_keeps_inside_mask(patch: Patch, world_T_camera: np.ndarray, workspace: tuple[np.ndarray, np.ndarray],
+                           min_height_m: float = OCCUPIED_HEIGHT_M, reach_cells: int = FINGER_REACH_CELLS
+                           ) -> np.ndarray:
+    """bool (8 * cells**2,): False for the pushes that would carry something past the workspace's edge.
+
+    Each push is planned as :func:`skills.push.plan_push` plans it: its start (the cell's point on
+    the table, ``patch.table_xy``) clipped into the workspace less ``EDGE_MARGIN``, its end clipped
+    to the workspace less ``END_MARGIN`` (a push left shorter than ``MIN_PUSH`` is refused: not worth
+    making either).  What the sweep first meets (:func:`push_touch_mask`'s contact) is carried to the
+    sweep's end, and whatever stands touching it ahead along the push with it (the patch's occupied
+    cells, contiguous from the contact on), so their front ends up at the sweep's end plus their
+    depth from the contact; it then slides on by ``SLIDE_M``.  A push keeps everything inside when
+    that point lies inside ``workspace`` ((x_min, y_min), (x_max, y_max), m) or it touches nothing.
+    Cells beyond the patch count as empty table (the patch is all the observation shows), so the
+    carried depth is at most what the patch holds.
+    """
+    if patch.table_xy is None:
+        raise ValueError("the patch has no table positions (table_xy): cut it with extract_patch")
+    lo, hi = (np.asarray(b, float) for b in workspace)
+    start_lo, start_hi = lo + EDGE_MARGIN, hi - EDGE_MARGIN
+    end_lo, end_hi = lo + END_MARGIN, hi - END_MARGIN
+    start = np.clip(patch.table_xy, start_lo, start_hi)
+    heights = _patch_heights(patch, reach_cells)
     masks = []
     for direction in range(NUM_DIRECTIONS):
-        d_row, d_col = push_vector_image(direction, world_T_camera)
-        land_r, land_c = np.rint(rows - behind * d_row).astype(int), np.rint(cols - behind * d_col).astype(int)
-        inside = (land_r >= 0) & (land_r < cells) & (land_c >= 0) & (land_c < cells)
-        landing = np.zeros((cells, cells), np.float32)
-        landing[inside] = under_landing[land_r[inside], land_c[inside]]
-        tallest_on_path = np.zeros((cells, cells), np.float32)
-        for t in range(steps + 1):
-            r, c = np.rint(rows + t * d_row).astype(int), np.rint(cols + t * d_col).astype(int)
-            inside = (r >= 0) & (r < cells) & (c >= 0) & (c < cells)
-            tallest_on_path[inside] = np.maximum(tallest_on_path[inside], reached[r[inside], c[inside]])
-        masks.append((tallest_on_path > np.maximum(min_height_m, sweep_height(landing))).ravel())
+        v = np.array(push_vector_world(direction))
+        end = np.clip(start + patch.side_m / 2 * v, end_lo, end_hi)
+        length = (end - start) @ v
+        contact, ahead_end = _first_contact(patch, heights, world_T_camera, direction,
+                                            np.maximum(length, 0.0) / patch.cell_m, min_height_m, ahead=patch.cells)
+        touches = np.isfinite(contact)
+        depth = np.subtract(ahead_end, contact, out=np.zeros_like(contact), where=touches) * patch.cell_m
+        front = start + (length + depth + SLIDE_M)[..., None] * v
+        inside = np.all((front >= lo) & (front <= hi), axis=-1)
+        masks.append(((length >= MIN_PUSH) & (inside | ~touches)).ravel())
     return np.concatenate(masks)
 
 
-def pushes_worth_making(patch: Patch, world_T_camera: np.ndarray) -> np.ndarray:
+def pushes_worth_making(patch: Patch, world_T_camera: np.ndarray,
+                        workspace: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """bool (8 * cells**2,): the pushes a learned policy chooses among, in training and in the cell.
 
-    Those that start inside the image (:func:`action_mask`) and can touch something
-    (:func:`push_touch_mask`); when none can touch anything, all those starting inside the image.
-    The Q-network is trained only on these, so its values elsewhere mean nothing.
+    Those that start inside the image (:func:`action_mask`), can touch something
+    (:func:`push_touch_mask`) and, given the ``workspace`` ((x_min, y_min), (x_max, y_max), m), carry
+    nothing past its edge (:func:`push_keeps_inside_mask`).  When none is left, the pushes starting
+    inside the image that carry nothing out (touching nothing: a push that only wastes an operation
+    rather than one that loses an object).  The Q-network is trained only on these, so its values
+    elsewhere mean nothing.
     """
     inside = action_mask(patch)
     touching = inside & push_touch_mask(patch, world_T_camera)
-    return touching if touching.any() else inside
+    if workspace is None:
+        return touching if touching.any() else inside
+    keeps = push_keeps_inside_mask(patch, world_T_camera, workspace)
+    safe = touching & keeps
+    return safe if safe.any() else inside & keeps if (inside & keeps).any() else inside
 
 
 def push_angle_rad(direction: int) -> float:

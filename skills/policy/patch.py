@@ -24,12 +24,12 @@ objects nor a new object.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
 
-from robots.camera_geometry import ray_plane_depth, world_height_of_depth
+from robots.camera_geometry import deproject_to_world, ray_plane_depth, world_height_of_depth
 from robots.interface import RGBDFrame
 from robots.layout import CameraMount
 from skills.push import LANDING_OFFSET, LANDING_RADIUS
@@ -79,6 +79,9 @@ class Patch:
         center_rc: image pixel (row, col) the crop is centred on (p_M).
         image_shape: (height, width) of the frame, pixels.
         side_m: side of the crop on the table, metres (``PATCH_SIDE_M`` unless asked otherwise).
+        table_xy: float (cells, cells, 2): world (x, y), m, where the ray through each cell's centre
+            pixel meets the table (:meth:`cell_center_rc`; cells outside the image too), or None (a
+            patch made by hand): where each push of the cell starts on the table.
     """
 
     observation: np.ndarray
@@ -87,6 +90,7 @@ class Patch:
     center_rc: tuple[int, int]
     image_shape: tuple[int, int]
     side_m: float = PATCH_SIDE_M
+    table_xy: np.ndarray | None = None
 
     @property
     def cells(self) -> int:
@@ -162,7 +166,7 @@ def extract_patch(
     # cv2 resizes at most 4 channels at a non-whole ratio: colour and height + affordance apart
     small = np.concatenate([cv2.resize(crop[..., part], (out_px, out_px), interpolation=cv2.INTER_AREA).reshape(
         out_px, out_px, -1) for part in (slice(0, 3), slice(3, NUM_CHANNELS))], axis=-1)
-    return Patch(
+    patch = Patch(
         observation=np.ascontiguousarray(small.transpose(2, 0, 1), dtype=np.float32),
         origin_rc=(r0, c0),
         scale=patch_px / out_px,
@@ -170,6 +174,16 @@ def extract_patch(
         image_shape=(h, w),
         side_m=float(side_m),
     )
+    return replace(patch, table_xy=_cells_on_table(frame, patch))
+
+
+def _cells_on_table(frame: RGBDFrame, patch: Patch) -> np.ndarray:
+    """float (cells, cells, 2): world (x, y), m, of each cell's centre pixel's ray on the table plane."""
+    grid = np.arange(patch.cells)
+    rows, cols = patch.cell_center_rc(grid[:, None].repeat(patch.cells, 1), grid[None, :].repeat(patch.cells, 0))
+    depth = ray_plane_depth(frame.intrinsics, frame.world_T_camera, rows, cols, TABLE_Z_M)
+    points = deproject_to_world(frame.intrinsics, frame.world_T_camera, rows, cols, depth)
+    return np.ascontiguousarray(points[..., :2])
 
 
 def patch_side_px(frame: RGBDFrame, center_rc: tuple[int, int], side_m: float = PATCH_SIDE_M) -> int:

@@ -81,6 +81,9 @@ class DQNPushPolicy:
     of the last ``TRIED_MEMORY`` pushes is ruled out and the next best is taken (unless nothing
     else is left).
 
+    Given the cell's ``workspace`` ((x_min, y_min), (x_max, y_max), m), the pushes that would carry
+    an object past its edge are not worth making (:func:`~.actions.push_keeps_inside_mask`).
+
     Inference runs under ``torch.inference_mode`` in the caller's thread settings; call
     ``torch.set_num_threads(1)`` in the process for a single-core cell (~4 ms per choice).
     """
@@ -91,11 +94,13 @@ class DQNPushPolicy:
     #: How many recent pushes are remembered (one per direction).
     TRIED_MEMORY = NUM_DIRECTIONS
 
-    def __init__(self, model: PushQNetwork, epsilon: float = 0.0) -> None:
+    def __init__(self, model: PushQNetwork, epsilon: float = 0.0,
+                 workspace: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         if not 0.0 <= epsilon <= 1.0:
             raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
         self.model = model.eval()
         self.epsilon = epsilon
+        self.workspace = workspace
         self._tried: deque[tuple[np.ndarray, int]] = deque(maxlen=self.TRIED_MEMORY)  # (world x, y, z; direction)
 
     def choose(
@@ -106,7 +111,7 @@ class DQNPushPolicy:
         rng: np.random.Generator,
     ) -> PushAction:
         patch = extract_patch(frame, affordance, p_max_rc)
-        allowed = pushes_worth_making(patch, frame.world_T_camera)
+        allowed = pushes_worth_making(patch, frame.world_T_camera, self.workspace)
         fresh = allowed & ~self._recently_tried(frame, patch)
         if fresh.any():
             allowed = fresh
