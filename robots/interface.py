@@ -181,7 +181,13 @@ class Arm(Protocol):
 
 
 class SuctionOutcome(enum.Enum):
-    """Why a suction attempt held or not (the paper's failure cases made observable)."""
+    """Why a suction attempt held or not (the paper's failure cases made observable).
+
+    ``EDGE``, ``CURVED`` and ``TOO_SMALL`` say why the rim found no seal on one surface: part of it
+    hangs over the surface's edge (or over a step or ridge in it), the surface bends away under the
+    rim more than the cup's bellows follow, or the face is narrower than the cup; ``LEAK`` is a seal
+    that failed otherwise (a real cup's vacuum that does not build up, a pulled-off seal).
+    """
 
     SEALED = "sealed"
     NO_CONTACT = "no contact"
@@ -190,6 +196,9 @@ class SuctionOutcome(enum.Enum):
     LEAK = "leak"
     TOO_HEAVY = "too heavy"
     RELEASED = "released"
+    EDGE = "rim over an edge"
+    CURVED = "curvature beyond the bellows"
+    TOO_SMALL = "surface too small"
 
 
 @dataclass(frozen=True)
