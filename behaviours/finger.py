@@ -22,6 +22,11 @@ from behaviours.base import FAILED_LIFTS, FINGER_GRASP, LAST_FAILED_LIFT, PUSHES
 #: like one object to the depth image and score high: a failed lift there makes the tree push
 #: before it pinches there again (:class:`FingerGraspGood`).
 FINGER_GRASP_THRESHOLD = 0.7
+#: Least finger-grasp score the cell pinches at when nothing else can lift and no push can help
+#: (no push policy, or the pushes in a row exhausted, and the cup has no lift point): a grasp the
+#: map scores low -- a tray 9 cm across leaves the 11 cm opening little room -- is still worth a
+#: try before the run stops.
+FINGER_GRASP_FLOOR = 0.3
 
 
 class FingerGraspGood(CellBehaviour):

@@ -24,7 +24,10 @@ from behaviours.base import (
     StepBehaviour,
 )
 from skills.classify import class_mask
+from skills.grasp import hand_clearance
+from skills.perception.depth_filter import prepared
 from skills.perception.phi import evaluate_phi
+from skills.perception.reach import reach_map
 from skills.steps import Step
 from skills.workspace import occupied_area, workspace_mask
 
@@ -108,11 +111,13 @@ FAILED_SPOT_MARGIN = 0.01
 
 class ScoreAffordance(JobBehaviour):
     """The suction affordance map of the latest frame (configured model), zero outside the workspace
-    (objects already in the bins are in view but not to be picked) and around the places where a
-    suction lift failed since the last push (``FAILED_SUCTION_SPOTS``: within the cup's radius plus
-    :data:`FAILED_SPOT_MARGIN`).  Two touching objects of one height and colour look like one face to
-    the map and to Φ; after the seal failed on their junction the cup goes elsewhere instead of
-    coming back to it after every other lift.
+    (objects already in the bins are in view but not to be picked), where the hand cannot come down
+    to the surface at any yaw (:mod:`skills.perception.reach`: a mug's inside, a low face between
+    tall neighbours) and around the places where a suction lift failed since the last push
+    (``FAILED_SUCTION_SPOTS``: within the cup's radius plus :data:`FAILED_SPOT_MARGIN`).  Two
+    touching objects of one height and colour look like one face to the map and to Φ; after the
+    seal failed on their junction the cup goes elsewhere instead of coming back to it after every
+    other lift.
 
     When clearing them would leave nothing positive on the map, the spots are forgotten instead
     (written back empty) and the map is kept whole: a tree that cannot push (the static baseline)
@@ -125,10 +130,12 @@ class ScoreAffordance(JobBehaviour):
     def make_job(self) -> Callable[[], Any]:
         frame, model, layout = self.read(FRAME), self.services.affordance, self.services.layout
         spots = self.read(FAILED_SUCTION_SPOTS)
-        radius = self.services.robot.hand.geometry.cup_radius + FAILED_SPOT_MARGIN
+        geometry = self.services.robot.hand.geometry
+        radius = geometry.cup_radius + FAILED_SPOT_MARGIN
 
         def job() -> tuple[np.ndarray, bool]:
-            whole = model(frame) * workspace_mask(frame, layout)
+            reach = reach_map(frame, layout.workspace_bounds(), geometry, hand_clearance(geometry))
+            whole = model(frame) * workspace_mask(frame, layout) * reach.reachable(prepared(frame).point_cloud())
             if not spots:
                 return whole, False
             affordance = whole.copy()

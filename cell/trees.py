@@ -36,7 +36,7 @@ from py_trees.behaviour import Behaviour
 from py_trees.composites import Selector, Sequence
 from py_trees.decorators import FailureIsSuccess, Inverter
 
-from behaviours.finger import FingerGraspGood
+from behaviours.finger import FINGER_GRASP_FLOOR, FingerGraspGood
 from behaviours.goal import Goal
 from behaviours.guards import EnoughObjects, GoalReached, LiftFailureGuard, OperationsBudget
 from behaviours.lifting import (
@@ -129,6 +129,16 @@ def pinch_when_suction_cannot() -> Behaviour:
         Inverter("map not good", _map_good()), ChooseGrasp("fingers"), FingerGraspGood(), *_attempt("fingers")])
 
 
+def pinch_as_a_last_resort() -> Behaviour:
+    """Pinch at any finger grasp scoring at least ``FINGER_GRASP_FLOOR`` when no push can help (no
+    push policy, or the pushes in a row exhausted) -- the cup having found no lift point; FAILURE
+    otherwise."""
+    return Sequence("pinch when nothing else can lift", memory=True, children=[
+        Selector("no push can help?", memory=False, children=[NoPushPolicy(), PushesExhausted()]),
+        ChooseGrasp("fingers"), FingerGraspGood(FINGER_GRASP_FLOOR, name="FingerGraspAboveFloor"),
+        *_attempt("fingers")])
+
+
 def _map_good() -> Behaviour:
     """SUCCESS when Φ passes and no lift failed since the last push (re-checked every tick)."""
     return Sequence("map good, no failed lift since the last push", memory=False, children=[
@@ -166,12 +176,14 @@ def lift_or_push() -> Behaviour:
 
     Beyond the paper, before any of this: when Φ does not pass, the fingers pinch an object the
     finger grasp map finds good enough (:func:`pinch_when_suction_cannot`), so that the cell
-    pushes only when neither mode can lift."""
+    pushes only when neither mode can lift; and where no push can help and the cup has no lift
+    point, the fingers pinch at a grasp the map scores lower (:func:`pinch_as_a_last_resort`)."""
     map_good = _map_good()
     lift_now = Selector("lift now?", memory=False, children=[map_good, NoPushPolicy(), PushesExhausted()])
     return Selector("lift or push", memory=True, children=[
         pinch_when_suction_cannot(),
         Sequence("lift when the map is good", memory=True, children=[lift_now, pick_and_place()]),
+        pinch_as_a_last_resort(),
         Sequence("push while it can help", memory=True, children=[PushesWithoutLiftPoint(), push()]),
     ])
 

@@ -20,11 +20,12 @@ from __future__ import annotations
 import numpy as np
 
 from robots.description import CUP_TIP_FRAME
-from robots.interface import MotionHandle, MotionStatus, Robot
+from robots.interface import HandGeometry, MotionHandle, MotionStatus, Robot
 from robots.layout import Bin
 from skills.bins import release_yaw
 from skills.lift_point import LiftPoint
 from skills.motion import ArmMotions, pose, yaw_down
+from skills.perception.reach import HandClearance
 from skills.steps import ConditionStep, HandMotionStep, ParallelStep, SequenceStep, Step
 
 #: Clearance of the pre-grasp pose above the reach of the extended rod, m.
@@ -50,6 +51,18 @@ LOWER_ENTRY_SPEED = 0.5
 #: for the fingers to close on it, m; a rod stopped lower (an object wider than the opening, caught
 #: on the finger tips) fails the lift before the arm carries the object anywhere.
 GRIP_MIN_OVERLAP = 0.005
+#: The palm box of ``robots/description/composite_hand.urdf`` ends this far from tool0 along the hand axis, m.
+PALM_DEPTH = 0.030
+
+
+def hand_clearance(geometry: HandGeometry) -> HandClearance:
+    """How high above the lift point the open fingers' tips are when the cup touches it (the rod at
+    its travel less OVERTRAVEL), and the palm's underside once the rod has pulled the sealed object
+    in as far as the fingers need (:meth:`GraspSkill.lift_and_grip`'s check: its top GRIP_MIN_OVERLAP
+    above the finger tips), m (:mod:`skills.perception.reach`)."""
+    finger_reach = geometry.finger_tip_z - geometry.cup_tip_z_retracted
+    return HandClearance(tip_rise=geometry.rod_travel - OVERTRAVEL - finger_reach,
+                         palm_rise=finger_reach - GRIP_MIN_OVERLAP + geometry.cup_tip_z_retracted - PALM_DEPTH)
 
 
 class GraspSkill:
@@ -211,14 +224,15 @@ class GraspSkill:
                              0.0, lambda: "the object slipped out of the hand")
 
     def move_to_bin(self, target: Bin, place_xy: np.ndarray | None = None, held_height: float = 0.0,
-                    stack_height: float = 0.0) -> Step:
+                    stack_height: float = 0.0, held_length: float | None = None) -> Step:
         """Carry at CARRY_HEIGHT over ``place_xy`` (m, default the bin's centre), then lower the
         object until its bottom, or the finger tips where they reach lower, is RELEASE_CLEARANCE
         above the walls or above what is already stacked there (``stack_height``, m above the
         table).  ``held_height``: how far the object hangs below the cup, m (its height).  The
-        hand arrives turned to :func:`release_yaw` for the place (any yaw where that is None)."""
+        hand arrives turned to :func:`release_yaw` for the place and the object's ``held_length``
+        (m; None: not known) -- any yaw where that is None."""
         x, y = target.center if place_xy is None else place_xy
-        turn = release_yaw(target, np.array([x, y]))
+        turn = release_yaw(target, np.array([x, y]), held_length)
         free_yaw = turn is None
         above = pose(np.array([x, y, CARRY_HEIGHT]), yaw_down(0.0 if free_yaw else turn))
         finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted

@@ -2,13 +2,15 @@
 
 ``lift_point_from_pixel`` turns the affordance map's best pixel into a 3D lift point with a surface
 normal estimated robustly from the depth around it, checks that the cup's rim would rest on one
-surface, and finds the narrowest extent of the face under the cup (:func:`face_closing_yaw`), where
-the fingers should close so that the lifted object comes up between them.
+surface, and finds the narrowest extent of the face under the cup (:func:`face_extent`), where
+the fingers should close so that the lifted object comes up between them.  Given where the hand can
+come down (:class:`~skills.perception.reach.ReachMap`), it also checks that the open fingers and
+the palm clear what stands round the lift point at some yaw, and turns the fingers to one that does.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -18,6 +20,8 @@ from robots.interface import RGBDFrame
 from skills.motion import pose
 from skills.perception.depth_filter import DEFAULT_FILTER, DepthFilterConfig, prepared
 from skills.perception.finger_map import colour_edges
+from skills.perception.reach import YAWS as REACH_YAWS
+from skills.perception.reach import ReachMap
 
 
 class GraspError(ValueError):
@@ -35,10 +39,12 @@ class LiftPoint:
         approach: unit approach axis of the cup (world, pointing into the surface): minus the
             normal, tilted toward vertical to stay within the cup's angle limit.
         closing_yaw: world yaw (rad from +x toward +y, in [-pi/2, pi/2)) of the fingers' closing
-            axis: across the narrowest extent of the face under the cup (:func:`face_closing_yaw`),
+            axis: across the narrowest extent of the face under the cup (:func:`face_extent`),
             so that the lifted object comes up between the open fingers; None: any yaw will do.
         face_width: the face's extent along that axis, m (None with ``closing_yaw``).
         face_length: its largest extent along any horizontal axis, m (None with ``closing_yaw``).
+        turn_for_clearance: the hand clears what stands round the lift point only at some yaws, so
+            the fingers must close at ``closing_yaw`` (one of them) whatever the face needs.
     """
 
     pixel: tuple[int, int]
@@ -48,12 +54,17 @@ class LiftPoint:
     closing_yaw: float | None = None
     face_width: float | None = None
     face_length: float | None = None
+    turn_for_clearance: bool = False
 
     def needs_yaw(self, opening: float) -> bool:
-        """Whether the fingers must close at ``closing_yaw``: the face would not come up between
-        fingers ``opening`` m apart (less FACE_FIT_MARGIN) at any yaw.  Where it would, the yaw is
-        left to the arm (no wrist turn: the pick is quicker)."""
-        return self.closing_yaw is not None and self.face_length > opening - FACE_FIT_MARGIN
+        """Whether the fingers must close at ``closing_yaw``: the hand clears its surroundings only
+        at some yaws, or the face would not come up between fingers ``opening`` m apart (less
+        FACE_FIT_MARGIN) at any yaw.  Otherwise the yaw is left to the arm (no wrist turn: the pick
+        is quicker)."""
+        if self.turn_for_clearance:
+            return True
+        return self.closing_yaw is not None and self.face_length is not None and \
+            self.face_length > opening - FACE_FIT_MARGIN
 
     def cup_pose(self, standoff: float) -> np.ndarray:
         """4x4 pose of the cup face ``standoff`` m back from the point along the approach axis; its
@@ -78,7 +89,8 @@ SEAL_FLATNESS = 0.002
 
 
 def lift_point_from_pixel(frame: RGBDFrame, pixel: tuple[int, int], window_m: float, max_tilt: float,
-                          depth_filter: DepthFilterConfig = DEFAULT_FILTER) -> LiftPoint:
+                          depth_filter: DepthFilterConfig = DEFAULT_FILTER, reach: ReachMap | None = None,
+                          opening: float | None = None) -> LiftPoint:
     """The lift point at ``pixel`` (row, col): the surface under a cup of radius ``window_m`` metres,
     estimated robustly from the prepared frame (:func:`skills.perception.depth_filter.prepared`).
 
@@ -92,8 +104,14 @@ def lift_point_from_pixel(frame: RGBDFrame, pixel: tuple[int, int], window_m: fl
     The seal-margin check: fewer than ``SEAL_MIN_SUPPORT`` of the disk's readings on that plane (the
     noise band widened by the frame's measured noise floor) means the rim would hang over an edge.
 
+    With ``reach`` (and the fingers' ``opening``, m) the hand must clear the lift point's
+    surroundings at some yaw (:meth:`~skills.perception.reach.ReachMap.clear_yaws`); where it clears
+    them only at some, the fingers close at the clear yaw across which the face is narrowest
+    (``turn_for_clearance``).
+
     Raises:
-        GraspError: no depth at or around the pixel, or the rim would not rest on one surface.
+        GraspError: no depth at or around the pixel, the rim would not rest on one surface, or the
+            hand cannot come down to the lift point at any yaw.
     """
     frame = prepared(frame, depth_filter)
     row, col = int(pixel[0]), int(pixel[1])
@@ -119,6 +137,7 @@ def lift_point_from_pixel(frame: RGBDFrame, pixel: tuple[int, int], window_m: fl
     pts = deproject_to_world(frame.intrinsics, frame.world_T_camera, rows + r0, cols + c0, sub[rows, cols])
     position = frame.deproject(row, col, z)
     normal = np.array([0.0, 0.0, 1.0])
+    face = None
     if len(pts) >= 6:
         noise = float(frame.meta.get("filtered_noise_m", 0.0))
         normal, centroid, inliers = _robust_plane(pts, SEAL_FLATNESS / 2 + 3 * noise)
@@ -132,10 +151,42 @@ def lift_point_from_pixel(frame: RGBDFrame, pixel: tuple[int, int], window_m: fl
         along = float(ray @ normal)
         if abs(along) > 1e-9:  # the ray through the pixel meets the fitted plane
             position = eye + ray * float((centroid - eye) @ normal) / along
-        closing = face_closing_yaw(frame, (row, col), normal, centroid, FACE_BAND + 3 * noise)
-        if closing is not None:
-            return LiftPoint((row, col), position, normal, _limited_approach(normal, max_tilt), *closing)
-    return LiftPoint((row, col), position, normal, _limited_approach(normal, max_tilt))
+        face = face_extent(frame, (row, col), normal, centroid, FACE_BAND + 3 * noise)
+    lift = LiftPoint((row, col), position, normal, _limited_approach(normal, max_tilt))
+    if face is not None:
+        best = int(np.argmin(face))
+        lift = replace(lift, closing_yaw=float(CLOSING_YAWS[best]), face_width=float(face[best]),
+                       face_length=float(face.max()))
+    return lift if reach is None else _clear_of_surroundings(lift, reach, face, opening)
+
+
+def _clear_of_surroundings(lift: LiftPoint, reach: ReachMap, face: np.ndarray | None,
+                           opening: float | None) -> LiftPoint:
+    """``lift`` with the fingers turned to a yaw at which the hand clears what stands round it
+    (see :func:`lift_point_from_pixel`); GraspError where there is none."""
+    clear = reach.clear_yaws(lift.position)
+    if clear.all():
+        return lift
+    if not clear.any():
+        raise GraspError(f"the hand cannot come down to the lift point {lift.position.round(3).tolist()} m at any "
+                         "yaw: the open fingers or the palm would meet what stands round it")
+    # the closing yaws (CLOSING_YAWS, 5 deg apart) whose nearest yaw of the reach map is clear
+    step = np.pi / len(REACH_YAWS)
+    nearest = np.round((CLOSING_YAWS % np.pi) / step).astype(int) % len(REACH_YAWS)
+    allowed = clear[nearest]
+    if face is not None:
+        best = int(np.argmin(np.where(allowed, face, np.inf)))
+        if opening is not None and face[best] > opening - FACE_FIT_MARGIN:
+            raise GraspError(f"the face under the cup is {face[best] * 1e3:.0f} mm across at every yaw the hand "
+                             "clears its surroundings at: wider than the fingers' opening")
+        return replace(lift, closing_yaw=float(CLOSING_YAWS[best]), face_width=float(face[best]),
+                       turn_for_clearance=True)
+    # no face measured: the clear yaw farthest from a blocked one
+    blocked = np.flatnonzero(~clear)
+    gap = np.array([np.min(np.abs((k - blocked + len(clear) / 2) % len(clear) - len(clear) / 2)) for k in
+                    range(len(clear))])
+    k = int(np.argmax(np.where(clear, gap, -1)))
+    return replace(lift, closing_yaw=float((REACH_YAWS[k] + np.pi / 2) % np.pi - np.pi / 2), turn_for_clearance=True)
 
 
 #: How far around the lift point the face under the cup is looked at to choose the fingers' yaw, m
@@ -149,15 +200,15 @@ CLOSING_YAWS = np.radians(np.arange(-90.0, 90.0, 5.0))
 FACE_FIT_MARGIN = 0.02
 
 
-def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarray, centroid: np.ndarray,
-                     band: float) -> tuple[float, float, float] | None:
-    """(yaw, width, length): the world yaw (rad, in [-pi/2, pi/2)) along which the face under the
-    cup is narrowest, that width and its largest extent (m) -- where the fingers should close so
-    that the object the cup pulls in comes up between them (a 10 x 5 cm brick lengthwise across
-    an 11 cm opening jams on the finger tips).  The face: the readings within ``band`` m of the
-    cup's plane (``normal`` through ``centroid``, world) connected to ``pixel`` in the image without
-    crossing a colour edge (:func:`~skills.perception.finger_map.colour_edges`), within FACE_WINDOW
-    of it.  None when the face has too few readings to say.
+def face_extent(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarray, centroid: np.ndarray,
+                band: float) -> np.ndarray | None:
+    """The face under the cup's extent (m) along each of CLOSING_YAWS: the fingers should close across
+    its narrowest so that the object the cup pulls in comes up between them (a 10 x 5 cm brick
+    lengthwise across an 11 cm opening jams on the finger tips).  The face: the readings
+    within ``band`` m of the cup's plane (``normal`` through ``centroid``, world) connected to
+    ``pixel`` in the image without crossing a colour edge
+    (:func:`~skills.perception.finger_map.colour_edges`), within FACE_WINDOW of it.  None when the
+    face has too few readings to say.
     """
     row, col = pixel
     h, w = frame.shape
@@ -181,9 +232,7 @@ def face_closing_yaw(frame: RGBDFrame, pixel: tuple[int, int], normal: np.ndarra
     hull = cv2.convexHull(face.astype(np.float32)).reshape(-1, 2).astype(np.float64)
     axes = np.stack([np.cos(CLOSING_YAWS), np.sin(CLOSING_YAWS)], axis=1)  # (K, 2)
     spans = hull @ axes.T  # (points, K)
-    widths = spans.max(axis=0) - spans.min(axis=0)
-    best = int(np.argmin(widths))
-    return float(CLOSING_YAWS[best]), float(widths[best]), float(widths.max())
+    return spans.max(axis=0) - spans.min(axis=0)
 
 
 def _robust_plane(points: np.ndarray, min_band: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

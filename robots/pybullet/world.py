@@ -28,10 +28,13 @@ class SimWorld:
     Args:
         layout: where the table's workspace, the bins and the camera are.
         gui: open a window (needs a display) instead of running headless.
-        solver_iterations: constraint-solver iterations per step (accuracy vs speed).
+        solver_iterations: constraint-solver iterations per step (accuracy vs speed).  At 20 the
+            fingers' 30 N squeeze passed through a 24 g carton (the contacts of a body much lighter
+            than the fingers did not converge) and squirted it out; at 50 they hold it, for about
+            13 % more wall time a run.
     """
 
-    def __init__(self, layout: CellLayout, gui: bool = False, solver_iterations: int = 20) -> None:
+    def __init__(self, layout: CellLayout, gui: bool = False, solver_iterations: int = 50) -> None:
         if gui and (problem := display_problem(os.environ.get("DISPLAY"))) is not None:
             raise RuntimeError(f"--gui needs a display ({problem}); run headless instead")
         self.layout = layout

@@ -62,6 +62,10 @@ class FingerMode(GraspMode):
     def stack_added(self, target: FingerGrasp) -> float:
         return max(0.0, target.top_height)
 
+    def length(self, target: FingerGrasp) -> float | None:
+        """The longer of the grasped part's width and its extent along the pads (``FingerGrasp``)."""
+        return max(target.width, target.length) if target.length is not None else None
+
     def position(self, target: FingerGrasp) -> np.ndarray:
         return target.position
 

@@ -2,8 +2,10 @@
 the fingers, the fingers close, the hand carries it).
 
 The grasp is chosen at Φ's p_M, the affordance map's best pixel (``skills.perception.phi``): the lift
-point and surface normal under it (:func:`skills.lift_point.lift_point_from_pixel`) and the class of
-the colour there (:func:`skills.classify.classify_colour`).  Which classes are wanted is the map's
+point and surface normal under it (:func:`skills.lift_point.lift_point_from_pixel`), with the
+fingers turned to a yaw at which the hand clears what stands round it
+(:func:`skills.perception.reach.reach_map`), and the class of the colour there
+(:func:`skills.classify.classify_colour`).  Which classes are wanted is the map's
 business: a tree that sorts only some classes masks the map before Φ (``cell/examples/one_class.py``).
 """
 
@@ -12,8 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from skills.classify import classify_colour
+from skills.grasp import hand_clearance
 from skills.grasp_modes import GraspChoice, GraspMode, GraspView, Stage
 from skills.lift_point import GraspError, LiftPoint, lift_point_from_pixel
+from skills.perception.reach import reach_map
 from skills.steps import SequenceStep
 
 
@@ -29,8 +33,11 @@ class SuctionMode(GraspMode):
         p_max = None if view.phi is None else view.phi.p_max
         if p_max is None:
             return "the affordance map is zero everywhere: no lift point"
+        g = self.geometry
+        reach = reach_map(view.frame, view.bounds, g, hand_clearance(g))
         try:
-            lift = lift_point_from_pixel(view.frame, p_max, self.geometry.cup_radius, self.geometry.max_seal_angle)
+            lift = lift_point_from_pixel(view.frame, p_max, g.cup_radius, g.max_seal_angle, reach=reach,
+                                         opening=g.finger_max_width)
         except GraspError as exc:
             return str(exc)
         return GraspChoice(lift, classify_colour(view.frame.rgb, lift.pixel).cls)
@@ -57,11 +64,16 @@ class SuctionMode(GraspMode):
     def stack_added(self, target: LiftPoint) -> float:
         return self.hangs(target)
 
+    def length(self, target: LiftPoint) -> float | None:
+        """The face under the cup's longest extent (``LiftPoint.face_length``)."""
+        return target.face_length
+
     def position(self, target: LiftPoint) -> np.ndarray:
         return target.position
 
     def attempt_fields(self, target: LiftPoint) -> dict:
-        """Where the cup lifts, and the face's width (and the fingers' yaw where they turn to it)."""
+        """Where the cup lifts, and the face's width (and the fingers' yaw where they turn to the face
+        or to clear the lift point's surroundings)."""
         fields = {"position": target.position.round(4).tolist(), "pixel": list(target.pixel)}
         if target.face_width is not None:
             fields["face_width"] = round(target.face_width, 4)

@@ -21,9 +21,13 @@ product of
   :data:`CLEAR_TOLERANCE` of it or more is taken (a neighbour in the way);
 - **antipodality**: the two faces the pads meet are square to the closing axis: 1 for faces at
   right angles, falling to 0 at the friction angle :data:`FRICTION_ANGLE`;
-- **one object**: no depth step of :data:`STEP_HEIGHT` or more inside the part held (two touching
-  objects of different heights), and no colour edge inside it (two touching objects of different
-  colours, :func:`colour_edges`); otherwise 0;
+- **one object**: the depth steps of :data:`STEP_HEIGHT` or more inside the part held, along the
+  closing axis, are none, or only rise before they fall (a raised middle: a bottle's neck and cap
+  over its shoulder, a lid): a single step is two touching objects of different heights, a fall
+  and then a rise a gap between two; and no colour edge inside it (two touching objects of
+  different colours, :func:`colour_edges`); otherwise 0.  A hollow the object's walls enclose (a
+  mug's or a tray's inside, a handle's eye) belongs to the part held: the pads close on the walls
+  round it, and its steps are not counted;
 - **depth**: the pads cover enough of the object's side: no grasp below :data:`MIN_OVERLAP` of
   overlap (its top minus the grip height) or above :data:`MAX_OVERLAP` (the top would reach the
   retracted suction cup), 0.5 at MIN_OVERLAP rising to 1 at :data:`FULL_OVERLAP`;
@@ -53,8 +57,9 @@ CELL = 0.003
 #: Closing directions tried over 180° (the fingers are symmetric): 11.25° apart.
 ORIENTATIONS = 16
 #: Finger-tip heights above the table at which a grasp is tried, m.  Consecutive levels are closer
-#: than the window [MIN_OVERLAP, MAX_OVERLAP], so every object top from 1.7 to 10.5 cm has one.
-GRIP_LEVELS = (0.005, 0.018, 0.031, 0.044, 0.057, 0.070)
+#: than the window [MIN_OVERLAP, MAX_OVERLAP], so every object top from 1.7 to 15.7 cm has one (a
+#: standing bottle is taken by its neck and cap: its top must stay off the retracted cup).
+GRIP_LEVELS = (0.005, 0.018, 0.031, 0.044, 0.057, 0.070, 0.083, 0.096, 0.109, 0.122)
 #: Finger pad: thickness along the closing axis, width across it, length along the hand axis, m
 #: (the finger boxes of composite_hand.urdf).
 PAD_THICKNESS = 0.012
@@ -100,6 +105,7 @@ class FingerGrasp:
         open_width: opening to approach with (width plus OPEN_MARGIN each side, capped), m.
         tip_height: finger-tip height above the table at the grasp, m.
         score: quality in [0, 1].
+        length: the part held's extent across the closing axis (along the pads), m (None: not known).
     """
 
     pixel: tuple[int, int]
@@ -109,6 +115,7 @@ class FingerGrasp:
     open_width: float
     tip_height: float
     score: float
+    length: float | None = None
 
     @property
     def top_height(self) -> float:
@@ -129,14 +136,16 @@ class FingerGraspMap:
     best: FingerGrasp | None
     frame: RGBDFrame | None = None  # what was scored (to place candidates in the image)
     max_width: float = 0.0  # the fingers' opening, m
+    length: np.ndarray | None = None  # (N,) extent across the closing axis, m
 
     def grasp(self, i: int) -> FingerGrasp:
         """Candidate ``i`` as a :class:`FingerGrasp` (its pixel from the frame's projection)."""
         position = np.array([self.xy[i, 0], self.xy[i, 1], self.top_height[i]])
         row, col = self.frame.project(position)
         open_width = float(min(self.width[i] + 2 * OPEN_MARGIN, self.max_width))
+        length = None if self.length is None else float(self.length[i])
         return FingerGrasp((int(round(row)), int(round(col))), position, float(self.yaw[i]), float(self.width[i]),
-                           open_width, float(self.tip_height[i]), float(self.score[i]))
+                           open_width, float(self.tip_height[i]), float(self.score[i]), length)
 
     def best_where(self, accept: Callable[[FingerGrasp], bool], tries: int = 32) -> FingerGrasp | None:
         """The best-scoring candidate that ``accept`` takes (e.g. one on an object of the wanted
@@ -229,11 +238,11 @@ def finger_grasp_map(frame: RGBDFrame, bounds: tuple[np.ndarray, np.ndarray], ge
         parts.extend(_score_orientation(crop, crop_edges, 180.0 * k / orientations, levels, geometry, cell))
     if not parts:
         return empty
-    xy_cell, yaw, width, tip, top, score = (np.concatenate([p[i] for p in parts]) for i in range(6))
+    xy_cell, yaw, width, tip, top, score, length = (np.concatenate([p[i] for p in parts]) for i in range(7))
     xy = origin + cell * (xy_cell + 0.5)
     inside = np.all((xy >= lo) & (xy <= hi), axis=1)
-    xy, yaw, width, tip, top, score = xy[inside], yaw[inside], width[inside], tip[inside], top[inside], score[inside]
-    scored = FingerGraspMap(xy, yaw, width, tip, top, score, None, frame, geometry.finger_max_width)
+    xy, yaw, width, tip, top, score, length = (a[inside] for a in (xy, yaw, width, tip, top, score, length))
+    scored = FingerGraspMap(xy, yaw, width, tip, top, score, None, frame, geometry.finger_max_width, length)
     if score.size and score.max() > 0:
         scored = dataclasses.replace(scored, best=scored.grasp(int(np.argmax(score))))
     return scored
@@ -259,6 +268,39 @@ def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndar
     return label, line, start, end
 
 
+def _enclosed(mask: np.ndarray) -> np.ndarray:
+    """bool like ``mask``: the cells outside it that it encloses (not 4-connected to the border
+    through cells outside it): a hollow inside an object's walls."""
+    h, w = mask.shape
+    free = np.zeros((h + 2, w + 2), np.uint8)
+    free[1:-1, 1:-1] = ~mask
+    free[0, :] = free[-1, :] = free[:, 0] = free[:, -1] = 1
+    cv2.floodFill(free, None, (0, 0), 2, flags=4)
+    return free[1:-1, 1:-1] == 1
+
+
+def _one_surface(jump: np.ndarray, hollow: np.ndarray, rows: np.ndarray, start: np.ndarray,
+                 end: np.ndarray) -> np.ndarray:
+    """bool (N,): the jumps ``jump[row, start:end]`` (height changes from each cell to the next, m)
+    of STEP_HEIGHT or more, those beside a ``hollow`` cell left out, are none, or rise before they
+    fall (the "one object" factor of the module docstring)."""
+    counted = ~hollow
+    counted[:, :-1] &= ~hollow[:, 1:]
+    up = (jump >= STEP_HEIGHT) & counted
+    down = (jump <= -STEP_HEIGHT) & counted
+    zero = np.zeros((len(jump), 1), np.int64)
+    ups, downs = (np.concatenate([zero, np.cumsum(a, axis=1)], axis=1) for a in (up, down))
+    n_up, n_down = ups[rows, end] - ups[rows, start], downs[rows, end] - downs[rows, start]
+    # the first fall at or after each cell (the row's width where none)
+    width = jump.shape[1]
+    at = np.where(down, np.arange(width)[None, :], width)
+    first_fall = np.minimum.accumulate(at[:, ::-1], axis=1)[:, ::-1]
+    fall = first_fall[rows, np.minimum(start, width - 1)]
+    after = np.minimum(fall + 1, end)
+    rise_after_fall = (fall < end) & (ups[rows, end] - ups[rows, after] > 0)
+    return ~rise_after_fall & ((n_up == 0) == (n_down == 0))
+
+
 def _box_sum(integral: np.ndarray, r0: np.ndarray, r1: np.ndarray, c0: np.ndarray, c1: np.ndarray) -> np.ndarray:
     """Sum over rows r0..r1-1 and columns c0..c1-1 from a cv2 integral image (bounds clipped)."""
     h, w = integral.shape[0] - 1, integral.shape[1] - 1
@@ -271,7 +313,7 @@ def _score_orientation(grid: np.ndarray, edges: np.ndarray, angle_deg: float, le
                        geometry: HandGeometry, cell: float) -> list[tuple[np.ndarray, ...]]:
     """Candidates with the closing axis along the columns of ``grid`` (heights) and ``edges``
     (colour edges, uint8) rotated by ``angle_deg``: a list of (xy in grid cells (N, 2), yaw, width,
-    tip height, top height, score) per grip level."""
+    tip height, top height, score, length across the closing axis) per grip level."""
     h, w = grid.shape
     c, s = abs(np.cos(np.radians(angle_deg))), abs(np.sin(np.radians(angle_deg)))
     cw, ch = int(np.ceil(w * c + h * s)) + 2, int(np.ceil(w * s + h * c)) + 2  # the turned crop's box
@@ -285,14 +327,14 @@ def _score_orientation(grid: np.ndarray, edges: np.ndarray, angle_deg: float, le
     half_pad = int(round(PAD_WIDTH / 2 / cell))
     offsets = np.arange(-half_pad, half_pad + 1)
     pad_cells = int(round(PAD_THICKNESS / cell))
-    steps = np.zeros((ch, cw), np.int32)  # steps[r, c]: a jump between cells c and c + 1
-    steps[:, :-1] = np.abs(canvas[:, 1:] - canvas[:, :-1]) >= STEP_HEIGHT
-    step_sums = np.concatenate([np.zeros((ch, 1), np.int64), np.cumsum(steps, axis=1)], axis=1)
+    jump = np.zeros((ch, cw), np.float32)  # jump[r, c]: from cell c to cell c + 1
+    jump[:, :-1] = canvas[:, 1:] - canvas[:, :-1]
     turned_edges = cv2.warpAffine(edges, rotate, (cw, ch), flags=cv2.INTER_NEAREST, borderValue=0)
     edge_sums = np.concatenate([np.zeros((ch, 1), np.int64), np.cumsum(turned_edges, axis=1)], axis=1)
     out = []
     for level in levels:
-        mask = canvas > level
+        hollow = _enclosed(canvas > level)
+        mask = (canvas > level) | hollow
         label, rows, starts, ends = _runs(mask)  # starts and ends pair up in row-major order
         if rows.size == 0:
             continue
@@ -347,7 +389,7 @@ def _score_orientation(grid: np.ndarray, edges: np.ndarray, angle_deg: float, le
         clearance = np.clip(1.0 - taken / CLEAR_TOLERANCE, 0.0, 1.0)
         # jumps between cells start+1 .. end-2: the outermost pair at each end may be a curved side
         inner_from, inner_to = starts + 1, np.maximum(ends - 2, starts + 1)
-        one_object = (step_sums[rows, inner_to] - step_sums[rows, inner_from]) == 0
+        one_object = _one_surface(jump, hollow, rows, inner_from, inner_to)
         # colour edges inside, EDGE_BORDER cells in from the ends (the object's own outline)
         edge_from, edge_to = starts + EDGE_BORDER, np.maximum(ends - EDGE_BORDER, starts + EDGE_BORDER)
         one_object &= (edge_sums[rows, edge_to] - edge_sums[rows, edge_from]) == 0
@@ -364,5 +406,6 @@ def _score_orientation(grid: np.ndarray, edges: np.ndarray, angle_deg: float, le
         canvas_pts = np.stack([centre_col[good], rows[good].astype(float), np.ones(int(good.sum()))], axis=1)
         grid_cr = canvas_pts @ back.T  # (col, row) in the grid
         n = int(good.sum())
-        out.append((grid_cr[:, ::-1], np.full(n, yaw), width[good], np.full(n, level), top[good], score[good]))
+        out.append((grid_cr[:, ::-1], np.full(n, yaw), width[good], np.full(n, level), top[good], score[good],
+                    2 * half_extent[good] * cell))
     return out
