@@ -53,7 +53,9 @@ OPERATION_FIELDS = ("mode", "direction", "start", "distance", "position", "objec
 
 class Oracle(Protocol):
     """Ground truth of a simulated world: ``ground_truth()`` lists states with ``name``, ``cls``,
-    ``pose`` (4x4) and ``location`` (see :class:`robots.pybullet.cell.ObjectState`)."""
+    ``pose`` (4x4) and ``location`` (see :class:`robots.pybullet.cell.ObjectState`).  An oracle
+    may also say which object's surface is at a point (``object_under(point) -> name | None``,
+    :meth:`robots.pybullet.cell.SimCell.object_under`), which the paper-sim removal prefers."""
 
     def ground_truth(self) -> list: ...
 
@@ -96,7 +98,14 @@ class SimJudge:
         self._lost_now = lost
 
     def remove_object_at(self, point: np.ndarray) -> str | None:
-        """Remove the object nearest ``point`` (within 4 cm); the paper-sim protocol's oracle."""
+        """Remove the object at ``point``; the paper-sim protocol's oracle.  The object whose surface
+        is there where the oracle can say (a 15 cm carton lifted near its end has its centre far
+        from the lift point), else the one whose centre is nearest, within REMOVE_RADIUS."""
+        under = getattr(self.oracle, "object_under", None)
+        name = under(np.asarray(point, float)) if under is not None else None
+        if name is not None:
+            self.oracle.remove_object(name)
+            return name
         best, best_d = None, REMOVE_RADIUS
         for state in self.oracle.ground_truth():
             if state.location in ("removed", "fallen"):

@@ -127,6 +127,13 @@ class SimCell:
                 return name
         return None
 
+    def object_under(self, point: np.ndarray, reach: float = 0.02) -> str | None:
+        """Name of the object whose surface a vertical ray finds at world ``point`` (x, y, z), within
+        ``reach`` m of its z, or None (evaluation only: the paper-sim protocol's removal)."""
+        x, y, z = (float(v) for v in point[:3])
+        hit = pb.rayTest([x, y, z + reach], [x, y, z - reach], physicsClientId=self.world.client)[0]
+        return self.object_at(hit[0]) if hit[0] >= 0 else None
+
     def suction_label(self, cup_T: np.ndarray) -> tuple[SuctionOutcome, str, str | None]:
         """Would a seal hold with the cup face at ``cup_T`` (4x4, z into the surface)?  The seal
         model's verdict without moving anything: (outcome, reason, object name or None).

@@ -69,6 +69,21 @@ def test_an_object_out_before_the_first_operation_is_blamed_on_the_settle_and_th
     assert rows["a"]["moved_out_by"]["operation"] == 1
 
 
+class OracleThatSeesSurfaces(ScriptedOracle):
+    """Ground truth whose object "b" is under every point (a long carton lifted near its end)."""
+
+    def object_under(self, point):
+        return "b"
+
+
+def test_the_paper_sim_removal_takes_the_object_under_the_point_where_the_oracle_can_say():
+    far_from_every_centre = np.array([0.2, 0.2, 0.05])  # the states' centres are at the origin
+    assert SimJudge(ScriptedOracle()).remove_object_at(far_from_every_centre) is None
+    oracle = OracleThatSeesSurfaces()
+    assert SimJudge(oracle).remove_object_at(far_from_every_centre) == "b"
+    assert oracle.locations["b"] == "removed"
+
+
 def row_of_cubes() -> dict:
     """Two touching 5 cm cubes of two colours in a row along +y, the last one's face at the workspace's edge
     (the paper-sim protocol: Φ is low over two colours, so the first operation is a push)."""

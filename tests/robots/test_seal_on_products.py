@@ -77,3 +77,10 @@ def test_the_cup_over_an_envelopes_edge_is_over_an_edge_not_over_two_objects(pro
     assert "over the edge" in reason
     outcome, reason, _ = products.suction_label(cup_down_at(products, middle + [0.034, 0.0], height=0.011))
     assert outcome is SuctionOutcome.EDGE and "middle is over the table" in reason, reason
+
+
+def test_the_object_under_a_point_is_the_one_whose_surface_is_there(products):
+    end = centre(products, "bottle") + [0.06, 0.0]  # near the end of the 14 cm lying bottle, 6 cm from its centre
+    top = cup_down_at(products, end)[:3, 3]
+    assert products.object_under(top) == "bottle"
+    assert products.object_under(np.array([0.5, 0.0, 0.0])) is None, "the table is no object"
