@@ -9,7 +9,7 @@ a random one of the four sort classes.  The file holds every product's pose *aft
 simulator settled the drop, so a scene rests as written.  A scene is kept only when
 
 - it is a valid scenario (every product inside the workspace, none inside another);
-- settled, it holds products touching (outlines within 2 mm, at least :data:`MIN_TOUCHING` pairs) and
+- settled, it holds products touching (outlines within 3 mm, at least :data:`MIN_TOUCHING` pairs) and
   at least one resting on another (its lowest point 5 mm or more above the table);
 - built again from the file it rests as written (:func:`cell.scenes.settle.settle_check`: in the
   workspace, still within 3 mm over 2 s, no product more than 5 mm from its pose).
@@ -44,8 +44,8 @@ SCENES, PRODUCTS = 20, 10
 SPLIT = "everyday:test"
 #: The clutter of a test scene: ten products, a share of them dropped onto others.
 CLUTTER = ProductClutter(split=SPLIT, count=(PRODUCTS, PRODUCTS), stacked=0.2, spread_m=0.08)
-#: Least pairs of touching products a scene keeps.
-MIN_TOUCHING = 3
+#: Least pairs of touching products a scene keeps; two outlines closer than TOUCHING_M, m, touch.
+MIN_TOUCHING, TOUCHING_M = 2, 0.003
 #: A settled product tilted less than FLAT_DEG, degrees, with its lowest point within ON_TABLE_M, m, of
 #: the table rests on it.
 FLAT_DEG, ON_TABLE_M = 1.0, 0.003
@@ -109,11 +109,11 @@ def settled(objects: list[ObjectSpec], scenario: Scenario) -> list[ObjectSpec]:
 
 def contacts(objects: list[ObjectSpec]) -> tuple[int, int]:
     """(products resting on another: lowest point 5 mm or more above the table, touching pairs:
-    outlines within 2 mm, both on the table)."""
+    outlines within :data:`TOUCHING_M`, both on the table)."""
     on_others = [o for o in objects if o.position[2] is not None and o.position[2] - o.rest_height >= 0.005]
     resting = [o for o in objects if o not in on_others]
     outlines = [footprint(o) for o in resting]
-    touching = sum(overlap_depth(a, b) > -0.002 for i, a in enumerate(outlines) for b in outlines[i + 1:])
+    touching = sum(overlap_depth(a, b) > -TOUCHING_M for i, a in enumerate(outlines) for b in outlines[i + 1:])
     return len(on_others), touching
 
 

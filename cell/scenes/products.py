@@ -49,6 +49,12 @@ def validation_split(split: str) -> str:
     return f"{prefix}:validation"
 
 
+def outline_area(outline: np.ndarray) -> float:
+    """The area of a polygon (k, 2) on the table, m^2 (shoelace)."""
+    x, y = outline[:, 0], outline[:, 1]
+    return 0.5 * abs(float(x @ np.roll(y, -1) - y @ np.roll(x, -1)))
+
+
 def touching_group(products: Sequence[ObjectSpec], rng: np.random.Generator) -> list[ObjectSpec]:
     """``products`` (each at the origin, resting, turned as given) in a row along x, each one's outline
     :data:`TOUCH_GAP_M` from the row so far, shifted sideways by up to a quarter of its width; the row
@@ -184,10 +190,12 @@ class ProductClutter:
 
     @staticmethod
     def _onto(product: ObjectSpec, placed: Sequence[ObjectSpec], rng: np.random.Generator) -> ObjectSpec:
-        """``product`` over a random one of ``placed``, off its centre by up to half its width (on it,
-        or leaning against it once it falls), its lowest point 5 mm above the table (raised clear)."""
-        base = placed[int(rng.integers(len(placed)))]
-        offset = rng.uniform(-0.5, 0.5, size=2) * np.asarray(base.size[:2])
+        """``product`` over one of ``placed`` (drawn in proportion to the area of its outline: a wide
+        carton or tray holds what lands on it), off its centre by up to 0.35 of its sides (on it, or
+        leaning against it once it falls), its lowest point 5 mm above the table (raised clear)."""
+        areas = np.array([outline_area(footprint(p)) for p in placed])
+        base = placed[int(rng.choice(len(placed), p=areas / areas.sum()))]
+        offset = rng.uniform(-0.35, 0.35, size=2) * np.asarray(base.size[:2])
         x, y = (np.asarray(base.position[:2]) + offset).tolist()
         return replace(product, position=(x, y, product.rest_height + 0.005))
 

@@ -20,6 +20,10 @@ facing up (thin boxes, prisms, lying cans, discs on edge: :func:`cell.scenes.toy
 marked ``# finger-only`` in the files) has no face the cup seals on; only the fingers can take it,
 so alone it is only checked to rest still in the workspace.  Alone, an object keeps its roll (a
 lying can stays lying) but not its pitch (a leaning board lies flat on its face).
+
+``scenarios/everyday`` holds the object library's test identities only, at the poses the simulator
+settled them into (they end within 5 mm of them); what each product's lift gives alone is
+``benchmarks/objects.py``'s to measure.
 """
 
 from __future__ import annotations
@@ -35,6 +39,8 @@ from cell.scenes.settle import settle_check
 from cell.scenes.toy_blocks import finger_only
 from robots.description import COMPOSITE_HAND
 from robots.interface import SuctionOutcome
+from robots.objects.everyday import PRODUCTS
+from robots.objects.library import split_of
 from skills.lift_point import lift_point_from_pixel
 from skills.perception.analytic import analytic_affordance
 from skills.perception.phi import PhiConfig, evaluate_phi
@@ -65,11 +71,24 @@ def test_the_tight_test_set_has_twelve_scenes_of_3_to_8_objects_with_finger_only
     assert sum(o.shape == "prism" for o in shapes) >= 6 and sum(min(o.size) <= 0.025 for o in shapes) >= 12
 
 
+def test_the_everyday_test_set_has_twenty_clutters_of_ten_test_products():
+    files = sorted((SCENARIOS / "everyday").glob("*.yaml"))
+    assert len(files) == 20
+    families = set()
+    for path in files:
+        scenario = load_scenario(path)
+        assert scenario.protocol == "paper-real" and len(scenario.objects) == 10, path.name
+        assert {split_of(o.model) for o in scenario.objects} == {"test"}, path.name
+        assert sum(o.position[2] is not None for o in scenario.objects) >= 1, path.name  # stacked or leaning
+        families |= {o.model.split(":")[1] for o in scenario.objects}
+    assert families == set(PRODUCTS)
+
+
 @pytest.mark.parametrize("path", ALL_FILES, ids=lambda p: str(p.relative_to(SCENARIOS)))
 def test_each_shipped_scene_settles_in_the_workspace(path):
     scenario = load_scenario(path)
     check = settle_check(scenario.object_specs(), scenario.layout(), seed=scenario.seed)
-    shift = MAX_SHIFT_M if path.parent.name == "mixed_tight" else None
+    shift = MAX_SHIFT_M if path.parent.name in ("mixed_tight", "everyday") else None
     assert not check.problems(shift_m=shift), f"{path.name}: {check.problems(shift_m=shift)}"
 
 
