@@ -122,6 +122,9 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "pickcell reference": quick("pickcell reference", says="### Building blocks"),
     "pickcell check scenarios/*.yaml scenarios/*/*.yaml": AS_WRITTEN,
     "pickcell check scenarios/mixed_tight/*.yaml": AS_WRITTEN,
+    "pickcell check scenarios/everyday/*.yaml": AS_WRITTEN,
+    "pickcell run scenarios/everyday/everyday_02.yaml --report reports/everyday_02": quick(
+        "pickcell run {quick:scenarios/everyday/everyday_02.yaml} --report {tmp}/ev", writes=("ev/report.json",)),
     # -- trees of your own ----------------------------------------------------------------------------------------
     "pickcell check --allow-import docs/examples/blue_only.yaml": AS_WRITTEN,
     'pickcell run scenarios/demo.yaml --tree sort_only_red --goal "2 red"': quick(
@@ -163,6 +166,10 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "pickcell eval scenarios/mixed_tight/*.yaml --protocol paper-real --jitter --policy static --policy dqn "
     "--episodes 48 --workers 2 --out reports/eval_mixed_tight": quick(
         "pickcell eval {quick:scenarios/mixed_tight/mixed_tight_01.yaml} --protocol paper-real --jitter "
+        "--policy static --policy dqn --episodes 1 --out {tmp}/eval", writes=("eval/summary.json",)),
+    "pickcell eval scenarios/everyday/*.yaml --protocol paper-real --jitter --policy static --policy dqn "
+    "--episodes 40 --workers 2 --out reports/eval_everyday": quick(
+        "pickcell eval {quick:scenarios/everyday/everyday_01.yaml} --protocol paper-real --jitter "
         "--policy static --policy dqn --episodes 1 --out {tmp}/eval", writes=("eval/summary.json",)),
     "pickcell eval scenarios/challenging/*.yaml --protocol paper-sim --policy dqn --episodes 36 --jitter --workers 2 "
     "--policy-weights runs/push_mask35_s0/best.pt": quick(
