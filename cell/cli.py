@@ -22,7 +22,7 @@ from typing import NoReturn
 
 from cell import registry
 from cell.backends import backend_names, registered
-from cell.commands.options import goal_text, natural, positive, resolution, weight_file
+from cell.commands.options import goal_text, natural, positive, probability, resolution, weight_file
 from cell.errors import UserError
 from cell.registry import AFFORDANCES, EVAL_PROTOCOLS, POLICIES
 from skills.weights import AFFORDANCE_CONVNET, PUSH_POLICY
@@ -207,6 +207,12 @@ def build_parser() -> OneLineParser:
     push.add_argument("--resolution", type=resolution, metavar="WxH",
                       help="the resolution the training and validation cells decide at, e.g. 160x120, the fast "
                            "path (default: the scenes' own, 640x480)")
+    push.add_argument("--init-weights", type=weight_file(PUSH_POLICY), metavar="PATH",
+                      help="fine-tune: start from this push policy's weights (e.g. the shipped "
+                           "skills/policy/weights/push_dqn.pt) instead of a fresh network")
+    push.add_argument("--epsilon-start", type=probability, metavar="EPS",
+                      help="exploration at the first push, decaying to 0.2 by half the run (default 1.0; "
+                           "fine-tuning: 0.5)")
     push.add_argument("--sensors", type=_sensor_list, metavar="KIND[,KIND...]",
                       help="depth-camera presets to draw one from for each training and validation scene "
                            f"({', '.join(registry.CAMERA_SENSORS)}; default: the scenes' own, ideal)")

@@ -38,6 +38,17 @@ def positive(text: str) -> int:
     return _whole(text, 1)
 
 
+def probability(text: str) -> float:
+    """A number in [0, 1] (argparse type)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number from 0 to 1, got {text!r}") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number from 0 to 1, got {text}")
+    return value
+
+
 def _whole(text: str, least: int) -> int:
     try:
         value = int(text)

@@ -58,7 +58,9 @@ def train_push_command(args: argparse.Namespace) -> int:
                 scenes=tuple(args.scenarios) if args.scenarios else PushTrainingConfig.scenes, seed=args.seed,
                 validation_every=_option(args, "validation_every", PushTrainingConfig.validation_every),
                 validation_scenes=_option(args, "validation_scenes", PushTrainingConfig.validation_scenes),
-                sensors=getattr(args, "sensors", None), resolution=getattr(args, "resolution", None))
+                sensors=getattr(args, "sensors", None), resolution=getattr(args, "resolution", None),
+                init_weights=getattr(args, "init_weights", None),
+                epsilon_start=_option(args, "epsilon_start", PushTrainingConfig.epsilon_start))
             trainer = PushTrainer(config, out, collection)
             out.mkdir(parents=True, exist_ok=True)
     except WeightsError as exc:

@@ -43,7 +43,8 @@ DEFAULT_OUT = Path(__file__).resolve().parents[2] / "scenarios" / "everyday"
 SCENES, PRODUCTS = 20, 10
 SPLIT = "everyday:test"
 #: The clutter of a test scene: ten products, a share of them dropped onto others.
-CLUTTER = ProductClutter(split=SPLIT, count=(PRODUCTS, PRODUCTS), stacked=0.2, spread_m=0.08)
+CLUTTER = ProductClutter(split=SPLIT, count=(PRODUCTS, PRODUCTS), group_size=(1, 3), stacked=0.2, spread_m=0.08,
+                         gap_m=(0.0, 0.015))
 #: Least pairs of touching products a scene keeps; two outlines closer than TOUCHING_M, m, touch.
 MIN_TOUCHING, TOUCHING_M = 2, 0.003
 #: A settled product tilted less than FLAT_DEG, degrees, with its lowest point within ON_TABLE_M, m, of
@@ -132,6 +133,8 @@ def draw(index: int, seed: int) -> tuple[dict, int]:
         rng = np.random.default_rng((seed, index, attempt))
         try:
             placed = named(CLUTTER.objects(rng))
+            if len(placed) != PRODUCTS:  # a drop found no base of its own
+                continue
             scenario = parse_scenario(scenario_data(index, placed, ""), f"everyday_{index:02d}")
         except ScenarioError:
             continue

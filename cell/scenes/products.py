@@ -2,7 +2,7 @@
 
 :class:`ProductClutter` draws 6 to 9 products (identities of one split of the object library,
 :mod:`robots.objects.library`: mixed families, each with a random sort class and yaw) and arranges
-them as a cell meets them: most in groups of up to three standing or lying side by side with their
+them as a cell meets them: most in groups of two to four standing or lying side by side with their
 outlines touching (a lying bottle against a carton, two cans rim to rim), the groups scattered over
 the middle of the workspace with little or no room between them, and a share of the products
 dropped from a few millimetres onto another, where they come to rest stacked on it or leaning
@@ -31,6 +31,11 @@ from robots.objects.library import split_members
 
 #: Where the clutter gathers: the default workspace's centre, m.
 WORKSPACE_CENTRE = (0.5, 0.0)
+#: Only a product at most this tall for its longest side is dropped onto another (a tall can or
+#: bottle topples off and rolls).
+FLAT_RATIO = 0.6
+#: Products dropped onto others land on one whose centre is this near the workspace centre, m.
+BASE_REACH_M = 0.12
 #: Gap left between the outlines of two products of a group, m (they touch once settled).
 TOUCH_GAP_M = 0.001
 
@@ -159,10 +164,10 @@ class ProductClutter:
 
     split: str = "everyday:train"
     count: tuple[int, int] = (6, 9)
-    group_size: tuple[int, int] = (1, 3)
-    stacked: float = 0.2
+    group_size: tuple[int, int] = (2, 4)
+    stacked: float = 0.25
     spread_m: float = 0.10
-    gap_m: tuple[float, float] = (0.0, 0.015)
+    gap_m: tuple[float, float] = (0.0, 0.005)
     classes: tuple[str, ...] = tuple(CLASS_COLOURS)
 
     def sample(self, rng: np.random.Generator, validation: bool = False) -> Scenario:
@@ -171,30 +176,42 @@ class ProductClutter:
         return draws("product clutter", lambda: self.scenario(self.objects(rng, split), split))
 
     def objects(self, rng: np.random.Generator, split: str | None = None) -> list[ObjectSpec]:
-        """The products of one scene drawn from ``rng`` (``split``: this source's), placed."""
+        """The products of one scene drawn from ``rng`` (``split``: this source's), placed (a drop that
+        finds no base clear of the earlier drops in 10 draws is left out)."""
         members = _members(split or self.split)
         count = int(rng.integers(self.count[0], self.count[1] + 1))
         chosen = rng.choice(len(members), size=count, replace=False)
         products = [model_object(f"p{k}", members[int(i)], str(rng.choice(self.classes)), (0.0, 0.0, None),
                                  rpy=(0.0, 0.0, float(rng.uniform(-math.pi, math.pi))))
                     for k, i in enumerate(chosen)]
-        stacked = min(int(rng.binomial(count, self.stacked)), count // 3)
-        resting, dropped = products[:count - stacked], products[count - stacked:]
+        flat = [p for p in products if p.size[2] <= FLAT_RATIO * max(p.size[:2])]  # what stays on top of another
+        stacked = min(int(rng.binomial(count, self.stacked)), count // 3, len(flat))
+        dropped = flat[len(flat) - stacked:]
+        resting = [p for p in products if p not in dropped]
         groups, left = [], list(resting)
         while left:
             size = min(len(left), int(rng.integers(self.group_size[0], self.group_size[1] + 1)))
             groups.append(touching_group(left[:size], rng))
             left = left[size:]
         placed = gather(groups, rng, WORKSPACE_CENTRE, self.spread_m, self.gap_m)
-        return raise_clear(placed, [self._onto(product, placed, rng) for product in dropped])
+        drops: list[ObjectSpec] = []
+        for product in dropped:  # each onto a product of its own, clear of the drops before it (no towers)
+            for _ in range(10):
+                drop = self._onto(product, placed, rng)
+                if _apart([footprint(drop)], [footprint(d) for d in drops], 0.0):
+                    drops.append(drop)
+                    break
+        return raise_clear(placed, drops)
 
     @staticmethod
     def _onto(product: ObjectSpec, placed: Sequence[ObjectSpec], rng: np.random.Generator) -> ObjectSpec:
-        """``product`` over one of ``placed`` (drawn in proportion to the area of its outline: a wide
+        """``product`` over one of ``placed`` within :data:`BASE_REACH_M` of the workspace centre (what
+        slides off it stays in the workspace), drawn in proportion to the area of its outline (a wide
         carton or tray holds what lands on it), off its centre by up to 0.35 of its sides (on it, or
         leaning against it once it falls), its lowest point 5 mm above the table (raised clear)."""
-        areas = np.array([outline_area(footprint(p)) for p in placed])
-        base = placed[int(rng.choice(len(placed), p=areas / areas.sum()))]
+        near = [p for p in placed if math.dist(p.position[:2], WORKSPACE_CENTRE) <= BASE_REACH_M] or list(placed)
+        areas = np.array([outline_area(footprint(p)) for p in near])
+        base = near[int(rng.choice(len(near), p=areas / areas.sum()))]
         offset = rng.uniform(-0.35, 0.35, size=2) * np.asarray(base.size[:2])
         x, y = (np.asarray(base.position[:2]) + offset).tolist()
         return replace(product, position=(x, y, product.rest_height + 0.005))

@@ -30,6 +30,10 @@ class PushTrainingConfig:
             the scenes' own, ``ideal``); see :class:`~cell.envs.push_env.PushToPickEnv`.
         resolution: (width, height) px the cells decide at, for training and validation alike (None:
             the scenes' own, 640 x 480); the fast path is 160 x 120 (``pickcell train-push --resolution``).
+        init_weights: a push policy's weight file the networks start from (fine-tuning; None: a fresh
+            initialisation from ``seed``); its architecture must be ``base_channels``'.
+        epsilon_start: exploration at the first push (decays to 0.2 by half the run; a fine-tuning run
+            starts lower, e.g. 0.5, since its policy already knows what to push).
     """
 
     steps: int = 5000
@@ -46,6 +50,8 @@ class PushTrainingConfig:
     validation_scenes: int = 6
     sensors: tuple[str, ...] | None = None
     resolution: tuple[int, int] | None = None
+    init_weights: str | None = None
+    epsilon_start: float = 1.0
 
     def env_arguments(self) -> dict:
         """The keyword arguments of every :class:`~cell.envs.push_env.PushToPickEnv` of the run."""
@@ -60,6 +66,7 @@ class PushTrainingConfig:
         """
         return DQNConfig(
             learning_rate_decay_updates=self.steps * self.updates_per_step,
+            epsilon_start=self.epsilon_start,
             epsilon_decay_steps=max(1, self.steps // 2),
             batch_size=self.batch_size,
             learning_starts=min(self.learning_starts, self.steps),

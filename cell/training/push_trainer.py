@@ -82,7 +82,7 @@ from cell.training.push_log import WINDOW, open_log, plot_learning_curve, write_
 from cell.training.revision import source_revision
 from cell.training.symmetries import SYMMETRY_STREAM, Symmetries
 from skills.policy.dqn import DQNAgent, Transition
-from skills.policy.qnet import save_weights
+from skills.policy.qnet import load_weights, save_weights
 from skills.weights import WeightsError, load_torch, save_torch
 
 CHECKPOINT_FORMAT = "pickcell.train-push/1"
@@ -154,7 +154,8 @@ class PushTrainer:
     """
 
     def __init__(self, config: PushTrainingConfig, out: Path, collection: CollectorSettings | None = None,
-                 env: PushToPickEnv | None = None, validation_env: PushToPickEnv | None = None) -> None:
+                 env: PushToPickEnv | None = None, validation_env: PushToPickEnv | None = None,
+                 _resuming: bool = False) -> None:
         if not 0 <= config.seed < VALIDATION_SEED0:
             raise UserError(f"--seed {config.seed}: give 0 to {VALIDATION_SEED0 - 1} (the validation scenes' "
                             "seeds start there)")
@@ -165,6 +166,8 @@ class PushTrainer:
         self.collection = collection
         self.command: str | None = None  # the command line, for the sidecars (set by the command)
         self.agent = DQNAgent(config.dqn(), seed=config.seed)
+        if config.init_weights is not None and not _resuming:  # a resumed run's networks are its checkpoint's
+            start_from(self.agent, config.init_weights)
         if collection is not None and collection.prioritised:
             self.agent.replay = PrioritisedReplay.replacing(self.agent.replay)
         self.symmetries = Symmetries(np.random.SeedSequence((config.seed, SYMMETRY_STREAM)))
@@ -231,7 +234,7 @@ class PushTrainer:
             raise UserError(f"{path}: the run was sized for --steps {config.steps} (its decays and replay follow it); "
                             "resume it without --steps or start a new run in another --out")
         _check_same_collection(path, state.get("collectors"), collection)
-        trainer = cls(config, out, collection, env, validation_env)
+        trainer = cls(config, out, collection, env, validation_env, _resuming=True)
         trainer.agent.load_state_dict(state["agent"])
         trainer.symmetries.rng.bit_generator.state = state["symmetry_rng"]
         trainer.progress = Progress.from_state(state["progress"])
@@ -480,6 +483,17 @@ class _EnvFactory:
 def validation_score(row: dict) -> tuple[float, float, float]:
     """What "best on validation" compares: success rate, then mean removals, then fewer operations."""
     return row["success_rate"], row["mean_removed"], -row["mean_operations"]
+
+
+def start_from(agent: DQNAgent, path: str) -> None:
+    """Give ``agent``'s online and target networks the weights of the push policy at ``path``
+    (fine-tuning); UserError when they are another architecture than the run's."""
+    network = load_weights(path)
+    if network.architecture != agent.online.architecture:
+        raise UserError(f"{path}: a push policy of {network.architecture}, this run's network is "
+                        f"{agent.online.architecture}")
+    agent.online.load_state_dict(network.state_dict())
+    agent.target.load_state_dict(network.state_dict())
 
 
 def check_training_scenes(scenes: str | tuple[str, ...] | list[str]) -> None:

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_02
-description: 10 everyday products (2 bottles, 3 boxes, 3 cans, a mug, a tube), 3 touching pairs, 2 on others
+description: 10 everyday products (2 bottles, 3 boxes, a can, a mug, 2 pouches, a tube), 2 touching pairs, 1 on others
 seed: 2
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: can0, shape: model, class: green, model: 'everyday:cans:180', position: [0.58723, 0.11852], yaw_deg: 13.501}
-  - {name: can1, shape: model, class: green, model: 'everyday:cans:177', position: [0.53045, 0.03217], yaw_deg: -79.855}
-  - {name: tube2, shape: model, class: blue, model: 'everyday:tubes:174', position: [0.4993, -0.05882], yaw_deg: -67.148}
-  - {name: bottle3, shape: model, class: blue, model: 'everyday:bottles:185', position: [0.64601, 0.07365], yaw_deg: 63.698}
-  - {name: can4, shape: model, class: red, model: 'everyday:cans:185', position: [0.62634, 0.0136], yaw_deg: 83.765}
-  - {name: box5, shape: model, class: yellow, model: 'everyday:boxes:193', position: [0.59946, -0.09474], yaw_deg: -73.965}
-  - {name: bottle6, shape: model, class: red, model: 'everyday:bottles:180', position: [0.36826, 0.02], yaw_deg: -55.83}
-  - {name: box7, shape: model, class: red, model: 'everyday:boxes:175', position: [0.45465, -0.00031], yaw_deg: 64.366}
-  - {name: mug8, shape: model, class: red, model: 'everyday:mugs:175', position: [0.57036, 0.11142, 0.06934], rpy_deg: [-6.355, 6.293, 1.533]}
-  - {name: box9, shape: model, class: yellow, model: 'everyday:boxes:172', position: [0.5436, 0.00706, 0.08032], rpy_deg: [2.139, -3.829, 160.883]}
+  - {name: can0, shape: model, class: green, model: 'everyday:cans:171', position: [0.50882, -0.03528], yaw_deg: 142.681}
+  - {name: tube1, shape: model, class: green, model: 'everyday:tubes:192', position: [0.54444, 0.06984], yaw_deg: -26.668}
+  - {name: box2, shape: model, class: yellow, model: 'everyday:boxes:186', position: [0.54345, 0.01661], yaw_deg: -19.088}
+  - {name: pouch3, shape: model, class: green, model: 'everyday:pouches:174', position: [0.44416, 0.02431], yaw_deg: 68.967}
+  - {name: bottle4, shape: model, class: red, model: 'everyday:bottles:186', position: [0.65805, -0.06926], yaw_deg: -140.929}
+  - {name: mug5, shape: model, class: blue, model: 'everyday:mugs:173', position: [0.63759, -0.00077], yaw_deg: 37.772}
+  - {name: bottle6, shape: model, class: green, model: 'everyday:bottles:194', position: [0.32805, 0.00472], yaw_deg: -153.86}
+  - {name: box7, shape: model, class: blue, model: 'everyday:boxes:170', position: [0.3711, -0.1098], yaw_deg: -40.167}
+  - {name: box8, shape: model, class: yellow, model: 'everyday:boxes:198', position: [0.43249, -0.18827], yaw_deg: -148.234}
+  - {name: pouch9, shape: model, class: yellow, model: 'everyday:pouches:186', position: [0.52186, -0.01435, 0.07178], rpy_deg: [0.349, -0.261, -151.452]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

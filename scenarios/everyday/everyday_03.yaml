@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_03
-description: 10 everyday products (a can, 2 mugs, 3 pouches, a tray, 3 tubes), 4 touching pairs, 1 on others
+description: 10 everyday products (2 bottles, 2 boxes, 2 mugs, 2 trays, 2 tubes), 2 touching pairs, 1 on others
 seed: 3
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: pouch0, shape: model, class: red, model: 'everyday:pouches:194', position: [0.48872, 0.07106], yaw_deg: 45.596}
-  - {name: tube1, shape: model, class: red, model: 'everyday:tubes:176', position: [0.46378, -0.01675, 0.00156], rpy_deg: [1.867, -0.049, -55.761]}
-  - {name: mug2, shape: model, class: blue, model: 'everyday:mugs:192', position: [0.44351, -0.1114], yaw_deg: 160.604}
-  - {name: can3, shape: model, class: red, model: 'everyday:cans:181', position: [0.53341, -0.0044, 0.002], rpy_deg: [-4.25, 0.006, -64.664]}
-  - {name: tray4, shape: model, class: yellow, model: 'everyday:trays:195', position: [0.59187, -0.06817], yaw_deg: -116.883}
-  - {name: tube5, shape: model, class: green, model: 'everyday:tubes:175', position: [0.54901, 0.17115], yaw_deg: -86.461}
-  - {name: pouch6, shape: model, class: green, model: 'everyday:pouches:183', position: [0.63062, 0.13474], yaw_deg: -55.645}
-  - {name: pouch7, shape: model, class: red, model: 'everyday:pouches:170', position: [0.39194, 0.0317], yaw_deg: 84.506}
-  - {name: tube8, shape: model, class: red, model: 'everyday:tubes:172', position: [0.56476, -0.17415], yaw_deg: 21.424}
-  - {name: mug9, shape: model, class: red, model: 'everyday:mugs:170', position: [0.47065, -0.02229, 0.0368], rpy_deg: [9.623, -25.23, 4.159]}
+  - {name: tray0, shape: model, class: red, model: 'everyday:trays:195', position: [0.537, 0.05393], yaw_deg: 15.882}
+  - {name: mug1, shape: model, class: blue, model: 'everyday:mugs:195', position: [0.4683, -0.02579], yaw_deg: 100.907}
+  - {name: tube2, shape: model, class: blue, model: 'everyday:tubes:192', position: [0.50907, 0.18346], yaw_deg: -2.755}
+  - {name: bottle3, shape: model, class: green, model: 'everyday:bottles:197', position: [0.41785, 0.13425], yaw_deg: -83.18}
+  - {name: box4, shape: model, class: blue, model: 'everyday:boxes:173', position: [0.53321, -0.06015], yaw_deg: -106.988}
+  - {name: bottle5, shape: model, class: green, model: 'everyday:bottles:194', position: [0.66057, -0.07239], yaw_deg: -96.589}
+  - {name: tube6, shape: model, class: green, model: 'everyday:tubes:197', position: [0.6386, 0.05045], yaw_deg: -50.535}
+  - {name: mug7, shape: model, class: blue, model: 'everyday:mugs:184', position: [0.45448, -0.12566], yaw_deg: 174.711}
+  - {name: box8, shape: model, class: red, model: 'everyday:boxes:185', position: [0.51201, 0.03494, 0.01487], rpy_deg: [21.03, 43.087, 84.73]}
+  - {name: tray9, shape: model, class: blue, model: 'everyday:trays:184', position: [0.58949, -0.04657, 0.00143], rpy_deg: [75.191, 0.001, 72.737]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

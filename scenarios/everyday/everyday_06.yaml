@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: can0, shape: model, class: red, model: 'everyday:cans:170', position: [0.47274, 0.03693], yaw_deg: 49.7}
-  - {name: mug1, shape: model, class: yellow, model: 'everyday:mugs:172', position: [0.59067, -0.06743], yaw_deg: 170.444}
-  - {name: can2, shape: model, class: green, model: 'everyday:cans:180', position: [0.56815, 0.01325], yaw_deg: 157.621}
-  - {name: pouch3, shape: model, class: yellow, model: 'everyday:pouches:183', position: [0.52939, 0.10224], yaw_deg: 99.965}
-  - {name: pouch4, shape: model, class: blue, model: 'everyday:pouches:191', position: [0.45856, -0.06895], yaw_deg: -50.822}
-  - {name: bottle5, shape: model, class: green, model: 'everyday:bottles:184', position: [0.53351, -0.1021], yaw_deg: 3.08}
-  - {name: can6, shape: model, class: red, model: 'everyday:cans:186', position: [0.36045, 0.03648, 0.00172], rpy_deg: [-1.441, -0.963, 84.297]}
-  - {name: bottle7, shape: model, class: green, model: 'everyday:bottles:185', position: [0.41497, 0.02881], yaw_deg: -95.846}
-  - {name: tray8, shape: model, class: green, model: 'everyday:trays:185', position: [0.44767, 0.14413], yaw_deg: 60.435}
-  - {name: mug9, shape: model, class: green, model: 'everyday:mugs:189', position: [0.36349, 0.0258, 0.13347], rpy_deg: [-18.375, 6.176, 106.42]}
+  - {name: can0, shape: model, class: red, model: 'everyday:cans:170', position: [0.47259, 0.03695], yaw_deg: 49.609}
+  - {name: mug1, shape: model, class: yellow, model: 'everyday:mugs:172', position: [0.5907, -0.06731], yaw_deg: 170.614}
+  - {name: can2, shape: model, class: green, model: 'everyday:cans:180', position: [0.56815, 0.01335], yaw_deg: 157.568}
+  - {name: pouch3, shape: model, class: yellow, model: 'everyday:pouches:183', position: [0.52925, 0.10234], yaw_deg: 99.846}
+  - {name: pouch4, shape: model, class: blue, model: 'everyday:pouches:191', position: [0.45629, -0.0696], yaw_deg: -48.117}
+  - {name: bottle5, shape: model, class: green, model: 'everyday:bottles:184', position: [0.53379, -0.10229], yaw_deg: 4.6}
+  - {name: can6, shape: model, class: red, model: 'everyday:cans:186', position: [0.36185, 0.03745], yaw_deg: 83.853}
+  - {name: bottle7, shape: model, class: green, model: 'everyday:bottles:185', position: [0.41474, 0.02877], yaw_deg: -95.623}
+  - {name: mug8, shape: model, class: green, model: 'everyday:mugs:189', position: [0.44661, 0.14789], yaw_deg: 10.307}
+  - {name: tray9, shape: model, class: green, model: 'everyday:trays:185', position: [0.4628, -0.07911, 0.04128], rpy_deg: [-1.742, -0.352, 162.811]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: pouch0, shape: model, class: red, model: 'everyday:pouches:182', position: [0.56383, 0.05959], yaw_deg: 16.408}
-  - {name: pouch1, shape: model, class: red, model: 'everyday:pouches:197', position: [0.5057, -0.04314], yaw_deg: 134.551}
-  - {name: tray2, shape: model, class: blue, model: 'everyday:trays:195', position: [0.46133, -0.11774], yaw_deg: 131.847}
+  - {name: pouch0, shape: model, class: red, model: 'everyday:pouches:182', position: [0.5629, 0.05857], yaw_deg: 16.097}
+  - {name: pouch1, shape: model, class: red, model: 'everyday:pouches:197', position: [0.50502, -0.04366], yaw_deg: 137.374}
+  - {name: tray2, shape: model, class: blue, model: 'everyday:trays:195', position: [0.46078, -0.11842], yaw_deg: 133.327}
   - {name: mug3, shape: model, class: red, model: 'everyday:mugs:176', position: [0.42829, 0.05063], yaw_deg: 54.786}
-  - {name: mug4, shape: model, class: green, model: 'everyday:mugs:172', position: [0.31402, 0.07273], yaw_deg: 159.199}
-  - {name: pouch5, shape: model, class: blue, model: 'everyday:pouches:173', position: [0.32737, -0.03273], yaw_deg: 142.439}
+  - {name: mug4, shape: model, class: green, model: 'everyday:mugs:172', position: [0.31402, 0.07273], yaw_deg: 159.2}
+  - {name: pouch5, shape: model, class: blue, model: 'everyday:pouches:173', position: [0.32737, -0.03273], yaw_deg: 142.435}
   - {name: box6, shape: model, class: green, model: 'everyday:boxes:172', position: [0.37001, -0.12638], yaw_deg: -25.158}
   - {name: pouch7, shape: model, class: blue, model: 'everyday:pouches:198', position: [0.63776, -0.04742], yaw_deg: 32.807}
-  - {name: box8, shape: model, class: blue, model: 'everyday:boxes:190', position: [0.67614, 0.10468], yaw_deg: 127.452}
-  - {name: bottle9, shape: model, class: red, model: 'everyday:bottles:170', position: [0.44407, -0.09991, 0.01963], rpy_deg: [-0.007, -0.037, -142.37]}
+  - {name: bottle8, shape: model, class: red, model: 'everyday:bottles:170', position: [0.55034, 0.14973], yaw_deg: -100.826}
+  - {name: box9, shape: model, class: blue, model: 'everyday:boxes:190', position: [0.54777, 0.05082, 0.03953], rpy_deg: [-0.977, -0.113, 75.455]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

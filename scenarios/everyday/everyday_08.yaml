@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_08
-description: 10 everyday products (3 cans, 3 mugs, 2 pouches, 2 trays), 2 touching pairs, 2 on others
+description: 10 everyday products (a bottle, a box, 2 cans, a mug, a pouch, 2 trays, 2 tubes), 2 touching pairs, 2 on others
 seed: 8
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: pouch0, shape: model, class: yellow, model: 'everyday:pouches:171', position: [0.50641, -0.10336], yaw_deg: -148.283}
-  - {name: mug1, shape: model, class: red, model: 'everyday:mugs:182', position: [0.47001, -0.02783], yaw_deg: 63.931}
-  - {name: can2, shape: model, class: yellow, model: 'everyday:cans:196', position: [0.46168, 0.05676], yaw_deg: -122.802}
-  - {name: can3, shape: model, class: red, model: 'everyday:cans:198', position: [0.57951, -0.01871], yaw_deg: 84.87}
-  - {name: mug4, shape: model, class: green, model: 'everyday:mugs:190', position: [0.54539, 0.04105], yaw_deg: -126.325}
-  - {name: tray5, shape: model, class: blue, model: 'everyday:trays:199', position: [0.38839, 0.13449, 0.00137], rpy_deg: [-3.816, -0.084, -123.305]}
-  - {name: pouch6, shape: model, class: red, model: 'everyday:pouches:197', position: [0.33925, 0.04324], yaw_deg: 165.451}
-  - {name: tray7, shape: model, class: yellow, model: 'everyday:trays:171', position: [0.57404, 0.15497], yaw_deg: -158.609}
-  - {name: can8, shape: model, class: blue, model: 'everyday:cans:171', position: [0.46007, -0.0206, 0.09776], rpy_deg: [0.024, 0.011, 178.422]}
-  - {name: mug9, shape: model, class: green, model: 'everyday:mugs:176', position: [0.41606, 0.11701, 0.03092], rpy_deg: [1.555, 3.708, -9.964]}
+  - {name: pouch0, shape: model, class: yellow, model: 'everyday:pouches:183', position: [0.48498, -0.03704], yaw_deg: -53.167}
+  - {name: box1, shape: model, class: blue, model: 'everyday:boxes:181', position: [0.44855, 0.07574], yaw_deg: -107.648}
+  - {name: bottle2, shape: model, class: blue, model: 'everyday:bottles:186', position: [0.5999, 0.05062], yaw_deg: -134.155}
+  - {name: can3, shape: model, class: blue, model: 'everyday:cans:199', position: [0.57042, -0.01102], yaw_deg: 2.26}
+  - {name: tube4, shape: model, class: green, model: 'everyday:tubes:192', position: [0.41923, -0.09836], yaw_deg: 102.472}
+  - {name: tube5, shape: model, class: yellow, model: 'everyday:tubes:178', position: [0.47688, -0.16658], yaw_deg: 9.879}
+  - {name: mug6, shape: model, class: red, model: 'everyday:mugs:193', position: [0.54231, 0.13911], yaw_deg: -110.69}
+  - {name: can7, shape: model, class: red, model: 'everyday:cans:170', position: [0.61465, 0.16348], yaw_deg: 149.754}
+  - {name: tray8, shape: model, class: green, model: 'everyday:trays:174', position: [0.48305, -0.0259, 0.0399], rpy_deg: [-0.129, -0.734, -115.179]}
+  - {name: tray9, shape: model, class: red, model: 'everyday:trays:172', position: [0.57333, -0.02551, 0.10168], rpy_deg: [-0.006, 0.004, -70.608]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

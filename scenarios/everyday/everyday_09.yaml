@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_09
-description: 10 everyday products (2 bottles, 2 boxes, a mug, 2 pouches, 3 trays), 2 touching pairs, 1 on others
+description: 10 everyday products (3 boxes, 2 cans, 2 mugs, 2 pouches, a tube), 3 touching pairs, 2 on others
 seed: 9
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: mug0, shape: model, class: green, model: 'everyday:mugs:183', position: [0.43416, 0.06943], yaw_deg: 173.425}
-  - {name: bottle1, shape: model, class: yellow, model: 'everyday:bottles:186', position: [0.46657, 0.00455], yaw_deg: -43.116}
-  - {name: box2, shape: model, class: blue, model: 'everyday:boxes:197', position: [0.52744, -0.05601], yaw_deg: -166.603}
-  - {name: tray3, shape: model, class: yellow, model: 'everyday:trays:193', position: [0.65792, 0.07052], yaw_deg: -42.793}
-  - {name: bottle4, shape: model, class: yellow, model: 'everyday:bottles:174', position: [0.57123, 0.11991], yaw_deg: 22.423}
-  - {name: tray5, shape: model, class: yellow, model: 'everyday:trays:195', position: [0.50505, 0.15406], yaw_deg: -94.661}
-  - {name: pouch6, shape: model, class: red, model: 'everyday:pouches:177', position: [0.41942, -0.14447], yaw_deg: -74.083}
-  - {name: tray7, shape: model, class: yellow, model: 'everyday:trays:170', position: [0.54214, -0.14535], yaw_deg: -176.914}
-  - {name: pouch8, shape: model, class: yellow, model: 'everyday:pouches:197', position: [0.6409, 0.15827, 0.00099], rpy_deg: [22.078, 7.619, 122.119]}
-  - {name: box9, shape: model, class: red, model: 'everyday:boxes:173', position: [0.39645, -0.12729, 0.02639], rpy_deg: [2.106, 3.681, -155.912]}
+  - {name: box0, shape: model, class: yellow, model: 'everyday:boxes:191', position: [0.51036, -0.03762], yaw_deg: -22.764}
+  - {name: pouch1, shape: model, class: red, model: 'everyday:pouches:183', position: [0.50167, 0.04415], yaw_deg: -179.048}
+  - {name: box2, shape: model, class: red, model: 'everyday:boxes:188', position: [0.42978, 0.095], yaw_deg: 11.538}
+  - {name: mug3, shape: model, class: green, model: 'everyday:mugs:189', position: [0.38205, 0.02483], yaw_deg: 81.801}
+  - {name: mug4, shape: model, class: yellow, model: 'everyday:mugs:196', position: [0.50065, -0.10998], yaw_deg: 156.006}
+  - {name: pouch5, shape: model, class: yellow, model: 'everyday:pouches:190', position: [0.36646, 0.13947], yaw_deg: -118.055}
+  - {name: can6, shape: model, class: yellow, model: 'everyday:cans:194', position: [0.4666, 0.18031], yaw_deg: -174.879}
+  - {name: can7, shape: model, class: blue, model: 'everyday:cans:176', position: [0.60883, -0.02411], yaw_deg: 65.548}
+  - {name: box8, shape: model, class: blue, model: 'everyday:boxes:185', position: [0.48332, -0.11469, 0.08618], rpy_deg: [-0.0, -0.0, -34.949]}
+  - {name: tube9, shape: model, class: green, model: 'everyday:tubes:192', position: [0.4803, 0.03219, 0.03949], rpy_deg: [-7.465, 0.908, 142.095]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

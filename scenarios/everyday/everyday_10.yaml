@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_10
-description: 10 everyday products (a bottle, 2 boxes, 2 cans, 2 mugs, 2 trays, a tube), 3 touching pairs, 2 on others
+description: 10 everyday products (3 boxes, a can, a mug, a pouch, a tray, 3 tubes), 3 touching pairs, 1 on others
 seed: 10
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: box0, shape: model, class: green, model: 'everyday:boxes:181', position: [0.61055, 0.05092], yaw_deg: 68.86}
-  - {name: tube1, shape: model, class: blue, model: 'everyday:tubes:177', position: [0.50088, -0.00138], yaw_deg: 15.887}
-  - {name: mug2, shape: model, class: yellow, model: 'everyday:mugs:177', position: [0.41449, -0.0318], yaw_deg: 166.609}
-  - {name: tray3, shape: model, class: green, model: 'everyday:trays:187', position: [0.45659, 0.20106], yaw_deg: 178.376}
-  - {name: mug4, shape: model, class: red, model: 'everyday:mugs:178', position: [0.4796, 0.12284], yaw_deg: -59.839}
-  - {name: bottle5, shape: model, class: red, model: 'everyday:bottles:170', position: [0.47464, 0.04285], yaw_deg: 21.531}
-  - {name: can6, shape: model, class: blue, model: 'everyday:cans:180', position: [0.52012, -0.05663], yaw_deg: 131.818}
-  - {name: tray7, shape: model, class: blue, model: 'everyday:trays:199', position: [0.59997, 0.05472, 0.03705], rpy_deg: [0.01, 0.007, 54.813]}
-  - {name: box8, shape: model, class: green, model: 'everyday:boxes:198', position: [0.41526, 0.03575, 0.00098], rpy_deg: [-90.012, -0.006, 121.427]}
-  - {name: can9, shape: model, class: blue, model: 'everyday:cans:185', position: [0.47058, 0.1234, 0.10158], rpy_deg: [-0.005, -0.007, -97.787]}
+  - {name: pouch0, shape: model, class: blue, model: 'everyday:pouches:191', position: [0.55304, -0.02528], yaw_deg: 8.225}
+  - {name: box1, shape: model, class: green, model: 'everyday:boxes:194', position: [0.47674, 0.03059], yaw_deg: 45.376}
+  - {name: box2, shape: model, class: red, model: 'everyday:boxes:186', position: [0.41139, 0.07193], yaw_deg: -165.235}
+  - {name: tube3, shape: model, class: red, model: 'everyday:tubes:182', position: [0.5919, -0.10694], yaw_deg: 21.563}
+  - {name: tray4, shape: model, class: yellow, model: 'everyday:trays:187', position: [0.48452, -0.11597], yaw_deg: -179.534}
+  - {name: tube5, shape: model, class: blue, model: 'everyday:tubes:171', position: [0.39494, -0.15379], yaw_deg: 166.227}
+  - {name: can6, shape: model, class: red, model: 'everyday:cans:186', position: [0.53746, 0.0793], yaw_deg: 178.572}
+  - {name: box7, shape: model, class: green, model: 'everyday:boxes:170', position: [0.61073, 0.12476], yaw_deg: 92.395}
+  - {name: mug8, shape: model, class: red, model: 'everyday:mugs:196', position: [0.32598, 0.03379], yaw_deg: -20.101}
+  - {name: tube9, shape: model, class: yellow, model: 'everyday:tubes:173', position: [0.54438, -0.02177, 0.04187], rpy_deg: [0.877, 1.151, -169.373]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

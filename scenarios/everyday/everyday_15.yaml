@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_15
-description: 10 everyday products (a bottle, a box, a can, a mug, 3 pouches, 3 tubes), 3 touching pairs, 2 on others
+description: 10 everyday products (a bottle, a box, a can, a mug, 2 pouches, 2 trays, 2 tubes), 2 touching pairs, 1 on others
 seed: 15
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: mug0, shape: model, class: yellow, model: 'everyday:mugs:188', position: [0.48446, -0.0151], yaw_deg: -12.484}
-  - {name: bottle1, shape: model, class: green, model: 'everyday:bottles:190', position: [0.53362, 0.03324], yaw_deg: 151.073}
-  - {name: tube2, shape: model, class: red, model: 'everyday:tubes:193', position: [0.6078, -0.08892], yaw_deg: 79.026}
-  - {name: pouch3, shape: model, class: red, model: 'everyday:pouches:189', position: [0.52585, -0.08665, 0.00099], rpy_deg: [2.027, -0.14, 26.865]}
-  - {name: can4, shape: model, class: red, model: 'everyday:cans:180', position: [0.42616, -0.09921], yaw_deg: -68.459}
-  - {name: pouch5, shape: model, class: blue, model: 'everyday:pouches:182', position: [0.47186, 0.12141], yaw_deg: -20.959}
-  - {name: tube6, shape: model, class: blue, model: 'everyday:tubes:177', position: [0.38859, 0.08359], yaw_deg: -90.273}
-  - {name: box7, shape: model, class: red, model: 'everyday:boxes:180', position: [0.59884, 0.0408], yaw_deg: 156.69}
-  - {name: tube8, shape: model, class: yellow, model: 'everyday:tubes:173', position: [0.49081, 0.09627, 0.03991], rpy_deg: [8.383, 0.903, 8.449]}
-  - {name: pouch9, shape: model, class: green, model: 'everyday:pouches:172', position: [0.52315, -0.11206, 0.01923], rpy_deg: [3.151, 6.983, -50.345]}
+  - {name: bottle0, shape: model, class: red, model: 'everyday:bottles:193', position: [0.55533, 0.04751], yaw_deg: 93.745}
+  - {name: tray1, shape: model, class: red, model: 'everyday:trays:189', position: [0.49816, 0.02341], yaw_deg: -45.265}
+  - {name: pouch2, shape: model, class: red, model: 'everyday:pouches:199', position: [0.67177, -0.03467], yaw_deg: 167.676}
+  - {name: tube3, shape: model, class: red, model: 'everyday:tubes:184', position: [0.56437, -0.05041], yaw_deg: -144.042}
+  - {name: tray4, shape: model, class: blue, model: 'everyday:trays:199', position: [0.43667, -0.07608], yaw_deg: -9.269}
+  - {name: pouch5, shape: model, class: blue, model: 'everyday:pouches:184', position: [0.33533, -0.0142], yaw_deg: -76.067}
+  - {name: can6, shape: model, class: red, model: 'everyday:cans:191', position: [0.52163, 0.10914], yaw_deg: 168.603}
+  - {name: mug7, shape: model, class: green, model: 'everyday:mugs:190', position: [0.39762, -0.16211], yaw_deg: -160.239}
+  - {name: tube8, shape: model, class: green, model: 'everyday:tubes:196', position: [0.48873, -0.19529], yaw_deg: -164.834}
+  - {name: box9, shape: model, class: yellow, model: 'everyday:boxes:185', position: [0.51549, 0.13123, 0.13361], rpy_deg: [0.011, 0.004, -175.488]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_16
-description: 10 everyday products (a bottle, 3 boxes, a can, a mug, a pouch, a tray, 2 tubes), 2 touching pairs, 1 on others
+description: 10 everyday products (3 boxes, 2 cans, a mug, a pouch, 3 trays), 2 touching pairs, 3 on others
 seed: 16
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: tube0, shape: model, class: blue, model: 'everyday:tubes:173', position: [0.49359, -0.01357], yaw_deg: 27.075}
-  - {name: box1, shape: model, class: yellow, model: 'everyday:boxes:175', position: [0.49861, 0.04185], yaw_deg: -162.571}
-  - {name: can2, shape: model, class: blue, model: 'everyday:cans:195', position: [0.4178, -0.06691], yaw_deg: -131.81}
-  - {name: bottle3, shape: model, class: yellow, model: 'everyday:bottles:187', position: [0.48734, -0.09377], yaw_deg: -155.704}
-  - {name: box4, shape: model, class: red, model: 'everyday:boxes:184', position: [0.53196, -0.12756], yaw_deg: -126.261}
-  - {name: mug5, shape: model, class: red, model: 'everyday:mugs:187', position: [0.57932, -0.03851], yaw_deg: 178.056}
-  - {name: tray6, shape: model, class: red, model: 'everyday:trays:185', position: [0.6046, 0.03498], yaw_deg: -12.128}
-  - {name: tube7, shape: model, class: red, model: 'everyday:tubes:192', position: [0.4175, 0.05359], yaw_deg: -80.425}
-  - {name: pouch8, shape: model, class: blue, model: 'everyday:pouches:172', position: [0.56974, 0.1173, 0.00099], rpy_deg: [1.013, 0.491, 40.903]}
-  - {name: box9, shape: model, class: red, model: 'everyday:boxes:178', position: [0.59384, 0.12451, 0.03583], rpy_deg: [5.365, 3.406, 45.701]}
+  - {name: box0, shape: model, class: green, model: 'everyday:boxes:188', position: [0.56305, -0.0128], yaw_deg: 126.356}
+  - {name: can1, shape: model, class: blue, model: 'everyday:cans:196', position: [0.50524, -0.01372], yaw_deg: -45.312}
+  - {name: pouch2, shape: model, class: green, model: 'everyday:pouches:183', position: [0.55559, -0.09881, 0.00099], rpy_deg: [2.692, 0.406, -0.463]}
+  - {name: tray3, shape: model, class: red, model: 'everyday:trays:187', position: [0.44989, -0.07431], yaw_deg: -22.06}
+  - {name: can4, shape: model, class: blue, model: 'everyday:cans:199', position: [0.36526, -0.04115], yaw_deg: 114.308}
+  - {name: mug5, shape: model, class: red, model: 'everyday:mugs:198', position: [0.53672, 0.07463], yaw_deg: 111.187}
+  - {name: box6, shape: model, class: blue, model: 'everyday:boxes:173', position: [0.44029, 0.09744], yaw_deg: 136.423}
+  - {name: box7, shape: model, class: yellow, model: 'everyday:boxes:178', position: [0.44907, -0.08166, 0.0247], rpy_deg: [0.001, -0.002, -81.562]}
+  - {name: tray8, shape: model, class: blue, model: 'everyday:trays:189', position: [0.55348, -0.12781, 0.02379], rpy_deg: [11.666, 9.911, -38.874]}
+  - {name: tray9, shape: model, class: red, model: 'everyday:trays:177', position: [0.46148, 0.07769, 0.07767], rpy_deg: [-24.777, 0.008, 111.265]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_17
-description: 10 everyday products (a bottle, 3 boxes, a mug, 3 pouches, 2 tubes), 4 touching pairs, 2 on others
+description: 10 everyday products (a bottle, 3 boxes, a mug, 2 pouches, 2 trays, a tube), 4 touching pairs, 1 on others
 seed: 17
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: box0, shape: model, class: yellow, model: 'everyday:boxes:189', position: [0.57093, 0.0299], yaw_deg: -162.283}
-  - {name: mug1, shape: model, class: yellow, model: 'everyday:mugs:180', position: [0.47867, 0.03453], yaw_deg: 124.916}
-  - {name: tube2, shape: model, class: green, model: 'everyday:tubes:197', position: [0.37694, 0.01853], yaw_deg: 52.701}
-  - {name: pouch3, shape: model, class: red, model: 'everyday:pouches:170', position: [0.60134, -0.16466], yaw_deg: -44.599}
-  - {name: bottle4, shape: model, class: blue, model: 'everyday:bottles:180', position: [0.53615, -0.08258], yaw_deg: 31.58}
-  - {name: pouch5, shape: model, class: yellow, model: 'everyday:pouches:189', position: [0.44475, -0.04055], yaw_deg: -37.685}
-  - {name: box6, shape: model, class: green, model: 'everyday:boxes:193', position: [0.47071, 0.14974], yaw_deg: -43.148}
-  - {name: pouch7, shape: model, class: green, model: 'everyday:pouches:183', position: [0.3274, 0.08903], yaw_deg: -34.857}
-  - {name: box8, shape: model, class: red, model: 'everyday:boxes:173', position: [0.44582, 0.15523, 0.06874], rpy_deg: [0.001, -0.001, -113.745]}
-  - {name: tube9, shape: model, class: blue, model: 'everyday:tubes:195', position: [0.45207, -0.04432, 0.02281], rpy_deg: [0.388, -0.744, 161.318]}
+  - {name: tray0, shape: model, class: green, model: 'everyday:trays:180', position: [0.47475, -0.05776], yaw_deg: -52.895}
+  - {name: box1, shape: model, class: green, model: 'everyday:boxes:171', position: [0.5738, -0.00031], yaw_deg: -169.236}
+  - {name: box2, shape: model, class: blue, model: 'everyday:boxes:182', position: [0.36904, 0.01077], yaw_deg: 89.154}
+  - {name: pouch3, shape: model, class: green, model: 'everyday:pouches:194', position: [0.44615, 0.05852], yaw_deg: -160.832}
+  - {name: tube4, shape: model, class: red, model: 'everyday:tubes:193', position: [0.53586, 0.12136], yaw_deg: -111.073}
+  - {name: bottle5, shape: model, class: green, model: 'everyday:bottles:198', position: [0.42038, -0.0929], yaw_deg: -85.165}
+  - {name: pouch6, shape: model, class: green, model: 'everyday:pouches:184', position: [0.49092, -0.16585], yaw_deg: -33.362}
+  - {name: mug7, shape: model, class: green, model: 'everyday:mugs:171', position: [0.61553, -0.11156], yaw_deg: 80.254}
+  - {name: box8, shape: model, class: green, model: 'everyday:boxes:179', position: [0.60467, 0.0873], yaw_deg: -178.538}
+  - {name: tray9, shape: model, class: green, model: 'everyday:trays:183', position: [0.53589, -0.01853, 0.09333], rpy_deg: [0.003, 0.005, 129.379]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_19
-description: 10 everyday products (a bottle, a box, 2 cans, a mug, 2 pouches, 2 trays, a tube), 3 touching pairs, 2 on others
+description: 10 everyday products (a bottle, 2 boxes, 2 cans, 3 mugs, a pouch, a tube), 2 touching pairs, 2 on others
 seed: 19
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: tray0, shape: model, class: blue, model: 'everyday:trays:178', position: [0.47809, 0.03676], yaw_deg: 58.439}
-  - {name: box1, shape: model, class: red, model: 'everyday:boxes:176', position: [0.53001, -0.01041], yaw_deg: -89.095}
-  - {name: tray2, shape: model, class: blue, model: 'everyday:trays:189', position: [0.3342, 0.01743], yaw_deg: 138.539}
-  - {name: bottle3, shape: model, class: green, model: 'everyday:bottles:194', position: [0.4029, -0.08274], yaw_deg: 71.745}
-  - {name: pouch4, shape: model, class: blue, model: 'everyday:pouches:176', position: [0.48633, -0.16141], yaw_deg: -16.436}
-  - {name: tube5, shape: model, class: red, model: 'everyday:tubes:170', position: [0.62372, 0.02329], yaw_deg: 18.033}
-  - {name: can6, shape: model, class: green, model: 'everyday:cans:171', position: [0.59862, -0.04283], yaw_deg: -49.171}
-  - {name: can7, shape: model, class: green, model: 'everyday:cans:189', position: [0.64132, -0.19704, 0.00267], rpy_deg: [-90.001, -26.643, -106.608]}
-  - {name: pouch8, shape: model, class: red, model: 'everyday:pouches:183', position: [0.34582, 0.02655, 0.02016], rpy_deg: [0.875, 1.57, -93.92]}
-  - {name: mug9, shape: model, class: green, model: 'everyday:mugs:172', position: [0.46118, 0.04384, 0.03606], rpy_deg: [0.034, -0.183, 165.952]}
+  - {name: can0, shape: model, class: red, model: 'everyday:cans:181', position: [0.44002, 0.03821], yaw_deg: 20.61}
+  - {name: tube1, shape: model, class: yellow, model: 'everyday:tubes:176', position: [0.50041, 0.01262], yaw_deg: -110.407}
+  - {name: mug2, shape: model, class: yellow, model: 'everyday:mugs:171', position: [0.59016, 0.00129], yaw_deg: 166.264}
+  - {name: mug3, shape: model, class: red, model: 'everyday:mugs:180', position: [0.45077, -0.08694], yaw_deg: -52.007}
+  - {name: bottle4, shape: model, class: blue, model: 'everyday:bottles:198', position: [0.51777, -0.07276], yaw_deg: 84.75}
+  - {name: can5, shape: model, class: green, model: 'everyday:cans:176', position: [0.53154, 0.1107], yaw_deg: -55.452}
+  - {name: mug6, shape: model, class: blue, model: 'everyday:mugs:183', position: [0.36699, 0.00095], yaw_deg: 120.422}
+  - {name: pouch7, shape: model, class: yellow, model: 'everyday:pouches:196', position: [0.56626, 0.00416, 0.08552], rpy_deg: [2.552, 3.032, 33.319]}
+  - {name: box8, shape: model, class: red, model: 'everyday:boxes:183', position: [0.50584, -0.0707, 0.11495], rpy_deg: [0.077, -2.66, -17.858]}
+  - {name: box9, shape: model, class: green, model: 'everyday:boxes:175', position: [0.63144, 0.15113, 0.00099], rpy_deg: [-89.997, -0.0, -62.531]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_20
-description: 10 everyday products (2 bottles, 2 boxes, 2 cans, 2 pouches, a tray, a tube), 2 touching pairs, 2 on others
+description: 10 everyday products (a bottle, 2 boxes, 2 cans, 2 pouches, a tray, 2 tubes), 4 touching pairs, 2 on others
 seed: 20
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: can0, shape: model, class: green, model: 'everyday:cans:181', position: [0.50637, -0.0149], yaw_deg: 146.866}
-  - {name: pouch1, shape: model, class: red, model: 'everyday:pouches:171', position: [0.56103, 0.06934], yaw_deg: 36.288}
-  - {name: box2, shape: model, class: red, model: 'everyday:boxes:190', position: [0.44228, 0.07411], yaw_deg: 153.966}
-  - {name: bottle3, shape: model, class: yellow, model: 'everyday:bottles:181', position: [0.34021, 0.05921], yaw_deg: -71.785}
-  - {name: bottle4, shape: model, class: yellow, model: 'everyday:bottles:170', position: [0.56519, -0.04983], yaw_deg: 71.909}
-  - {name: pouch5, shape: model, class: blue, model: 'everyday:pouches:178', position: [0.34322, -0.05364, 0.00097], rpy_deg: [3.95, -0.395, 124.718]}
-  - {name: tube6, shape: model, class: red, model: 'everyday:tubes:187', position: [0.43053, -0.06394], yaw_deg: -96.9}
-  - {name: can7, shape: model, class: yellow, model: 'everyday:cans:170', position: [0.48609, -0.08937], yaw_deg: -26.28}
-  - {name: tray8, shape: model, class: green, model: 'everyday:trays:185', position: [0.40377, -0.05665, 0.02988], rpy_deg: [24.09, -21.95, -105.017]}
-  - {name: box9, shape: model, class: red, model: 'everyday:boxes:170', position: [0.37668, -0.01379, 0.03796], rpy_deg: [-31.443, -7.7, 22.649]}
+  - {name: box0, shape: model, class: yellow, model: 'everyday:boxes:174', position: [0.49494, -0.0558], yaw_deg: 68.936}
+  - {name: can1, shape: model, class: red, model: 'everyday:cans:182', position: [0.55376, 0.00922], yaw_deg: -37.239}
+  - {name: can2, shape: model, class: red, model: 'everyday:cans:196', position: [0.47498, 0.06136], yaw_deg: 87.129}
+  - {name: tube3, shape: model, class: yellow, model: 'everyday:tubes:170', position: [0.38477, 0.08075, 0.00156], rpy_deg: [-1.101, -0.008, 78.088]}
+  - {name: pouch4, shape: model, class: green, model: 'everyday:pouches:171', position: [0.46931, 0.1535], yaw_deg: -99.845}
+  - {name: box5, shape: model, class: yellow, model: 'everyday:boxes:172', position: [0.54652, 0.17471], yaw_deg: 137.941}
+  - {name: bottle6, shape: model, class: blue, model: 'everyday:bottles:197', position: [0.39787, -0.14815], yaw_deg: -145.066}
+  - {name: tray7, shape: model, class: red, model: 'everyday:trays:173', position: [0.51743, -0.15752], yaw_deg: 170.954}
+  - {name: tube8, shape: model, class: red, model: 'everyday:tubes:184', position: [0.48861, -0.03125, 0.01384], rpy_deg: [-17.903, -19.665, 70.163]}
+  - {name: pouch9, shape: model, class: yellow, model: 'everyday:pouches:195', position: [0.44434, 0.05176, 0.03744], rpy_deg: [12.149, 14.857, -142.322]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -102,6 +102,13 @@ def test_bad_arguments_are_usage_errors(capsys):
         cli.main(["eval", "a.yaml", "--policy", "dqn", "--episodes", "0", "--protocol", "paper-sim"])
     assert caught.value.code == 2
     assert "--episodes: expected a whole number >= 1, got 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as caught:
+        cli.main(["train-push", "--epsilon-start", "1.5"])
+    assert caught.value.code == 2
+    assert "--epsilon-start: expected a number from 0 to 1, got 1.5" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as caught:
+        cli.main(["train-push", "--init-weights", "skills/perception/weights/affordance_convnet.pt"])
+    assert caught.value.code == 2 and "an affordance ConvNet's weights, not a push policy's" in capsys.readouterr().err
 
 
 def test_user_error_is_the_base_of_scenario_errors():

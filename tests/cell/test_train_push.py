@@ -8,16 +8,18 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+import pytest
 import torch
 
 from cell.envs.push_env import PushToPickEnv
+from cell.errors import UserError
 from cell.training.push_config import PushTrainingConfig
 from cell.training.push_trainer import PushTrainer, validation_score
 from cell.training.revision import source_revision
 from cell.training.symmetries import Symmetries, _turn, symmetry_tables
 from robots.layout import CameraMount
 from skills.policy.actions import push_vector_image
-from skills.policy.qnet import load_weights
+from skills.policy.qnet import DEFAULT_WEIGHTS, load_weights
 from skills.policy.replay import TransitionBatch
 
 STAIRCASE = "scenarios/situations/staircase.yaml"
@@ -143,3 +145,18 @@ def test_the_sensor_presets_and_resolution_of_a_run_survive_its_checkpoint(tmp_p
     assert resumed.config == config and resumed.config.sensors == ("ideal", "d435")
     assert resumed.config.resolution == (160, 120) and resumed.config.env_arguments()["resolution"] == (160, 120)
     resumed.close()
+
+
+def test_a_fine_tuning_run_starts_from_the_given_weights_and_refuses_another_architecture(tmp_path):
+    shipped = load_weights()
+    config = dataclasses.replace(tiny_config(), base_channels=shipped.base_channels, init_weights=str(DEFAULT_WEIGHTS),
+                                 epsilon_start=0.5)
+    trainer = PushTrainer(config, tmp_path / "tune")
+    for name, value in shipped.state_dict().items():
+        assert torch.equal(trainer.agent.online.state_dict()[name], value), name
+        assert torch.equal(trainer.agent.target.state_dict()[name], value), name
+    assert trainer.agent.epsilon == 0.5
+    fresh = PushTrainer(dataclasses.replace(config, init_weights=None), tmp_path / "fresh")
+    assert not all(torch.equal(fresh.agent.online.state_dict()[n], v) for n, v in shipped.state_dict().items())
+    with pytest.raises(UserError, match="push_dqn.pt: a push policy of .*this run's network"):
+        PushTrainer(dataclasses.replace(config, base_channels=4), tmp_path / "other")

@@ -191,6 +191,11 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "--validation-every 500 --sensors ideal,d415,d435": quick(
         "pickcell train-push --out {tmp}/p35 --seed 0 --envs 2 --round-episodes 2 --pipeline "
         f"--sensors ideal,d415,d435 {TRAIN_QUICK}", writes=("p35/push_dqn.pt",)),
+    "pickcell train-push --out runs/tune --steps 1500 --init-weights skills/policy/weights/push_dqn.pt "
+    "--epsilon-start 0.5 --envs 2 --round-episodes 2 --pipeline --validation-every 250 --sensors ideal,d415,d435":
+        quick("pickcell train-push --out {tmp}/tune --init-weights skills/policy/weights/push_dqn.pt "
+              f"--epsilon-start 0.5 --envs 2 --round-episodes 2 --pipeline --sensors ideal,d415,d435 {TRAIN_QUICK}",
+              writes=("tune/push_dqn.pt",)),
     # -- clusters -------------------------------------------------------------------------------------------------
     "ray start --head --port 6379": NotRun(RAY_DAEMON),
     "ray start --address HEAD:6379": NotRun(RAY_DAEMON),
