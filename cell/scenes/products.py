@@ -31,8 +31,8 @@ from robots.objects.library import split_members
 
 #: Where the clutter gathers: the default workspace's centre, m.
 WORKSPACE_CENTRE = (0.5, 0.0)
-#: Only a product at most this tall for its longest side is dropped onto another (a tall can or
-#: bottle topples off and rolls).
+#: Only a product at most this tall for its narrower side is dropped onto another (a carton, tray or
+#: pouch lying flat; a standing can topples off, a lying bottle or tube rolls off).
 FLAT_RATIO = 0.6
 #: Products dropped onto others land on one whose centre is this near the workspace centre, m.
 BASE_REACH_M = 0.12
@@ -184,7 +184,7 @@ class ProductClutter:
         products = [model_object(f"p{k}", members[int(i)], str(rng.choice(self.classes)), (0.0, 0.0, None),
                                  rpy=(0.0, 0.0, float(rng.uniform(-math.pi, math.pi))))
                     for k, i in enumerate(chosen)]
-        flat = [p for p in products if p.size[2] <= FLAT_RATIO * max(p.size[:2])]  # what stays on top of another
+        flat = [p for p in products if p.size[2] <= FLAT_RATIO * min(p.size[:2])]  # what stays on top of another
         stacked = min(int(rng.binomial(count, self.stacked)), count // 3, len(flat))
         dropped = flat[len(flat) - stacked:]
         resting = [p for p in products if p not in dropped]
