@@ -52,7 +52,7 @@ from behaviours.base import (
     JobBehaviour,
     StepBehaviour,
 )
-from skills.bins import bin_slots
+from skills.bins import bin_slots, choose_place
 from skills.grasp_modes import GraspChoice, GraspMode, GraspView, grasp_mode_class
 from skills.steps import SequenceStep, Step
 
@@ -176,8 +176,9 @@ class LiftSucceeded(_OfMode, CellBehaviour):
 
 
 class CarryToBin(_OfMode, StepBehaviour):
-    """Carry the held object to the least filled place of the bin its class sorts to and lower it
-    onto what is there, the fingers closing on it meanwhile (the mode's carry stage).
+    """Carry the held object to the least filled place of the bin its class sorts to (one it cannot
+    topple out from, for a tall object: :func:`skills.bins.choose_place`) and lower it onto what is
+    there, the fingers closing on it meanwhile (the mode's carry stage).
 
     The cell keeps the height stacked at each place of each bin (blackboard ``bin_stacks``): the
     mode says how much the object adds (an upper bound), and a place is taken when the carry starts
@@ -199,7 +200,7 @@ class CarryToBin(_OfMode, StepBehaviour):
         places = bin_slots(bin_)
         stacks = dict(self.read(BIN_STACKS))
         heights = list(stacks.get(bin_.name, [0.0] * len(places)))
-        slot = int(np.argmin(heights))
+        slot = choose_place(bin_, places, heights, mode.stack_added(target), mode.size(target))
         placement = mode.placement(target, bin_, places[slot], heights[slot])
         heights[slot] += mode.stack_added(target)
         stacks[bin_.name] = heights

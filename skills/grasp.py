@@ -22,9 +22,10 @@ import numpy as np
 from robots.description import CUP_TIP_FRAME
 from robots.interface import HandGeometry, MotionHandle, MotionStatus, Robot
 from robots.layout import Bin
-from skills.bins import release_yaw
+from skills.bins import inside_walls, release_yaw
 from skills.lift_point import LiftPoint
 from skills.motion import ArmMotions, pose, yaw_down
+from skills.perception.finger_map import PAD_THICKNESS, PAD_WIDTH
 from skills.perception.reach import HandClearance
 from skills.steps import ConditionStep, HandMotionStep, ParallelStep, SequenceStep, Step
 
@@ -224,19 +225,25 @@ class GraspSkill:
                              0.0, lambda: "the object slipped out of the hand")
 
     def move_to_bin(self, target: Bin, place_xy: np.ndarray | None = None, held_height: float = 0.0,
-                    stack_height: float = 0.0, held_length: float | None = None) -> Step:
+                    stack_height: float = 0.0, held_size: tuple[float, float] | None = None) -> Step:
         """Carry at CARRY_HEIGHT over ``place_xy`` (m, default the bin's centre), then lower the
         object until its bottom, or the finger tips where they reach lower, is RELEASE_CLEARANCE
         above the walls or above what is already stacked there (``stack_height``, m above the
-        table).  ``held_height``: how far the object hangs below the cup, m (its height).  The
-        hand arrives turned to :func:`release_yaw` for the place and the object's ``held_length``
-        (m; None: not known) -- any yaw where that is None."""
+        table).  ``held_height``: how far the object hangs below the cup, m (its height);
+        ``held_size``: its (width along the closing axis, length across it) on the table as the
+        camera saw it, m, or None.  The hand arrives turned to :func:`release_yaw` for the place and
+        the object's length (any yaw where that is None).  Where the object and the closed fingers
+        round it fit inside the walls there (:func:`~skills.bins.inside_walls`), they go down
+        inside the bin, the object let go RELEASE_CLEARANCE above what is stacked there rather
+        than above the walls' top."""
         x, y = target.center if place_xy is None else place_xy
-        turn = release_yaw(target, np.array([x, y]), held_length)
+        turn = release_yaw(target, np.array([x, y]), None if held_size is None else max(held_size))
         free_yaw = turn is None
         above = pose(np.array([x, y, CARRY_HEIGHT]), yaw_down(0.0 if free_yaw else turn))
         finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
-        floor = max(target.wall_height, stack_height)
+        inside = held_size is not None and inside_walls(
+            target, np.array([x, y]), turn, (held_size[0] / 2 + PAD_THICKNESS, max(held_size[1], PAD_WIDTH) / 2))
+        floor = stack_height if inside else max(target.wall_height, stack_height)
         lower_by = CARRY_HEIGHT - (floor + max(held_height, finger_reach) + RELEASE_CLEARANCE)
         if lower_by <= 0.0:
             return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=free_yaw)

@@ -60,13 +60,14 @@ class Stage(Generic[T]):
 class Placement:
     """Where a held object goes: ``place_xy`` (m, world) in ``bin``, lowered onto ``stack_height``
     (m above the table, what is there already); the object hangs ``hangs`` m below the cup face and
-    is ``length`` m long (its longest horizontal extent as the camera saw it; None: not known)."""
+    is ``size`` (its width along the fingers' closing axis, between the pads, and its length across
+    it; m, as the camera saw it on the table; None: not known)."""
 
     bin: Bin
     place_xy: np.ndarray
     hangs: float
     stack_height: float
-    length: float | None = None
+    size: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -132,8 +133,9 @@ class GraspMode(ABC):
     def stack_added(self, target: Any) -> float:
         """How much the object adds to the stack of the bin place it is put on, m (an upper bound)."""
 
-    def length(self, target: Any) -> float | None:
-        """The held object's longest horizontal extent, m, as the camera saw it (None: not known)."""
+    def size(self, target: Any) -> tuple[float, float] | None:
+        """The held object's (width along the closing axis, length across it), m, on the table as the
+        camera saw it (None: not known): how it lies in the bin (:meth:`GraspSkill.move_to_bin`)."""
         return None
 
     @abstractmethod
@@ -163,7 +165,7 @@ class GraspMode(ABC):
                   stack_height: float = 0.0) -> Placement:
         """Where the object of ``target`` goes in ``bin_`` (its centre by default)."""
         xy = np.asarray(bin_.center if place_xy is None else place_xy, float)
-        return Placement(bin_, xy, self.hangs(target), stack_height, self.length(target))
+        return Placement(bin_, xy, self.hangs(target), stack_height, self.size(target))
 
     def abort_steps(self) -> list[Step]:
         """After a failed lift: vacuum off, rod in, fingers open."""
@@ -172,7 +174,7 @@ class GraspMode(ABC):
 
 def _carry(mode: GraspMode, place: Placement) -> Step:
     grasp = mode.grasp
-    move = grasp.move_to_bin(place.bin, place.place_xy, place.hangs, place.stack_height, place.length)
+    move = grasp.move_to_bin(place.bin, place.place_xy, place.hangs, place.stack_height, place.size)
     return SequenceStep(f"carry to {place.bin.name}", [ParallelStep("carry, gripping", [move, grasp.grip()]),
                                                        grasp.check_held()])
 

@@ -62,9 +62,9 @@ class FingerMode(GraspMode):
     def stack_added(self, target: FingerGrasp) -> float:
         return max(0.0, target.top_height)
 
-    def length(self, target: FingerGrasp) -> float | None:
-        """The longer of the grasped part's width and its extent along the pads (``FingerGrasp``)."""
-        return max(target.width, target.length) if target.length is not None else None
+    def size(self, target: FingerGrasp) -> tuple[float, float] | None:
+        """The grasped part's width and its extent along the pads (``FingerGrasp.length``)."""
+        return None if target.length is None else (target.width, target.length)
 
     def position(self, target: FingerGrasp) -> np.ndarray:
         return target.position

@@ -64,9 +64,10 @@ class SuctionMode(GraspMode):
     def stack_added(self, target: LiftPoint) -> float:
         return self.hangs(target)
 
-    def length(self, target: LiftPoint) -> float | None:
-        """The face under the cup's longest extent (``LiftPoint.face_length``)."""
-        return target.face_length
+    def size(self, target: LiftPoint) -> tuple[float, float] | None:
+        """The face under the cup's width along the closing axis and its longest extent
+        (``LiftPoint.face_width``, ``face_length``)."""
+        return None if target.face_length is None else (target.face_width, target.face_length)
 
     def position(self, target: LiftPoint) -> np.ndarray:
         return target.position

@@ -282,10 +282,12 @@ def _enclosed(mask: np.ndarray) -> np.ndarray:
 def _one_surface(jump: np.ndarray, hollow: np.ndarray, rows: np.ndarray, start: np.ndarray,
                  end: np.ndarray) -> np.ndarray:
     """bool (N,): the jumps ``jump[row, start:end]`` (height changes from each cell to the next, m)
-    of STEP_HEIGHT or more, those beside a ``hollow`` cell left out, are none, or rise before they
-    fall (the "one object" factor of the module docstring)."""
-    counted = ~hollow
-    counted[:, :-1] &= ~hollow[:, 1:]
+    of STEP_HEIGHT or more, those within a cell of a ``hollow`` cell left out (the cells at a
+    hollow's rim see part of its inner wall), are none, or rise before they fall (the "one object"
+    factor of the module docstring)."""
+    near_hollow = cv2.dilate(hollow.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool)
+    counted = ~near_hollow
+    counted[:, :-1] &= ~near_hollow[:, 1:]
     up = (jump >= STEP_HEIGHT) & counted
     down = (jump <= -STEP_HEIGHT) & counted
     zero = np.zeros((len(jump), 1), np.int64)

@@ -7,7 +7,7 @@ import pytest
 
 from robots.layout import Bin
 from robots.pybullet import ObjectSpec
-from skills.bins import bin_slots, release_yaw
+from skills.bins import bin_slots, choose_place, inside_walls, release_yaw
 from skills.grasp import RELEASE_CLEARANCE, GraspSkill
 from skills.grasp_modes.suction import SuctionMode
 from skills.kinematics import Kinematics
@@ -207,3 +207,17 @@ def test_step_failure_status_is_reported(make_cell, kin):
     result = step.poll()
     assert result.status is StepStatus.FAILURE
     assert "unreachable" in result.message
+
+
+def test_a_tall_object_goes_where_it_cannot_topple_over_a_wall_and_a_low_one_to_the_least_filled_place():
+    target = Bin("b", (0.25, 0.42), (0.26, 0.26))
+    places = bin_slots(target)
+    centre = int(np.argmin([np.linalg.norm(p - target.center) for p in places]))
+    stacks = [0.0] * len(places)
+    stacks[centre] = 0.01
+    assert choose_place(target, places, stacks, 0.05, (0.05, 0.10)) == 0, "a lying brick: the least filled"
+    assert choose_place(target, places, stacks, 0.10, (0.05, 0.05)) == centre, "a standing post: the middle"
+    stacks[centre] = 0.08  # piled high there already: the least filled after all
+    assert choose_place(target, places, stacks, 0.10, (0.05, 0.05)) == 0
+    assert inside_walls(target, places[centre], None, (0.04, 0.05))
+    assert not inside_walls(target, places[0], 0.0, (0.05, 0.02)), "a corner place, 4.3 cm from the walls"

@@ -112,3 +112,29 @@ def test_a_colour_edge_tells_two_touching_objects_of_the_same_height_apart():
     assert score_near(same, across_both, radius=0.01, yaw=0.0) > 0.7, "one colour: the pair looks like one block"
     assert score_near(other, across_both, radius=0.01, yaw=0.0) == 0.0
     assert other.best is not None and yaw_error(other.best.yaw, np.pi / 2) < np.radians(6), "the cube alone"
+
+
+def walls_round(x: float, y: float, outer: float, height: float, floor: float = 0.004, wall: float = 0.006):
+    """A square box open at the top (a tray's or a mug's shape): four walls ``outer`` m across on a floor."""
+    inner = outer - 2 * wall
+    return [box_on_table(x, y, (outer, outer, floor)),
+            *(box_on_table(x + dx, y + dy, size) for dx, dy, size in (
+                (-(outer - wall) / 2, 0.0, (wall, outer, height)), ((outer - wall) / 2, 0.0, (wall, outer, height)),
+                (0.0, -(outer - wall) / 2, (inner, wall, height)), (0.0, (outer - wall) / 2, (inner, wall, height))))]
+
+
+def test_the_fingers_close_on_the_walls_round_a_hollow():
+    grasps = grasp_map(walls_round(0.5, 0.0, 0.08, 0.03))
+    middle = np.linalg.norm(grasps.xy - [0.5, 0.0], axis=1) < 0.01  # across the middle, the hollow between the pads
+    assert middle.any() and grasps.score[middle].max() > 0.5
+    across = grasps.grasp(int(np.flatnonzero(middle)[np.argmax(grasps.score[middle])]))
+    assert across.width == pytest.approx(0.08, abs=0.008)
+
+
+def test_a_raised_middle_is_one_object_a_single_step_two():
+    # a standing bottle's shape: a 6 cm body 7 cm tall, a 2.4 cm neck and cap to 10 cm
+    bottle = [box_on_table(0.5, 0.0, (0.06, 0.06, 0.07)), box_on_table(0.5, 0.0, (0.024, 0.024, 0.10))]
+    assert score_near(grasp_map(bottle), [0.5, 0.0], radius=0.01) > 0.7
+    # two touching boxes of different heights, one colour: a single step inside what the pads would hold
+    pair = [box_on_table(0.5 - 0.02, 0.0, (0.04, 0.05, 0.05)), box_on_table(0.5 + 0.02, 0.0, (0.04, 0.05, 0.035))]
+    assert score_near(grasp_map(pair), [0.5, 0.0], radius=0.01, yaw=0.0) == 0.0
