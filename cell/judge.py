@@ -77,6 +77,7 @@ class SimJudge:
         self._operation: dict | None = None  # the operation under way: what an object lost now is blamed on
         self._lost_by: dict[str, dict] = {}  # object name -> the operation during which it left the workspace
         self._lost_now: set[str] = set()  # the objects out of the workspace at the last look
+        self._seen_at: dict[str, list[float]] = {}  # object name -> (x, y) at the last look, m
 
     def observe(self, event: dict) -> None:
         """Follow the run (a subscriber of the cell's event bus): at the start of every operation and
@@ -92,10 +93,13 @@ class SimJudge:
                                **{k: event[k] for k in OPERATION_FIELDS if k in event}}
 
     def _look(self) -> None:
-        lost = {s.name for s in self.oracle.ground_truth() if s.location in LOST_LOCATIONS}
+        states = self.oracle.ground_truth()
+        lost = {s.name for s in states if s.location in LOST_LOCATIONS}
         for name in sorted(lost - self._lost_now):
-            self._lost_by[name] = self._operation or {"operation": 0, "event": "settle"}
+            blamed = self._operation or {"operation": 0, "event": "settle"}
+            self._lost_by[name] = {**blamed, "from": self._seen_at[name]} if name in self._seen_at else blamed
         self._lost_now = lost
+        self._seen_at = {s.name: s.pose[:2, 3].round(4).tolist() for s in states if s.location != "removed"}
 
     def remove_object_at(self, point: np.ndarray) -> str | None:
         """Remove the object at ``point``; the paper-sim protocol's oracle.  The object whose surface
@@ -122,8 +126,11 @@ class SimJudge:
 
         An object out of the workspace or dropped also says which operation moved it out
         (``moved_out_by``: its number in the run, its event -- ``push``, ``lift_attempt`` or
-        ``removed`` -- and that event's ``t`` and where it was; ``{"operation": 0, "event": "settle"}``
-        for one that left before the first operation), as far as :meth:`observe` followed the run.
+        ``removed`` -- and that event's ``t`` and where it acted, and ``from``: where the object was,
+        (x, y) m, when that operation began, so that one still sliding off a pile when the run began
+        and leaving the workspace far from the operation under way shows as such;
+        ``{"operation": 0, "event": "settle"}`` for one that left before the first operation), as far
+        as :meth:`observe` followed the run.
         """
         self._look()
         rows = {}

@@ -50,7 +50,7 @@ def test_each_lost_object_names_the_operation_during_which_it_left():
     rows = judge.object_accounting(lambda cls: "left")
     assert rows["a"]["verdict"] == "out of the workspace"
     assert rows["a"]["moved_out_by"] == {"operation": 1, "event": "lift_attempt", "t": 1.0, "mode": "suction",
-                                         "position": [0.5, 0.0, 0.05]}
+                                         "position": [0.5, 0.0, 0.05], "from": [0.0, 0.0]}
     assert rows["b"]["verdict"] == "dropped"
     assert rows["b"]["moved_out_by"]["operation"] == 2 and rows["b"]["moved_out_by"]["event"] == "push"
     assert rows["b"]["moved_out_by"]["direction"] == 2
