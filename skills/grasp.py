@@ -35,8 +35,17 @@ APPROACH_CLEARANCE = 0.05
 OVERTRAVEL = 0.012
 #: Height of the cup face above the table while carrying, m.
 CARRY_HEIGHT = 0.25
-#: Lift distance along the approach axis after the fingers close, m.
+#: Lift distance along the approach axis after the fingers close, m (at least).
 LIFT_DISTANCE = 0.12
+#: Height the held object's bottom rises above the tallest thing the camera saw in the workspace
+#: before the carry, m: from a lift just 12 cm high the carry swept a box off the top of a 15 cm pile.
+LIFT_CLEARANCE = 0.03
+
+
+def lift_distance(clear_height: float) -> float:
+    """How far to lift (m) an object resting on the table so that its bottom clears ``clear_height``
+    (m above the table: the tallest thing in the workspace) by LIFT_CLEARANCE, at least LIFT_DISTANCE."""
+    return max(LIFT_DISTANCE, clear_height + LIFT_CLEARANCE)
 #: Finger force when closing on the object, N.
 GRIP_FORCE = 30.0
 SEAL_TIMEOUT = 0.3  # s
@@ -165,11 +174,12 @@ class GraspSkill:
         return HandMotionStep("close the fingers", lambda: self._move_fingers(0.0, GRIP_FORCE),
                               {MotionStatus.BLOCKED}, "the fingers closed on nothing")
 
-    def lift(self, end_speed: float = 0.0) -> Step:
-        """Straight up by LIFT_DISTANCE, to rest or passing the top at ``end_speed`` m/s into the carry."""
-        return self.motions.line_by("lift", np.array([0.0, 0.0, LIFT_DISTANCE]), CUP_TIP_FRAME, end_speed=end_speed)
+    def lift(self, end_speed: float = 0.0, distance: float = LIFT_DISTANCE) -> Step:
+        """Straight up by ``distance`` (m, :func:`lift_distance`), to rest or passing the top at
+        ``end_speed`` m/s into the carry."""
+        return self.motions.line_by("lift", np.array([0.0, 0.0, distance]), CUP_TIP_FRAME, end_speed=end_speed)
 
-    def lift_and_grip(self) -> Step:
+    def lift_and_grip(self, distance: float = LIFT_DISTANCE) -> Step:
         """Retract the rod and lift at once; start closing the fingers once the rod is in.
 
         - Lifting while the rod retracts: both raise the sealed object, which the seal alone holds
@@ -204,7 +214,8 @@ class GraspSkill:
         close = ConditionStep("start closing the fingers", self.robot, lambda: True, 0.0, lambda: "",
                               on_start=start_closing)
         return ParallelStep("lift and grip", [
-            self.lift(exit_speed), SequenceStep("pull in, start closing", [self.retract_rod(), between, close])])
+            self.lift(exit_speed, distance),
+            SequenceStep("pull in, start closing", [self.retract_rod(), between, close])])
 
     def grip(self) -> Step:
         """Wait until the fingers have closed on the object: the closure :meth:`lift_and_grip`

@@ -45,6 +45,8 @@ class LiftPoint:
         face_length: its largest extent along any horizontal axis, m (None with ``closing_yaw``).
         turn_for_clearance: the hand clears what stands round the lift point only at some yaws, so
             the fingers must close at ``closing_yaw`` (one of them) whatever the face needs.
+        clear_height: the tallest thing the camera saw in the workspace, m above the table: the
+            lift raises the object above it before the carry (:func:`skills.grasp.lift_distance`).
     """
 
     pixel: tuple[int, int]
@@ -55,6 +57,7 @@ class LiftPoint:
     face_width: float | None = None
     face_length: float | None = None
     turn_for_clearance: bool = False
+    clear_height: float = 0.0
 
     def needs_yaw(self, opening: float) -> bool:
         """Whether the fingers must close at ``closing_yaw``: the hand clears its surroundings only

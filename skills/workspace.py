@@ -43,6 +43,16 @@ def occupied_mask(frame: RGBDFrame, layout: CellLayout, min_height: float = OBJE
     return workspace_mask(frame, layout) & above
 
 
+def tallest_in(frame: RGBDFrame, bounds: tuple[np.ndarray, np.ndarray]) -> float:
+    """Height above the table, m, of the highest point the prepared frame shows over the world
+    rectangle ``bounds`` ((x_min, y_min), (x_max, y_max), m); 0 where it shows nothing."""
+    points = prepared(frame).point_cloud()[::2, ::2].reshape(-1, 3)
+    lo, hi = bounds
+    with np.errstate(invalid="ignore"):
+        inside = np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1) & np.isfinite(points[:, 2])
+    return float(max(0.0, points[inside, 2].max())) if inside.any() else 0.0
+
+
 def occupied_area(frame: RGBDFrame, layout: CellLayout) -> float:
     """Table area covered by objects in the workspace, m² (pixel footprints at the table plane)."""
     pixel_area = table_pixel_footprint(frame.intrinsics, float(frame.world_T_camera[2, 3]))

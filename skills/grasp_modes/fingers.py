@@ -15,16 +15,19 @@ best-scoring grasp inside the workspace on an object of a wanted class.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from robots.description import FINGER_TIP_FRAME
 from robots.interface import MotionStatus
 from skills.classify import classify_colour
-from skills.grasp import APPROACH_CLEARANCE
+from skills.grasp import APPROACH_CLEARANCE, lift_distance
 from skills.grasp_modes import GraspChoice, GraspMode, GraspView, Stage
 from skills.motion import pose, yaw_down
 from skills.perception.finger_map import FingerGrasp, finger_grasp_map
 from skills.steps import HandMotionStep, SequenceStep, Step
+from skills.workspace import tallest_in
 
 
 class FingerMode(GraspMode):
@@ -49,6 +52,7 @@ class FingerMode(GraspMode):
         best = finger_grasp_map(view.frame, view.bounds, self.geometry).best_where(wanted)
         if best is None:
             return "no finger grasp"
+        best = replace(best, clear_height=tallest_in(view.frame, view.bounds))
         event = ("finger_grasp", {"score": round(best.score, 4), "position": best.position.round(4).tolist(),
                                   "yaw_deg": round(float(np.degrees(best.yaw)), 1), "width": round(best.width, 4)})
         return GraspChoice(best, classes[best.pixel], event)
@@ -106,8 +110,9 @@ class FingerMode(GraspMode):
         return target.tip_height + (g.finger_tip_z - g.cup_tip_z_retracted)
 
     def pinch_steps(self, target: FingerGrasp) -> list[Step]:
-        """From the observation pose to the object pinched and lifted (fails "closed on nothing"
-        when the fingers meet no object, "slipped out" when it is not held after the lift)."""
+        """From the observation pose to the object pinched and lifted until it clears the tallest
+        thing in the workspace (fails "closed on nothing" when the fingers meet no object, "slipped
+        out" when it is not held after the lift)."""
         grasp = self.grasp
         return [self.prepare(target), self.move_above(target), self.descend(target), grasp.close_fingers(),
-                grasp.lift(), grasp.check_held()]
+                grasp.lift(distance=lift_distance(target.clear_height)), grasp.check_held()]

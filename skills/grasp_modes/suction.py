@@ -11,14 +11,17 @@ business: a tree that sorts only some classes masks the map before Φ (``cell/ex
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from skills.classify import classify_colour
-from skills.grasp import hand_clearance
+from skills.grasp import hand_clearance, lift_distance
 from skills.grasp_modes import GraspChoice, GraspMode, GraspView, Stage
 from skills.lift_point import GraspError, LiftPoint, lift_point_from_pixel
 from skills.perception.reach import reach_map
 from skills.steps import SequenceStep
+from skills.workspace import tallest_in
 
 
 class SuctionMode(GraspMode):
@@ -40,6 +43,7 @@ class SuctionMode(GraspMode):
                                          opening=g.finger_max_width)
         except GraspError as exc:
             return str(exc)
+        lift = replace(lift, clear_height=tallest_in(view.frame, view.bounds))
         return GraspChoice(lift, classify_colour(view.frame.rgb, lift.pixel).cls)
 
     @classmethod
@@ -47,14 +51,15 @@ class SuctionMode(GraspMode):
         """Open the fingers, go above the lift point and descend to it without stopping
         (:meth:`~skills.grasp.GraspSkill.approach`); extend the rod until the cup touches; vacuum
         on; wait for the seal (fails with the seal model's reason); lift with the rod retracting
-        and the fingers starting to close, and check the object is held."""
+        and the fingers starting to close, until the object clears the tallest thing in the
+        workspace, and check the object is held."""
         return (
             Stage("MoveToLiftPoint", lambda mode, lift: mode.grasp.approach(lift)),
             Stage("ExtendSuction", lambda mode, lift: mode.grasp.extend_rod()),
             Stage("VacuumOn", lambda mode, lift: mode.grasp.vacuum_on()),
             Stage("CheckSeal", lambda mode, lift: mode.grasp.check_seal()),
-            Stage("Lift", lambda mode, lift: SequenceStep("lift", [mode.grasp.lift_and_grip(),
-                                                                  mode.grasp.check_held()])),
+            Stage("Lift", lambda mode, lift: SequenceStep("lift", [
+                mode.grasp.lift_and_grip(lift_distance(lift.clear_height)), mode.grasp.check_held()])),
         )
 
     def hangs(self, target: LiftPoint) -> float:

@@ -106,6 +106,8 @@ class FingerGrasp:
         tip_height: finger-tip height above the table at the grasp, m.
         score: quality in [0, 1].
         length: the part held's extent across the closing axis (along the pads), m (None: not known).
+        clear_height: the tallest thing the camera saw in the workspace, m above the table: the
+            lift raises the object above it before the carry (:func:`skills.grasp.lift_distance`).
     """
 
     pixel: tuple[int, int]
@@ -116,6 +118,7 @@ class FingerGrasp:
     tip_height: float
     score: float
     length: float | None = None
+    clear_height: float = 0.0
 
     @property
     def top_height(self) -> float:
