@@ -44,16 +44,13 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from robots.interface import JointTrajectory, MotionStatus  # noqa: E402
-from robots.ur.arm import URArm  # noqa: E402
-from robots.ur.clock import WallClock  # noqa: E402
-from robots.ur.emulator import EmulatorProcess  # noqa: E402
+from robots.interface import JointTrajectory, MotionStatus
+from robots.ur.arm import URArm
+from robots.ur.clock import WallClock
+from robots.ur.emulator import EmulatorProcess
 
 RUNNER_TICK = 0.02  # s, the runner's control period in simulation
 POSES = (np.array([0.0, -1.2, 1.4, -1.8, -1.57, 0.0]), np.array([0.6, -1.0, 1.1, -1.6, -1.57, 0.4]))

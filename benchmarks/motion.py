@@ -21,25 +21,21 @@ Run from the repository root: ``python benchmarks/motion.py``.  The last line is
 from __future__ import annotations
 
 import json
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from ruckig import InputParameter, Ruckig, Trajectory
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from robots.description import ARM_JOINTS, TOOL_FRAME, arm_with_hand_urdf  # noqa: E402
-from robots.pybullet import ObjectSpec, build_sim_cell  # noqa: E402
-from robots.pybullet.bullet import pb  # noqa: E402
-from skills.grasp import GraspSkill  # noqa: E402
-from skills.grasp_modes.suction import SuctionMode  # noqa: E402
-from skills.kinematics import Kinematics  # noqa: E402
-from skills.lift_point import lift_point_from_pixel  # noqa: E402
-from skills.limits import MotionLimits  # noqa: E402
-from skills.motion import ArmMotions, pose  # noqa: E402
-from skills.steps import ArmMotionStep, ParallelStep, SequenceStep, Step, run_steps  # noqa: E402
+from robots.description import ARM_JOINTS, TOOL_FRAME, arm_with_hand_urdf
+from robots.pybullet import ObjectSpec, build_sim_cell
+from robots.pybullet.bullet import pb
+from skills.grasp import GraspSkill
+from skills.grasp_modes.suction import SuctionMode
+from skills.kinematics import Kinematics
+from skills.lift_point import lift_point_from_pixel
+from skills.limits import MotionLimits
+from skills.motion import ArmMotions, pose
+from skills.steps import ArmMotionStep, ParallelStep, SequenceStep, Step, run_steps
 
 
 def ik_ms(kin: Kinematics, n: int = 2000) -> float:

@@ -21,21 +21,17 @@ import argparse
 import json
 import os
 import statistics
-import sys
 import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from robots.layout import CellLayout  # noqa: E402
-from robots.objects import random_models, random_objects  # noqa: E402
-from robots.objects.cache import CACHE_VARIABLE  # noqa: E402
-from robots.objects.library import split_members  # noqa: E402
-from robots.pybullet import build_sim_cell  # noqa: E402
-from robots.pybullet.decomposition import model_decomposition  # noqa: E402
+from robots.layout import CellLayout
+from robots.objects import random_models, random_objects
+from robots.objects.cache import CACHE_VARIABLE
+from robots.objects.library import split_members
+from robots.pybullet import build_sim_cell
+from robots.pybullet.decomposition import model_decomposition
 
 COUNT = 10
 AREA = ((0.5, 0.0), (0.30, 0.30))

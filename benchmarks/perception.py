@@ -47,6 +47,7 @@ import statistics
 import time
 from collections.abc import Callable
 from dataclasses import replace
+from typing import Literal
 
 import cv2
 import numpy as np
@@ -64,7 +65,7 @@ from skills.lift_point import GraspError, lift_point_from_pixel
 from skills.perception import depth_filter
 from skills.perception.analytic import AnalyticConfig, analytic_affordance
 from skills.perception.convnet import AffordanceConvNet
-from skills.perception.phi import PhiConfig, evaluate_phi, phi_separation
+from skills.perception.phi import PhiConfig, evaluate_phi
 from skills.perception.synthetic import Box, box_on_table, render_boxes
 
 #: Scene i -> (frame, bool HxW mask of the pixels where suction lifts exactly one object).
@@ -84,6 +85,30 @@ def top1_precision(affordance: AffordanceModel, scenes: SceneSource, count: int)
         frame, lifts_one = scenes(i)
         hits += bool(lifts_one.flat[int(np.argmax(affordance(frame)))])
     return hits / count
+
+
+def roc_auc(good: np.ndarray, bad: np.ndarray) -> float:
+    """The area under the ROC curve of scores ``good`` (1D) against ``bad`` (1D): the probability that
+    a random good one scores higher than a random bad one, ties counting half.  1 separates
+    perfectly, 0.5 is chance, 0 ranks every bad one above every good one."""
+    good, bad = np.asarray(good).ravel(), np.asarray(bad).ravel()
+    return float(np.mean((good[:, None] > bad[None, :]) + 0.5 * (good[:, None] == bad[None, :])))
+
+
+def phi_separation(
+    maps_good: list[np.ndarray],
+    maps_bad: list[np.ndarray],
+    config: PhiConfig | None = None,
+    component: Literal["phi", "phi_f", "phi_d"] = "phi",
+) -> float:
+    """How well Φ (or one of its terms, ``component``) ranks good maps above bad ones: the
+    :func:`roc_auc` of their scores (``config``: the default :class:`PhiConfig` when None)."""
+    if not maps_good or not maps_bad:
+        raise ValueError("phi_separation needs at least one good and one bad map")
+    config = PhiConfig() if config is None else config
+    good = np.array([getattr(evaluate_phi(m, config), component) for m in maps_good])
+    bad = np.array([getattr(evaluate_phi(m, config), component) for m in maps_bad])
+    return roc_auc(good, bad)
 
 
 def sigma_separation(maps_good: list[np.ndarray], maps_bad: list[np.ndarray]) -> dict[str, dict[str, float]]:

@@ -26,23 +26,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from cell.models import AFFORDANCE_MODELS, make_affordance  # noqa: E402
-from cell.scenes.phi_kinds import BAD, BAD_WITH_EVIDENCE, GOOD, KINDS, scene  # noqa: E402
-from cell.training.affordance_labels import seal_outcome  # noqa: E402
-from robots.interface import RGBDFrame, SuctionOutcome  # noqa: E402
-from robots.layout import CameraMount, CellLayout  # noqa: E402
-from robots.pybullet import build_sim_cell  # noqa: E402
-from skills.perception.phi import PhiConfig, evaluate_phi  # noqa: E402
-from skills.workspace import workspace_mask  # noqa: E402
+from benchmarks.perception import roc_auc
+from cell.models import AFFORDANCE_MODELS, make_affordance
+from cell.scenes.phi_kinds import BAD, BAD_WITH_EVIDENCE, GOOD, KINDS, scene
+from cell.training.affordance_labels import seal_outcome
+from robots.interface import RGBDFrame, SuctionOutcome
+from robots.layout import CameraMount, CellLayout
+from robots.pybullet import build_sim_cell
+from skills.perception.phi import PhiConfig, evaluate_phi
+from skills.workspace import workspace_mask
 
 #: name -> (config, whether Φ is given the frame).
 VARIANTS = {
@@ -81,10 +78,6 @@ def maps(kind: str, count: int, seed: int, affordance, layout: CellLayout | None
     return out
 
 
-def auc(good: np.ndarray, bad: np.ndarray) -> float:
-    return float(np.mean((good[:, None] > bad[None, :]) + 0.5 * (good[:, None] == bad[None, :])))
-
-
 def _median_ms(config: PhiConfig, scenes: list[Scene], with_frame: bool) -> float:
     """Median milliseconds of one Φ evaluation over ``scenes``."""
     times = []
@@ -117,8 +110,8 @@ def main() -> None:
         for label, bad_kinds in (("auc_good_vs_bad", BAD), ("auc_with_evidence", BAD_WITH_EVIDENCE)):
             good = [phi[k] for k in GOOD if k in phi]
             bad = [phi[k] for k in bad_kinds if k in phi]
-            aucs[label] = round(auc(np.concatenate(good), np.concatenate(bad)), 3) if good and bad else None
-        aucs["auc_vs_seal"] = (round(auc(every[sealed], every[~sealed]), 3)
+            aucs[label] = round(roc_auc(np.concatenate(good), np.concatenate(bad)), 3) if good and bad else None
+        aucs["auc_vs_seal"] = (round(roc_auc(every[sealed], every[~sealed]), 3)
                                if sealed.any() and not sealed.all() else None)
         result[name] = {
             **aucs,

@@ -37,7 +37,6 @@ import contextlib
 import functools
 import json
 import statistics
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -45,17 +44,15 @@ from pathlib import Path
 import numpy as np
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from cell.cell import Cell  # noqa: E402
-from cell.envs import PUSH_TO_PICK_ID, PushToPickEnv  # noqa: E402
-from cell.profiling import StepProfiler  # noqa: E402
-from cell.training.collectors import ENV_STREAM, CollectorSettings, ProcessCollectors, seed_of  # noqa: E402
-from cell.training.episodes import EpisodeTask  # noqa: E402
-from robots.pybullet.world import PHYSICS_HZ, SimWorld  # noqa: E402
-from skills.perception.phi import evaluate_phi  # noqa: E402
-from skills.policy.patch import extract_patch  # noqa: E402
-from skills.workspace import workspace_mask  # noqa: E402
+from cell.cell import Cell
+from cell.envs import PUSH_TO_PICK_ID, PushToPickEnv
+from cell.profiling import StepProfiler
+from cell.training.collectors import ENV_STREAM, CollectorSettings, ProcessCollectors, seed_of
+from cell.training.episodes import EpisodeTask
+from robots.pybullet.world import PHYSICS_HZ, SimWorld
+from skills.perception.phi import evaluate_phi
+from skills.policy.patch import extract_patch
+from skills.workspace import workspace_mask
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "scenarios" / "situations" / "staircase.yaml"

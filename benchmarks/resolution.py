@@ -39,22 +39,18 @@ import argparse
 import dataclasses
 import json
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from cell.cell import Cell  # noqa: E402
-from cell.scenario import Scenario, parse_resolution  # noqa: E402
-from cell.scenes.sources import procedural_source  # noqa: E402
-from robots.pybullet.bullet import pb  # noqa: E402
-from skills.lift_point import GraspError, lift_point_from_pixel  # noqa: E402
-from skills.perception.phi import evaluate_phi  # noqa: E402
-from skills.workspace import table_point, workspace_mask  # noqa: E402
+from cell.cell import Cell
+from cell.scenario import Scenario, parse_resolution
+from cell.scenes.sources import procedural_source
+from robots.pybullet.bullet import pb
+from skills.lift_point import GraspError, lift_point_from_pixel
+from skills.perception.phi import evaluate_phi
+from skills.workspace import table_point, workspace_mask
 
 #: The cell's resolution and the decision resolution compared with it, (width, height) px.
 RESOLUTIONS = ((640, 480), (320, 240))

@@ -25,12 +25,9 @@ import json
 import multiprocessing
 import resource
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 OBJECT_COUNTS = (5, 10, 20, 40)
 REPEATS = 7

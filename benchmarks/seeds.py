@@ -27,15 +27,12 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from cell.evaluation import evaluate, plan_episodes, summarise  # noqa: E402
-from cell.scenario import WeightFiles  # noqa: E402
-from cell.scenes.sources import scenario_files  # noqa: E402
+from cell.evaluation import evaluate, plan_episodes, summarise
+from cell.scenario import WeightFiles
+from cell.scenes.sources import scenario_files
 
 ROOT = Path(__file__).resolve().parents[1]
 #: name -> (scenario folder, protocol, episodes, jitter, metrics of the summary row reported).

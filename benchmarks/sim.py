@@ -12,18 +12,14 @@ from __future__ import annotations
 
 import json
 import resource
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from robots.interface import JointTrajectory  # noqa: E402
-from robots.layout import CameraMount, CellLayout  # noqa: E402
-from robots.pybullet import build_sim_cell  # noqa: E402
-from robots.pybullet.objects import random_objects  # noqa: E402
+from robots.interface import JointTrajectory
+from robots.layout import CameraMount, CellLayout
+from robots.pybullet import build_sim_cell
+from robots.pybullet.objects import random_objects
 
 
 def sweep(q0: np.ndarray, duration: float, dt: float) -> JointTrajectory:

@@ -35,17 +35,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from cell.cell import Cell  # noqa: E402
-from skills.executor import Executor, InlineExecutor, JobHandle, ThreadExecutor  # noqa: E402
+from cell.cell import Cell
+from skills.executor import Executor, InlineExecutor, JobHandle, ThreadExecutor
 
 ROOT = Path(__file__).resolve().parents[1]
 

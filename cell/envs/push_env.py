@@ -47,10 +47,10 @@ from cell.cell import Cell
 from cell.registry import CAMERA_SENSORS
 from cell.scenario import Scenario
 from cell.scenes.sources import DEFAULT_JITTER, PAPER_SIM_OPERATIONS, SceneJitter, SceneSource, make_scene_source
-from skills.perception.phi import push_reward
 from skills.policy.actions import NUM_ACTIONS, pushes_worth_making
 from skills.policy.patch import HEIGHT_UNIT_M, NUM_CHANNELS, PATCH_CELLS
 from skills.policy.policies import ExternalPushPolicy
+from skills.policy.reward import push_reward
 
 #: Largest height (m) above or below the table a patch can show (the camera mounts at most 2 m up).
 MAX_HEIGHT_M = 2.0

@@ -16,10 +16,10 @@
 without pyrealsense2.
 """
 
-from robots.realsense.camera import RealSenseCamera, RealSenseError, StreamSettings
+from robots.realsense.camera import CameraStreamSettings, RealSenseCamera, RealSenseError
 from robots.realsense.feeder import SoftwareDeviceCamera, SoftwareDeviceRecorder, record_frames
 
 __all__ = [
-    "RealSenseCamera", "RealSenseError", "SoftwareDeviceCamera", "SoftwareDeviceRecorder", "StreamSettings",
+    "CameraStreamSettings", "RealSenseCamera", "RealSenseError", "SoftwareDeviceCamera", "SoftwareDeviceRecorder",
     "record_frames",
 ]

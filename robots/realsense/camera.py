@@ -40,7 +40,7 @@ import pyrealsense2 as rs
 
 from robots.interface import CameraIntrinsics, Clock, RGBDFrame
 
-__all__ = ["RealSenseCamera", "RealSenseError", "StreamSettings", "frames_to_rgbd", "intrinsics_of"]
+__all__ = ["CameraStreamSettings", "RealSenseCamera", "RealSenseError", "frames_to_rgbd", "intrinsics_of"]
 
 #: Recording formats the pipeline plays back.
 RECORDING_SUFFIXES = (".db3", ".bag")
@@ -51,8 +51,8 @@ class RealSenseError(RuntimeError):
 
 
 @dataclass(frozen=True)
-class StreamSettings:
-    """What the pipeline asks the device for.
+class CameraStreamSettings:
+    """What the pipeline asks the RealSense device for: the depth and colour streams' size and rate.
 
     Attributes:
         width, height: image size in pixels, the same for depth and colour (depth is aligned to
@@ -89,9 +89,9 @@ class RealSenseCamera:
         repeat: a recording starts over at its end instead of failing (ignored for a camera).
     """
 
-    def __init__(self, source: str | Path, world_T_camera: np.ndarray, settings: StreamSettings | None = None,
+    def __init__(self, source: str | Path, world_T_camera: np.ndarray, settings: CameraStreamSettings | None = None,
                  clock: Clock | None = None, repeat: bool = False) -> None:
-        self.settings = settings or StreamSettings()
+        self.settings = settings or CameraStreamSettings()
         self.world_T_camera = np.asarray(world_T_camera, float).copy()
         self._clock = clock
         self._context = rs.context()
@@ -127,13 +127,13 @@ class RealSenseCamera:
         self.frames_read = 0
 
     @classmethod
-    def from_serial(cls, serial: str, world_T_camera: np.ndarray, settings: StreamSettings | None = None,
+    def from_serial(cls, serial: str, world_T_camera: np.ndarray, settings: CameraStreamSettings | None = None,
                     clock: Clock | None = None) -> RealSenseCamera:
         """Open the connected camera with this serial number (printed on it; ``rs-enumerate-devices``)."""
         return cls(serial, world_T_camera, settings, clock)
 
     @classmethod
-    def from_recording(cls, path: str | Path, world_T_camera: np.ndarray, settings: StreamSettings | None = None,
+    def from_recording(cls, path: str | Path, world_T_camera: np.ndarray, settings: CameraStreamSettings | None = None,
                        clock: Clock | None = None, repeat: bool = False) -> RealSenseCamera:
         """Play back a recording (``.db3``, or a ``.bag`` converted on the way) as the camera."""
         if _recording_path(path) is None:

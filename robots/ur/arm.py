@@ -38,7 +38,7 @@ from robots.interface import JointTrajectory, MotionStatus
 from robots.motion import DeviceMotion
 from robots.ur.clock import WallClock
 from robots.ur.connection import open_receive, release
-from robots.ur.streamer import GOAL_TOLERANCE, RUNTIME_PLAYING, ServoStreamer, StreamSettings
+from robots.ur.streamer import GOAL_TOLERANCE, RUNTIME_PLAYING, ServoStreamer, ServoStreamSettings
 
 __all__ = ["GOAL_TOLERANCE", "URArm", "URArmError", "dashboard_command"]
 
@@ -110,7 +110,7 @@ class URArm:
         self._motion_id = 0
         self._ids = itertools.count(1)
         self.fault = ""
-        settings = StreamSettings(host, clock.period, frequency, lookahead_time, gain, stop_deceleration,
+        settings = ServoStreamSettings(host, clock.period, frequency, lookahead_time, gain, stop_deceleration,
                                   settle_time, stale_timeout, rt_priority)
         try:
             self.streamer: ServoStreamer | None = ServoStreamer(settings, self._motion_ended, self._streamer_gone)

@@ -44,7 +44,7 @@ import numpy as np
 
 from robots.interface import JointTrajectory
 
-__all__ = ["GOAL_TOLERANCE", "RUNTIME_PLAYING", "ServoStreamer", "StreamSettings", "link_problem"]
+__all__ = ["GOAL_TOLERANCE", "RUNTIME_PLAYING", "ServoStreamSettings", "ServoStreamer", "link_problem"]
 
 log = logging.getLogger("robots.ur")
 
@@ -55,8 +55,8 @@ RUNTIME_PLAYING = 2
 
 
 @dataclass(frozen=True)
-class StreamSettings:
-    """How the child streams (all times in seconds).
+class ServoStreamSettings:
+    """How the streaming child sends servoJ targets to the controller (all times in seconds).
 
     Args:
         host: controller address.
@@ -116,7 +116,7 @@ def link_problem(receive: Any, control: Any, host: str, last_stamp: list[float],
 class _Stream:
     """The child's state: the interfaces, the followed trajectory and the timing record."""
 
-    def __init__(self, s: StreamSettings, conn: Any, heartbeat: Any) -> None:
+    def __init__(self, s: ServoStreamSettings, conn: Any, heartbeat: Any) -> None:
         from robots.ur.connection import open_control, open_receive
 
         self.s, self.conn, self.heartbeat = s, conn, heartbeat
@@ -261,7 +261,7 @@ class _Stream:
         release(self.receive, not stalled, f"{self.s.host} receive")
 
 
-def _serve(conn: Any, settings: StreamSettings, heartbeat: Any) -> None:
+def _serve(conn: Any, settings: ServoStreamSettings, heartbeat: Any) -> None:
     """The child's main: connect, report ready, run the period loop until ``close`` or the pipe ends."""
     logging.basicConfig(level=logging.WARNING, format=f"servo[{settings.host}] %(levelname)s %(message)s")
     try:
@@ -322,7 +322,7 @@ class ServoStreamer:
             answer within ``start_timeout``.
     """
 
-    def __init__(self, settings: StreamSettings, on_motion_end: Callable[[int, str, str], None],
+    def __init__(self, settings: ServoStreamSettings, on_motion_end: Callable[[int, str, str], None],
                  on_exit: Callable[[str], None], start_timeout: float = 15.0) -> None:
         from robots.ur.connection import URConnectionError
 

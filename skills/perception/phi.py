@@ -5,7 +5,7 @@
 * v_M, p_M: the map's maximum and where it is, p_M = argmax (first in row-major order on ties).
   With ``peak_tie`` > 0, the peaks within that fraction of v_M tie (the analytic map scores every
   flat, upright face ~1, so which is the argmax can be float rounding) and the highest of them
-  wins, then the one nearest the middle of the view (:func:`choose_peak`): a choice that turns on
+  wins, then the one nearest the middle of the view (:func:`.peaks.choose_peak`): a choice that turns on
   where the faces are, not on rounding or on the camera's resolution.
 * The region: the map binarised at ``region_level``·v_M; the 8-connected component holding p_M.
 * Φ_f = exp(-σ) (flatness): a 2D Gaussian ŝ is fitted to the values s of the region's pixels, and σ
@@ -77,9 +77,8 @@ from typing import Literal
 import cv2
 import numpy as np
 
-from robots.camera_geometry import world_height_of_depth
 from robots.interface import RGBDFrame
-from skills.perception.geometry import valid_depth
+from skills.perception.peaks import choose_peak, other_peaks
 
 SigmaMode = Literal["paper", "rms"]
 GaussianShape = Literal["isotropic", "full"]
@@ -91,8 +90,6 @@ _MAX_FIT_SAMPLES = 16384
 # The fitted Gaussian may be no wider (standard deviation) than this many region bounding-box sides;
 # it keeps a flat or bowl-shaped region's fit a Gaussian (a peak), as the metric assumes.
 _MAX_SPREAD_SIDES = 2.0
-# At most this many peaks inside p_M's region, the nearest, get the dip test (a bound for noisy maps).
-_MAX_DIP_TESTS = 64
 
 
 @dataclass(frozen=True)
@@ -116,7 +113,7 @@ class PhiConfig:
         peak_floor: lowest value an other peak may have.
         peak_dip: how far below the lower of two peaks in the same region the map must dip on the
             segment between them for them to count as separate peaks.
-        peak_tie: the fraction of v_M within which peaks tie for p_M (:func:`choose_peak`); 0 (the
+        peak_tie: the fraction of v_M within which peaks tie for p_M (:func:`.peaks.choose_peak`); 0 (the
             default): the paper's argmax, first in row-major order on exact ties.  0.1 makes the
             lift point resolution-proof where 0.01 does not: a face that scores 0.9999 at 640 x 480
             scores down to ~0.94 at 320 x 240 (the normals' stencil is pixels wide).  It is not
@@ -200,7 +197,7 @@ class PhiResult:
         phi_d: interpeak interval Φ_d in [0, 1].
         v_max: the map's maximum v_M in [0, 1] (after sanitising).
         sigma: σ of the Gaussian fit's relative deviation (inf when the map has no region).
-        p_max: (row, col) of p_M, the lift point (:func:`choose_peak`); None when no value is positive.
+        p_max: (row, col) of p_M, the lift point (:func:`.peaks.choose_peak`); None when no value is positive.
         region_box: axis-aligned bounding box of the region around p_M (in either variant); None
             when no value is positive.
         region_mask: bool array of region_box's shape, True on the region's pixels ((0, 0) if none).
@@ -243,7 +240,7 @@ def evaluate_phi(
     ``frame`` is the RGB-D capture the map was computed from (same pixel grid); the "boundary" variant
     looks in it for boundaries inside the region, the "paper" variant ignores it.  Without it the
     "boundary" variant has Φ_b = 1 (the map alone).  Both read the heights of tied peaks from it
-    (:func:`choose_peak`; without it the position alone breaks the tie)."""
+    (:func:`.peaks.choose_peak`; without it the position alone breaks the tie)."""
     s = sanitize_affordance(affordance)
     if s.size == 0 or not s.any():
         return PhiResult(0.0, 0.0, 0.0, 0.0, math.inf, None, None, np.zeros((0, 0), bool), (), False)
@@ -269,7 +266,7 @@ def evaluate_phi(
     sigma = rms if config.sigma_mode == "rms" else rms / math.sqrt(m * n)
     phi_f = math.exp(-sigma)
 
-    peaks = _other_peaks(relative, p_max, plateau, region, config)
+    peaks = other_peaks(relative, p_max, plateau, region, config.peak_window, config.peak_floor, config.peak_dip)
     a = (m + n) / 2
     phi_d = min(_distance(p_max, peaks[0]) / a, 1.0) if peaks else 1.0
 
@@ -288,83 +285,6 @@ def evaluate_phi(
         above_threshold=phi > config.threshold,
         boundary=boundary,
     )
-
-
-#: Tied faces whose tops lie within this of the highest one's count as equally high (metres): the
-#: step between objects lying on the table and one resting on them is a box's height, ≥ 2 cm.
-HEIGHT_TIE_M = 0.01
-
-
-def choose_peak(s: np.ndarray, tie: float, frame: RGBDFrame | None = None) -> tuple[tuple[int, int], np.ndarray]:
-    """p_M of the sanitised map ``s`` (some value positive) and its plateau (bool HxW, True on p_M's
-    own near-top pixels, which :func:`_other_peaks` does not count as other peaks).
-
-    The plateaus are the 8-connected components of ``s >= (1 - tie)·v_M``.  Of several, the highest
-    wins, as a picker takes a pile from the top (lifting an object from under or beside a taller
-    one topples it): with ``frame`` (the capture of ``s``, same pixel grid), each plateau's height
-    is the median world z of its depth readings, and those within ``HEIGHT_TIE_M`` of the highest
-    stay in the running.  Of these, the one whose centroid lies nearest the middle of the image
-    wins (the face farthest from the workspace's walls, seen most squarely).  Heights and positions
-    differ between faces by centimetres, so the choice is the same at any resolution, where their
-    peak values differ by rounding and by the pixel-wide stencils.  p_M is the plateau's maximum
-    (the middle one of its pixels at the maximum, where several are: the middle of a flat top, not
-    its first pixel).  ``tie`` = 0: the argmax, first in row-major order on ties; its plateau is
-    that pixel."""
-    if tie <= 0:
-        flat_index = int(np.argmax(s))
-        plateau = np.zeros(s.shape, bool)
-        plateau.flat[flat_index] = True
-        return divmod(flat_index, s.shape[1]), plateau
-    near = s >= s.max() * np.float32(1.0 - tie)
-    count, labels, _, centroids = cv2.connectedComponentsWithStats(near.view(np.uint8), connectivity=8)
-    candidates = np.arange(1, count)
-    if frame is not None and count > 2:
-        tops = _plateau_tops(labels, count, frame)
-        if np.isfinite(tops).any():
-            candidates = candidates[tops >= np.nanmax(tops) - HEIGHT_TIE_M]  # NaN (no reading) drops out
-    height, width = s.shape
-    offsets = (centroids[candidates] - ((width - 1) / 2, (height - 1) / 2)) / width  # (x, y), image widths
-    label = int(candidates[np.argmin(np.einsum("ij,ij->i", offsets, offsets))])
-    plateau = labels == label
-    rows, cols = np.nonzero(plateau)
-    values = s[rows, cols]
-    top = values == values.max()
-    rows, cols = rows[top], cols[top]
-    middle = int(np.argmin((rows - rows.mean()) ** 2 + (cols - cols.mean()) ** 2))
-    return (int(rows[middle]), int(cols[middle])), plateau
-
-
-def _plateau_tops(labels: np.ndarray, count: int, frame: RGBDFrame) -> np.ndarray:
-    """(count - 1,) the median world z (metres) of the depth readings of each plateau 1..count-1 of
-    ``labels``; NaN for a plateau without one."""
-    rows, cols = np.nonzero(labels)
-    depth = np.asarray(frame.depth, dtype=np.float64)[rows, cols]
-    read = valid_depth(depth)
-    rows, cols, depth = rows[read], cols[read], depth[read]
-    z = world_height_of_depth(frame.intrinsics, frame.world_T_camera, rows, cols, depth)
-    which = labels[rows, cols]
-    return np.array([np.median(z[which == k]) if np.any(which == k) else np.nan for k in range(1, count)])
-
-
-def push_reward(phi_prev: float, phi_now: float, delta: float = 0.01) -> float:
-    """The push policy's reward: +1 if Φ rose by more than ``delta`` (Φ_i > Φ_{i-1} + δ), else -1."""
-    return 1.0 if phi_now > phi_prev + delta else -1.0
-
-
-def phi_separation(
-    maps_good: list[np.ndarray],
-    maps_bad: list[np.ndarray],
-    config: PhiConfig = PhiConfig(),
-    component: Literal["phi", "phi_f", "phi_d"] = "phi",
-) -> float:
-    """How well Φ (or one of its terms, ``component``) ranks good maps above bad ones: the probability
-    that a random good map scores higher than a random bad one, ties counting half (the area under
-    the ROC curve).  1 separates perfectly, 0.5 is chance."""
-    if not maps_good or not maps_bad:
-        raise ValueError("phi_separation needs at least one good and one bad map")
-    good = np.array([getattr(evaluate_phi(m, config), component) for m in maps_good])[:, None]
-    bad = np.array([getattr(evaluate_phi(m, config), component) for m in maps_bad])[None, :]
-    return float(np.mean((good > bad) + 0.5 * (good == bad)))
 
 
 def _region(s: np.ndarray, p_max: tuple[int, int], level: float) -> tuple[np.ndarray, PixelBox]:
@@ -507,58 +427,6 @@ def _weighted_lstsq(design: np.ndarray, target: np.ndarray, weights: np.ndarray)
     """argmin_c Σ w (design c - target)² by the normal equations (minimum-norm when rank-deficient)."""
     weighted = design * weights[:, None]
     return np.linalg.lstsq(weighted.T @ design, weighted.T @ target, rcond=None)[0]
-
-
-def _other_peaks(
-    s: np.ndarray, p_max: tuple[int, int], own: np.ndarray, in_region: np.ndarray, config: PhiConfig
-) -> tuple[tuple[int, int], ...]:
-    """(row, col) of the peaks of ``s`` (the map divided by v_M) other than p_max's own, nearest first.
-
-    A peak is a plateau of pixels equal to the maximum of their ``peak_window`` square, at least
-    ``peak_floor`` high, represented by its centroid.  A peak touching ``own`` (p_max's near-top
-    plateau, :func:`choose_peak`) is not an other peak; a peak
-    inside p_max's region counts only if the map dips by ``peak_dip`` below the lower of the two
-    somewhere on the straight segment between them (otherwise it is a bump on the same hump); only
-    the ``_MAX_DIP_TESTS`` nearest such peaks are tested, farther ones are left out.
-    """
-    kernel = np.ones((config.peak_window, config.peak_window), np.uint8)
-    is_peak = (s == cv2.dilate(s, kernel)) & (s >= np.float32(config.peak_floor))
-    count, labels = cv2.connectedComponents(is_peak.astype(np.uint8), connectivity=8)
-    ids = np.arange(1, count)
-    ids = ids[~np.isin(ids, labels[own])]
-    if ids.size == 0:
-        return ()
-    peak_rows, peak_cols = np.nonzero(is_peak)
-    peak_labels = labels[peak_rows, peak_cols]
-    size = np.bincount(peak_labels, minlength=count)[ids]
-    rows = np.rint(np.bincount(peak_labels, peak_rows, count)[ids] / size).astype(np.intp)
-    cols = np.rint(np.bincount(peak_labels, peak_cols, count)[ids] / size).astype(np.intp)
-    plateau_value = np.empty(count, np.float32)
-    plateau_value[peak_labels] = s[peak_rows, peak_cols]
-    distance = np.hypot(rows - p_max[0], cols - p_max[1])
-
-    keep = ~in_region[rows, cols]
-    inside = np.flatnonzero(~keep)
-    inside = inside[np.argsort(distance[inside], kind="stable")[:_MAX_DIP_TESTS]]
-    if inside.size:
-        lowest = _lowest_on_segments(s, p_max, rows[inside], cols[inside], distance[inside])
-        keep[inside] = lowest < plateau_value[ids[inside]] - np.float32(config.peak_dip)
-    order = np.argsort(distance[keep], kind="stable")
-    return tuple((int(r), int(c)) for r, c in zip(rows[keep][order], cols[keep][order], strict=True))
-
-
-def _lowest_on_segments(
-    s: np.ndarray, start: tuple[int, int], rows: np.ndarray, cols: np.ndarray, lengths: np.ndarray
-) -> np.ndarray:
-    """Minimum of ``s`` on each straight segment from ``start`` to (rows[i], cols[i]), sampled at
-    about one point per pixel of its length (nearest pixel)."""
-    samples = np.ceil(lengths).astype(np.intp) + 1
-    segment = np.repeat(np.arange(samples.size), samples)
-    first = np.cumsum(samples) - samples
-    t = (np.arange(samples.sum()) - first[segment]) / np.maximum(samples[segment] - 1, 1)
-    r = np.rint(start[0] + t * (rows[segment] - start[0])).astype(np.intp)
-    c = np.rint(start[1] + t * (cols[segment] - start[1])).astype(np.intp)
-    return np.minimum.reduceat(s[r, c], first)
 
 
 def _distance(a: tuple[int, int], b: tuple[int, int]) -> float:

@@ -3,27 +3,15 @@ in the same 32 x 32 cells at 640 x 480 and 320 x 240, and the decision picks the
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from benchmarks import resolution as benchmark
 from cell.cell import Cell
 from cell.scenes.sources import procedural_source
 from skills.perception.phi import evaluate_phi
 from skills.policy.patch import PATCH_CELLS, extract_patch
 from skills.workspace import workspace_mask
-
-_PATH = Path(__file__).resolve().parents[2] / "benchmarks" / "resolution.py"
-
-
-@pytest.fixture(scope="module")
-def benchmark():
-    spec = importlib.util.spec_from_file_location("resolution_benchmark", _PATH)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _pixel_of(frame, point: np.ndarray) -> tuple[int, int]:
@@ -34,7 +22,7 @@ def _pixel_of(frame, point: np.ndarray) -> tuple[int, int]:
     return int(round(k.fy * y / z + k.cy)), int(round(k.fx * x / z + k.cx))
 
 
-def test_the_patch_covers_the_same_table_area_at_both_resolutions(benchmark):
+def test_the_patch_covers_the_same_table_area_at_both_resolutions():
     scenario = procedural_source("clutter").sample(np.random.default_rng(3))
     patches, crops = [], []
     for width, height in benchmark.RESOLUTIONS:
@@ -63,7 +51,7 @@ def test_the_patch_covers_the_same_table_area_at_both_resolutions(benchmark):
 
 
 @pytest.mark.parametrize("seed", [0, 9])
-def test_the_decision_picks_the_same_lift_point_at_both_resolutions(benchmark, seed):
+def test_the_decision_picks_the_same_lift_point_at_both_resolutions(seed):
     scenario = procedural_source("procedural").sample(np.random.default_rng(seed))
     result = benchmark.compare_map(scenario, seed)
     assert result["lift_agrees"], result

@@ -17,8 +17,8 @@ from cell.cell import Cell
 from cell.envs import PUSH_TO_PICK_ID, ProceduralClutter, SceneJitter, ShippedScenes
 from cell.errors import UserError
 from cell.scenario import load_scenario, parse_resolution
-from skills.perception.phi import push_reward
 from skills.policy.policies import ExternalPushPolicy
+from skills.policy.reward import push_reward
 
 STAIRCASE = "scenarios/situations/staircase.yaml"  # Φ starts at ~0.65: the first decision is a push
 

@@ -2,24 +2,17 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
+
+from benchmarks import seeds
 
 ROOT = Path(__file__).resolve().parents[2]
 WEIGHTS = ROOT / "skills" / "policy" / "weights" / "push_dqn.pt"
 
 
-@pytest.fixture(scope="module")
-def seeds():
-    spec = importlib.util.spec_from_file_location("seeds_benchmark", ROOT / "benchmarks" / "seeds.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_one_weight_file_twice_gives_the_same_result_and_no_spread(seeds, monkeypatch, capsys):
+def test_one_weight_file_twice_gives_the_same_result_and_no_spread(monkeypatch, capsys):
     folder, protocol, _, jitter, metrics = seeds.EXPERIMENTS["challenging"]
     monkeypatch.setitem(seeds.EXPERIMENTS, "challenging", (folder, protocol, 2, jitter, metrics))
     result = seeds.main([str(WEIGHTS), str(WEIGHTS), "--workers", "1", "--experiments", "challenging"])
@@ -30,7 +23,7 @@ def test_one_weight_file_twice_gives_the_same_result_and_no_spread(seeds, monkey
     assert capsys.readouterr().out.splitlines()[-1].startswith('{"challenging"')
 
 
-def test_a_weight_file_without_its_sidecar_is_refused_by_name(seeds, tmp_path, capsys):
+def test_a_weight_file_without_its_sidecar_is_refused_by_name(tmp_path, capsys):
     lone = tmp_path / "lone.pt"
     lone.write_bytes(WEIGHTS.read_bytes())
     with pytest.raises(SystemExit):

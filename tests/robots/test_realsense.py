@@ -13,10 +13,10 @@ from robots.interface import Camera  # noqa: E402
 from robots.layout import CameraMount, CellLayout  # noqa: E402
 from robots.pybullet.objects import ObjectSpec  # noqa: E402
 from robots.realsense import (  # noqa: E402
+    CameraStreamSettings,
     RealSenseCamera,
     RealSenseError,
     SoftwareDeviceCamera,
-    StreamSettings,
     record_frames,
 )
 from robots.realsense.feeder import depth_to_z16  # noqa: E402
@@ -51,7 +51,7 @@ def test_depth_to_z16_rounds_to_units_and_marks_missing():
 
 def test_simulated_frames_come_back_through_the_pipeline(sim_frames, tmp_path):
     path = record_frames(tmp_path / "sim.db3", sim_frames, fps=30)
-    settings = StreamSettings(width=W, height=H, fps=30)
+    settings = CameraStreamSettings(width=W, height=H, fps=30)
     with RealSenseCamera.from_recording(path, sim_frames[0].world_T_camera, settings) as camera:
         assert isinstance(camera, Camera)
         assert camera.depth_units == pytest.approx(0.001, rel=1e-6)
@@ -111,7 +111,7 @@ def test_live_software_device_camera_passes_frames_through_librealsense(sim_fram
 
 def test_repeat_playback_starts_over(sim_frames, tmp_path):
     path = record_frames(tmp_path / "one.db3", sim_frames[:1], fps=15)
-    with RealSenseCamera.from_recording(path, np.eye(4), StreamSettings(W, H, 15), repeat=True) as camera:
+    with RealSenseCamera.from_recording(path, np.eye(4), CameraStreamSettings(W, H, 15), repeat=True) as camera:
         first, second = camera.capture(), camera.capture()
     np.testing.assert_array_equal(first.rgb, second.rgb)
 
@@ -119,7 +119,7 @@ def test_repeat_playback_starts_over(sim_frames, tmp_path):
 def test_wrong_resolution_names_the_source_and_the_request(sim_frames, tmp_path):
     path = record_frames(tmp_path / "sim.db3", sim_frames[:1])
     with pytest.raises(RealSenseError, match=r"sim\.db3.*640x480 30 fps"):
-        RealSenseCamera.from_recording(path, np.eye(4), StreamSettings(640, 480, 30))
+        RealSenseCamera.from_recording(path, np.eye(4), CameraStreamSettings(640, 480, 30))
 
 
 def test_missing_serial_gives_a_clear_error():

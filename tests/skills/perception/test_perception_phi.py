@@ -17,8 +17,6 @@ from skills.perception.phi import (
     PhiConfig,
     PixelBox,
     evaluate_phi,
-    phi_separation,
-    push_reward,
     sanitize_affordance,
 )
 from skills.perception.synthetic import box_on_table, render_boxes
@@ -185,13 +183,6 @@ def test_invalid_config_is_refused(kwargs, message):
         PhiConfig(**kwargs)
 
 
-def test_push_reward():
-    assert push_reward(0.5, 0.52) == 1.0
-    assert push_reward(0.5, 0.505) == -1.0
-    assert push_reward(0.5, 0.4) == -1.0
-    assert push_reward(0.5, 0.51, delta=0.0) == 1.0
-
-
 @pytest.mark.parametrize(
     "empty", [np.zeros((0, 0)), np.zeros((0, 7)), np.zeros((5, 6)), np.full((4, 4), -3.0)]
 )
@@ -259,15 +250,6 @@ def test_phi_is_in_unit_interval_for_mixtures_of_humps(humps, sigma_mode, varian
     m = sum(amplitude * hump((r, c), spread) for r, c, spread, amplitude in humps)
     result = evaluate_phi(m, PhiConfig(variant=variant, sigma_mode=sigma_mode))
     assert 0.0 <= result.phi <= 1.0 and 0.0 <= result.phi_f <= 1.0 and 0.0 <= result.phi_d <= 1.0
-
-
-def test_phi_separation_ranks_round_above_directional():
-    good = [hump((60, 80), s) for s in (8, 10, 12)]
-    bad = [ridge((60, 80), 25, 6), skewed((60, 60), 8)]
-    assert phi_separation(good, bad, component="phi_f") == 1.0
-    assert phi_separation(bad, good, component="phi_f") == 0.0
-    with pytest.raises(ValueError, match="at least one"):
-        phi_separation(good, [])
 
 
 # --- the "boundary" variant: the region in its own axes, cut where the frame shows a boundary ----------
