@@ -11,19 +11,19 @@ Two executors, chosen by the backend:
   ``submit`` returns.  A simulated tick costs no simulated time, so the run is exactly what it
   would be with the work done in the tick itself: same scenario + seed, same events, same
   simulated time per operation.
-- :class:`ThreadExecutor` (hardware): each job runs on its own daemon thread, so the tick returns
-  at once and the runner goes on streaming servo targets every control period while the job
-  works.  The jobs of one executor run one at a time, in the order submitted (a cancelled job
-  still finishing delays the next one instead of running beside it), because they share models
-  and the kinematics' work buffers that are not safe to use from two threads at once.  Jobs must
-  only read what they were given (values captured when the job was made) and the devices'
-  thread-safe calls; they never write the blackboard or send events -- their caller does that
-  with the result, on the ticking thread.
+- :class:`ThreadExecutor` (hardware): the jobs run on one worker thread fed by a queue, so the
+  tick returns at once and the runner goes on streaming servo targets every control period while
+  a job works.  The jobs of one executor run one at a time, in the order submitted (a cancelled
+  job still finishing delays the next one instead of running beside it), because they share
+  models and the kinematics' work buffers that are not safe to use from two threads at once.
+  Jobs must only read what they were given (values captured when the job was made) and the
+  devices' thread-safe calls; they never write the blackboard or send events -- their caller
+  does that with the result, on the ticking thread.
 
-Cancelling cannot stop Python code under way: a cancelled job's thread runs to the end of the
-job and exits, and its result (or exception) is dropped, never delivered.  Jobs should therefore
-be bounded (every device call has a timeout).  :meth:`ThreadExecutor.shutdown` waits for the
-threads still finishing.
+Cancelling cannot stop Python code under way: a cancelled job under way runs to its end and its
+result (or exception) is dropped, never delivered; a cancelled job still waiting in the queue
+never runs.  Jobs should therefore be bounded (every device call has a timeout).
+:meth:`ThreadExecutor.shutdown` cancels every job and waits for the worker to end.
 
 A caveat measured in simulation: a C extension that holds the GIL for the whole call (PyBullet's
 ``getCameraImage``, about 75 ms per frame) stalls the ticking thread as well, whatever thread it
@@ -32,10 +32,10 @@ runs on; numpy, OpenCV, torch and ``time.sleep`` release it.
 
 from __future__ import annotations
 
-import itertools
 import threading
 import time
 from abc import ABC, abstractmethod
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -110,7 +110,8 @@ class JobHandle:
 
     def cancel(self) -> None:
         """Drop the job: its result is never delivered, :meth:`done` is True at once.  A job under
-        way on a thread runs to its end (Python code cannot be interrupted) and its thread exits."""
+        way on the worker thread runs to its end (Python code cannot be interrupted); one still waiting
+        never runs."""
         with self._lock:
             self._cancelled = True
             self._value = self._error = None
@@ -141,57 +142,66 @@ class InlineExecutor(Executor):
 
 
 class ThreadExecutor(Executor):
-    """Runs each job on its own daemon thread (named ``pickcell-job-N: <name>``), so that the tick
-    that submits it returns at once (hardware); the jobs run one at a time, in submission order."""
+    """Runs the jobs on one daemon worker thread, one at a time in submission order, so that the
+    tick that submits one returns at once (hardware).
+
+    The worker (named ``pickcell-jobs: <the job's name>`` while it runs one) starts with the first
+    job and ends once the queue is empty; the next :meth:`submit` starts a fresh one, so an idle
+    executor leaves no thread behind.
+    """
 
     inline = False
 
     def __init__(self) -> None:
-        self._numbers = itertools.count(1)
         self._lock = threading.Lock()
-        self._turn = threading.Condition()  # serves the jobs in submission order
-        self._serving = 1  # number of the job whose turn it is
-        self._threads: dict[threading.Thread, JobHandle] = {}
+        self._queue: deque[tuple[JobHandle, Job]] = deque()
+        self._current: JobHandle | None = None  # the job under way (cancelled or not)
+        self._worker: threading.Thread | None = None  # the worker that takes the next job
+        self._workers: list[threading.Thread] = []  # started and maybe still alive (one ending, one new)
 
     def submit(self, job: Job, name: str = "job") -> JobHandle:
         handle = JobHandle(name)
-        number = next(self._numbers)
-        thread = threading.Thread(target=self._work, args=(handle, job, number), daemon=True,
-                                  name=f"pickcell-job-{number}: {name}")
         with self._lock:
-            self._threads[thread] = handle
-        thread.start()
+            self._queue.append((handle, job))
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._work, daemon=True, name="pickcell-jobs")
+                self._workers = [t for t in self._workers if t.is_alive()] + [self._worker]
+                self._worker.start()
         return handle
 
-    def _work(self, handle: JobHandle, job: Job, number: int) -> None:
-        try:
-            with self._turn:
-                self._turn.wait_for(lambda: self._serving == number)
-            try:
-                handle._run(job)
-            finally:
-                with self._turn:
-                    self._serving += 1
-                    self._turn.notify_all()
-        finally:
+    def _work(self) -> None:
+        me = threading.current_thread()
+        while True:
             with self._lock:
-                self._threads.pop(threading.current_thread(), None)
+                if not self._queue:  # under the lock: a submit now starts a fresh worker
+                    self._current = self._worker = None
+                    return
+                handle, job = self._queue.popleft()
+                self._current = handle
+            me.name = f"pickcell-jobs: {handle.name}"
+            handle._run(job)  # a handle cancelled while it waited returns at once without running
 
     def running(self) -> list[str]:
-        """Names of the jobs whose threads are still running (cancelled ones finishing included)."""
+        """Names of the job under way (a cancelled one finishing included) and of the jobs waiting
+        for it (cancelled ones left out: they never run), in the order they run."""
         with self._lock:
-            return [handle.name for handle in self._threads.values()]
+            current = [] if self._current is None else [self._current.name]
+            return current + [handle.name for handle, _ in self._queue if not handle.cancelled]
 
     def threads(self) -> list[threading.Thread]:
-        """The job threads still alive."""
+        """The worker threads still alive (none once the queue is empty and the worker has ended)."""
         with self._lock:
-            return [thread for thread in self._threads if thread.is_alive()]
+            return [thread for thread in self._workers if thread.is_alive()]
 
     def shutdown(self, timeout: float = 5.0) -> None:
-        """Cancel every job still running and wait up to ``timeout`` s in all for their threads."""
+        """Cancel every job (under way or waiting) and wait up to ``timeout`` s for the worker to end."""
         deadline = time.monotonic() + timeout
         with self._lock:
-            pending = list(self._threads.items())
-        for thread, handle in pending:
+            handles = [handle for handle, _ in self._queue]
+            if self._current is not None:
+                handles.append(self._current)
+            workers = list(self._workers)
+        for handle in handles:
             handle.cancel()
+        for thread in workers:
             thread.join(max(0.0, deadline - time.monotonic()))

@@ -94,3 +94,36 @@ def test_thread_jobs_run_one_at_a_time_in_order_and_a_cancelled_waiting_job_neve
     assert second.result(timeout=5.0) == "second"
     assert first.wait(5.0) and skipped.wait(5.0)
     assert order == ["first", "second"]
+
+
+def test_one_worker_serves_every_job_and_ends_when_the_queue_is_empty():
+    executor = ThreadExecutor()
+    gate = threading.Event()
+    workers = []
+    first = executor.submit(lambda: gate.wait(5.0), name="first")
+    rest = [executor.submit(lambda: workers.append(threading.current_thread()), name=f"job{i}") for i in range(20)]
+    assert executor.running() == ["first", *(f"job{i}" for i in range(20))]
+    assert len(executor.threads()) == 1  # twenty-one jobs, one thread
+    gate.set()
+    assert all(h.wait(5.0) for h in (first, *rest))
+    assert len(set(workers)) == 1
+    deadline = time.monotonic() + 5.0
+    while executor.threads() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert executor.threads() == [] and executor.running() == []
+    assert executor.submit(lambda: "again", name="later").result(timeout=5.0) == "again"  # a fresh worker
+
+
+def test_a_cancelled_waiting_job_leaves_running_and_shutdown_runs_no_waiting_job():
+    executor = ThreadExecutor()
+    gate = threading.Event()
+    ran = []
+    busy = executor.submit(lambda: gate.wait(5.0) and ran.append("busy"), name="busy")
+    waiting = [executor.submit(lambda i=i: ran.append(i), name=f"w{i}") for i in range(3)]
+    waiting[1].cancel()
+    assert executor.running() == ["busy", "w0", "w2"]
+    threading.Timer(0.2, gate.set).start()  # the busy job ends while shutdown waits for it
+    executor.shutdown(timeout=5.0)  # cancels every job; the one under way runs to its end, no other runs
+    assert executor.threads() == []
+    assert all(h.cancelled for h in (busy, *waiting))
+    assert ran == ["busy"]
