@@ -27,8 +27,8 @@ from behaviours.base import (
 )
 from skills.policy.actions import push_distance_m
 from skills.policy.patch import patch_centre_with_room
-from skills.push import PushRefused, landing_point, plan_push, push_height_over
-from skills.steps import RefusedStep, SequenceStep, Step
+from skills.push import PushPlan, PushRefused, landing_point, plan_push, push_height_over
+from skills.steps import PlannedStep, SequenceStep, Step
 from skills.workspace import occupied_mask, table_point
 
 
@@ -154,23 +154,28 @@ def _occupied_centre(occupied: np.ndarray) -> tuple[int, int] | None:
 
 class ExecutePush(StepBehaviour):
     """Sweep the closed fingers from the chosen start pixel; one operation (the ``push`` event),
-    refused pushes included."""
+    refused pushes included.
+
+    The push is planned on the cell's executor (off the tick on hardware): the landing height is
+    the tallest point of the frame's point cloud around the landing (:func:`~skills.push.push_height_over`).
+    """
 
     reads = (FRAME, PUSH_ACTION, PUSHES_SINCE_LIFT)
     writes = (PUSHES_SINCE_LIFT, FAILED_SUCTION_SPOTS)
 
     def make_step(self) -> Step:
         services = self.services
-        frame, action = self.read(FRAME), self.read(PUSH_ACTION)
+        frame, action, layout = self.read(FRAME), self.read(PUSH_ACTION), services.layout
         self.write(PUSHES_SINCE_LIFT, self.read(PUSHES_SINCE_LIFT) + 1)
         self.write(FAILED_SUCTION_SPOTS, ())  # the push may have parted what looked like one face
         start = table_point(frame, action.image_rc)
         distance = push_distance_m(action)
         services.emit("push", direction=int(action.direction), start=start[:2].round(4).tolist(),
                       distance=round(distance, 4))
-        try:
-            plan = plan_push(services.layout, start[:2], action.angle_rad, distance)
-        except PushRefused as exc:
-            return RefusedStep("push", str(exc))
-        plan = replace(plan, height=push_height_over(frame, landing_point(plan)))
-        return SequenceStep("push", services.push.steps(plan))
+
+        def plan() -> PushPlan:
+            planned = plan_push(layout, start[:2], action.angle_rad, distance)
+            return replace(planned, height=push_height_over(frame, landing_point(planned)))
+
+        return PlannedStep("push", plan, lambda planned: SequenceStep("push", services.push.steps(planned)),
+                           refused=PushRefused)

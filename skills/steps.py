@@ -546,18 +546,82 @@ class ParallelStep(Step):
         return tuple(self._steps)
 
 
-class RefusedStep(Step):
-    """A step that could not be made (e.g. a push outside the workspace): fails with the reason."""
+class PlannedStep(Step):
+    """A step made from a plan that is too heavy for a tick (a push's landing height, read from the
+    frame's point cloud): ``plan()`` runs on the step's executor (:meth:`use_executor`; inline by
+    default) when the step starts, and ``build(result)`` then makes the step that runs, on the
+    polling thread (it is given the same executor and started at once).
 
-    def __init__(self, name: str, reason: str) -> None:
+    Inline the plan is made and the built step started inside :meth:`start`, exactly as if it had
+    been built before; on a thread the step polls RUNNING until the plan is there.  A plan that
+    raises one of ``refused`` fails the step with ``"<name>: <the error>"`` (nothing moves); any
+    other exception is raised by :meth:`poll`.  Cancelled while planning, the plan is dropped;
+    paused while planning, the built step starts on :meth:`resume`.
+    """
+
+    def __init__(self, name: str, plan: Callable[[], object], build: Callable[[object], Step],
+                 refused: type[Exception] | tuple[type[Exception], ...] = ()) -> None:
         self.name = name
-        self._reason = reason
+        self._plan, self._build, self._refused = plan, build, refused
+        self._executor: Executor = InlineExecutor()
+        self._job: JobHandle | None = None
+        self._step: Step | None = None  # the built step, once the plan is there
+        self._error = ""
+        self._held = False
+        self._cancelled = False
+
+    def use_executor(self, executor: Executor) -> None:
+        self._executor = executor
 
     def start(self) -> None:
-        pass
+        self._job = self._executor.submit(self._plan, name=f"plan {self.name}")
+        self._take_plan()
+
+    def _take_plan(self) -> None:
+        """Build and start the step once the plan's job is done (a refusal is the step's failure)."""
+        if self._job is None or not self._job.done() or self._held:
+            return
+        job, self._job = self._job, None
+        try:
+            planned = job.result()
+        except self._refused as exc:
+            self._error = str(exc)
+            return
+        self._step = self._build(planned)
+        self._step.use_executor(self._executor)
+        self._step.start()
 
     def poll(self) -> StepResult:
-        return StepResult.failure(f"{self.name}: {self._reason}")
+        if self._cancelled:
+            return CANCELLED
+        if self._job is not None:
+            self._take_plan()
+            if self._job is not None:
+                return StepResult.running()
+        if self._step is None:
+            return StepResult.failure(f"{self.name}: {self._error}")
+        return self._step.poll()
+
+    def cancel(self) -> None:
+        """Drop the plan under way, or cancel the built step."""
+        self._cancelled = True
+        if self._job is not None:
+            self._job.cancel()
+            self._job = None
+        elif self._step is not None:
+            self._step.cancel()
+
+    def pause(self) -> None:
+        if self._step is not None:
+            self._step.pause()
+        else:
+            self._held = True
+
+    def resume(self) -> None:
+        if self._step is not None:
+            self._step.resume()
+        else:
+            self._held = False
 
 
 @dataclass(frozen=True)

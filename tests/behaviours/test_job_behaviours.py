@@ -19,6 +19,7 @@ from py_trees.common import Status
 from behaviours.base import AFFORDANCE, FINGER_GRASP, FRAME, LIFT_POINT, PHI
 from behaviours.lifting import ChooseGrasp
 from behaviours.perception import Capture, EvaluatePhi, ScoreAffordance
+from behaviours.pushing import ChoosePush, ExecutePush
 from cell.cell import Cell
 from cell.scenario import parse_scenario
 from skills.executor import InlineExecutor, JobHandle, ThreadExecutor
@@ -30,11 +31,11 @@ OBJECTS = [{"name": "red", "shape": "box", "class": "red", "size": [0.05, 0.05, 
 SLOW = 0.2  # s, the deliberately slow affordance model's extra time
 
 
-def make_cell(executor=None, objects=OBJECTS) -> Cell:
+def make_cell(executor=None, objects=OBJECTS, policy: str = "none") -> Cell:
     """The scene's cell; its simulated-time limit is generous, since unpaced the simulated clock runs
     on (one control period a tick) while a worker-thread job takes wall time, about 30 times as fast
     as the wall clock (benchmarks/tick_budget.py paces it as hardware does)."""
-    data = {"name": "jobs", "tree": "active_pick_and_sort", "policy": "none", "seed": 3,
+    data = {"name": "jobs", "tree": "active_pick_and_sort", "policy": policy, "seed": 3,
             "sort": {"red": "left", "blue": "right"}, "objects": objects,
             "limits": {"max_operations": 8, "max_sim_seconds": 3000}}
     return Cell(parse_scenario(data, "<jobs>"), executor=executor)
@@ -188,3 +189,36 @@ def test_arm_motion_cancelled_or_paused_while_planning():
             clock.advance(period)
         assert result.status is StepStatus.SUCCESS, result.message
         assert np.abs(arm.joint_positions() - goal).max() < 0.01
+
+
+def test_the_push_is_planned_on_the_executor_while_the_tick_returns():
+    executor = GatedExecutor()
+    executor.gate.set()
+    with make_cell(executor, policy="random") as cell:
+        clock, arm, period = cell.robot.clock, cell.robot.arm, cell.robot.control_period
+        choose = py_trees.composites.Sequence("choose", memory=True, children=[
+            Capture(), ScoreAffordance(), EvaluatePhi(), ChoosePush()])
+        for behaviour in choose.children:
+            behaviour.setup(services=cell.services)
+        deadline = time.monotonic() + 30.0
+        while choose.status is not Status.SUCCESS and time.monotonic() < deadline:
+            choose.tick_once()
+        assert choose.status is Status.SUCCESS, choose.tip().feedback_message
+        executor.gate.clear()
+        push = ExecutePush()
+        push.setup(services=cell.services)
+        q0 = arm.joint_positions()
+        push.tick_once()
+        assert [e["event"] for e in cell.record.events][-1] == "push"  # sent when the push starts
+        for _ in range(5):  # planning: RUNNING, the arm holds
+            assert push.status is Status.RUNNING and executor.running() == ["plan push"]
+            clock.advance(period)
+            push.tick_once()
+        assert np.abs(arm.joint_positions() - q0).max() < 1e-3
+        executor.gate.set()
+        deadline = time.monotonic() + 60.0
+        while push.status is Status.RUNNING and time.monotonic() < deadline:
+            clock.advance(period)
+            push.tick_once()
+        assert push.status is Status.SUCCESS, push.feedback_message
+        assert np.abs(arm.joint_positions() - q0).max() > 0.1  # it went and pushed
