@@ -64,11 +64,11 @@ def emulate_command(args: argparse.Namespace, stop: threading.Event | None = Non
         print(f"pickcell emulate-ur: {error}", file=sys.stderr)
         return EXIT_USER_ERROR
     addresses = ", ".join(f"{name} {port}" for name, (_, port) in emu.addresses().items())
-    print(f"emulated UR controller on {args.host} ({addresses}) at {emu.ctrl.config.rate:g} Hz; Ctrl-C stops it",
-          flush=True)
     stop = stop or threading.Event()
     interrupted = False
-    try:
+    try:  # the line first inside: a Ctrl-C the moment it is out still closes the emulator and says so
+        print(f"emulated UR controller on {args.host} ({addresses}) at {emu.ctrl.config.rate:g} Hz; Ctrl-C stops it",
+              flush=True)
         while not stop.wait(0.5):
             pass
     except KeyboardInterrupt:

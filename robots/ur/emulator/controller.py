@@ -1,35 +1,14 @@
-"""The emulated UR controller's state: registers, I/O, safety, the running program, joint motion.
+"""The emulated UR controller: registers, RTDE inputs and outputs, the program's life cycle, time.
 
 One :class:`Controller` is shared by the network servers (under :attr:`Controller.lock`) and
-advanced one control period at a time by :meth:`Controller.tick`.
-
-The uploaded ``ur-rtde`` control script (``def rtde_control(): ...``) is not interpreted as
-URScript; :class:`RtdeControlProgram` executes its *register protocol* in Python, as the script's
-main loop does on a real controller:
-
-- ``output_int_register_0`` (plus the script's ``reg_offset_int``) = 1 "ready for a command",
-  2 "command done".  The client writes a command code to ``input_int_register_0`` with its
-  parameters in ``input_double_register_*`` / ``input_int_register_*``.
-- Realtime codes (servoJ 11, speedJ 9, speedL 10, force mode 6, ...) are processed every period
-  and answered "ready" at once; any other code runs once while it stays in the register, is
-  answered "done" when it finishes (moveJ waits for the motion unless ``input_int_register_1`` asks
-  for async), and the client clears the register to 0 to get "ready" again.
-- Codes: moveJ 1, speedJ 9, servoJ 11 (doubles 0-5 q, 8 time, 9 lookahead, 10 gain), speedStop 15,
-  servoStop 16 (double 0 deceleration), triggerProtectiveStop 31, stopL 33 / stopJ 34 (double 0
-  deceleration, int 1 async), watchdog 35 (double 0 minimum frequency, stops the program when
-  ``input_int_register_0`` is not written for a period), stopScript 255.  Any other code is an
-  emulator gap: it is logged as an error, recorded in :attr:`Controller.errors` and stops the
-  program (so the client sees "control script not running" instead of silent success).
-
-Modelled safety: a protective stop halts the joints at once, stops the program and is unlocked from
-the dashboard no sooner than ``protective_stop_holdoff`` seconds after it happened (5 s on a real
-controller); an emergency stop also powers the arm off until it is released and powered on.
+advanced one control period at a time by :meth:`Controller.tick`: the control script's loop
+(``robots.ur.emulator.program``), the joint motion (``robots.ur.emulator.motion``), the world
+(``robots.ur.emulator.world``), the safety check (``robots.ur.emulator.safety``).
 """
 
 from __future__ import annotations
 
 import logging
-import re
 import threading
 import time
 from collections import deque
@@ -37,35 +16,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robots.ur.emulator.motion import JointMotion
+from robots.ur.emulator.program import RtdeControlProgram, read_control_script
 from robots.ur.emulator.rtde_protocol import OUTPUT_TYPES
+from robots.ur.emulator.safety import RobotMode, Safety
 from robots.ur.emulator.world import World
 
-__all__ = ["Controller", "ControllerConfig", "JointMotion", "RobotMode", "RtdeControlProgram", "SafetyMode"]
+__all__ = ["Controller", "ControllerConfig"]
 
 log = logging.getLogger("robots.ur.emulator")
 
-
-class RobotMode:
-    """``robot_mode`` values (RTDE guide)."""
-
-    POWER_OFF = 3
-    POWER_ON = 4
-    IDLE = 5
-    RUNNING = 7
-    NAMES = {3: "POWER_OFF", 4: "POWER_ON", 5: "IDLE", 7: "RUNNING"}
-
-
-class SafetyMode:
-    """``safety_mode`` values and the ``safety_status_bits`` bit each one sets."""
-
-    NORMAL = 1
-    PROTECTIVE_STOP = 3
-    ROBOT_EMERGENCY_STOP = 7
-    NAMES = {1: "NORMAL", 3: "PROTECTIVE_STOP", 7: "ROBOT_EMERGENCY_STOP"}
-
-
-#: safety_status_bits bits: 0 normal, 2 protective stopped, 6 robot emergency stopped, 7 emergency stopped.
-SAFETY_BIT_NORMAL, SAFETY_BIT_PROTECTIVE, SAFETY_BIT_ROBOT_ESTOP, SAFETY_BIT_ESTOPPED = 0, 2, 6, 7
 #: robot_status_bits bits: 0 power on, 1 program running.
 STATUS_BIT_POWER_ON, STATUS_BIT_PROGRAM_RUNNING = 0, 1
 #: runtime_state values.
@@ -105,213 +65,13 @@ class ControllerConfig:
         return 125.0 if self.version[0] <= 3 else 500.0
 
 
-class JointMotion:
-    """Joint-space motion generator: servoJ lookahead filter, speedJ, trapezoidal moveJ, stopJ.
-
-    servoJ: every period the set-point moves towards the latest target with the velocity
-    ``(target - q) / lookahead_time``, clipped to the joint speed limit -- a first-order filter
-    whose time constant is the lookahead time, which is how the real ``servoj`` trades lag for
-    smoothness.
-    """
-
-    def __init__(self, q: np.ndarray, max_speed: float, max_acc: float) -> None:
-        self.q = np.asarray(q, float).copy()
-        self.qd = np.zeros_like(self.q)
-        self.max_speed, self.max_acc = max_speed, max_acc
-        self.mode = "idle"
-        self._target = self.q.copy()
-        self._lookahead = 0.1
-        self._acc = max_acc
-        self._move: tuple[np.ndarray, np.ndarray, float, float, float, float] | None = None
-        self._t = 0.0
-
-    @property
-    def moving(self) -> bool:
-        return self.mode != "idle"
-
-    def servo(self, target: np.ndarray, lookahead: float) -> None:
-        self.mode, self._target = "servo", np.asarray(target, float).copy()
-        self._lookahead = float(np.clip(lookahead, 0.03, 0.2))
-
-    def speed(self, qd: np.ndarray, acc: float) -> None:
-        self.mode, self._target, self._acc = "speed", np.asarray(qd, float).copy(), max(acc, 1e-3)
-
-    def move(self, q: np.ndarray, speed: float, acc: float) -> None:
-        """Start a synchronised trapezoidal move to ``q`` with peak ``speed`` and ``acc``."""
-        q = np.asarray(q, float)
-        delta = q - self.q
-        d = float(np.max(np.abs(delta)))
-        v, a = min(max(speed, 1e-3), self.max_speed), min(max(acc, 1e-3), self.max_acc)
-        if d < 1e-9:
-            self.mode = "idle"
-            self.qd[:] = 0
-            return
-        if d < v * v / a:  # triangular profile
-            v = float(np.sqrt(d * a))
-        t_acc = v / a
-        duration = d / v + t_acc
-        self.mode, self._move, self._t = "move", (self.q.copy(), delta / d, d, v, a, duration), 0.0
-
-    def stop(self, decel: float) -> None:
-        """Decelerate every joint to rest at ``decel`` rad/s^2."""
-        if self.mode != "idle":
-            self.mode, self._acc = "stop", max(decel, 1e-3)
-
-    def halt(self) -> None:
-        """Stop at once (a protective or emergency stop)."""
-        self.mode = "idle"
-        self.qd[:] = 0
-
-    def step(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """Advance ``dt`` seconds; the new (q, qd) set-point."""
-        if self.mode == "servo":
-            qd = np.clip((self._target - self.q) / max(self._lookahead, dt), -self.max_speed, self.max_speed)
-            self.q, self.qd = self.q + qd * dt, qd
-        elif self.mode == "speed":
-            dv = np.clip(self._target - self.qd, -self._acc * dt, self._acc * dt)
-            self.qd = np.clip(self.qd + dv, -self.max_speed, self.max_speed)
-            self.q = self.q + self.qd * dt
-        elif self.mode == "stop":
-            mag = np.abs(self.qd)
-            new = np.maximum(mag - self._acc * dt, 0.0)
-            self.qd = np.sign(self.qd) * new
-            self.q = self.q + self.qd * dt
-            if not np.any(new > 0):
-                self.mode = "idle"
-        elif self.mode == "move" and self._move is not None:
-            q0, direction, d, v, a, duration = self._move
-            self._t = t = min(self._t + dt, duration)
-            t_acc = v / a
-            if t < t_acc:
-                s, sd = 0.5 * a * t * t, a * t
-            elif t < duration - t_acc:
-                s, sd = 0.5 * a * t_acc * t_acc + v * (t - t_acc), v
-            else:
-                r = duration - t
-                s, sd = d - 0.5 * a * r * r, a * r
-            self.q, self.qd = q0 + direction * s, direction * sd
-            if t >= duration:
-                self.mode, self.qd = "idle", np.zeros_like(self.q)
-        return self.q.copy(), self.qd.copy()
-
-
-class RtdeControlProgram:
-    """The ``ur-rtde`` control script's main loop, executed on the controller's registers.
-
-    Args:
-        ctrl: the controller it runs on.
-        name: the program name from ``def name():``.
-        int_offset, float_offset: the script's ``reg_offset_int`` / ``reg_offset_float`` (24 when the
-            client uses the upper register range).
-    """
-
-    REALTIME = frozenset({24, 11, 9, 10, 6, 25, 26, 27, 38, 58, 66, 67, 68, 69, 70, 71})
-    MOVEJ, SPEEDJ, SERVOJ, SPEED_STOP, SERVO_STOP = 1, 9, 11, 15, 16
-    PROTECTIVE_STOP, STOPL, STOPJ, WATCHDOG, STOP_SCRIPT = 31, 33, 34, 35, 255
-
-    def __init__(self, ctrl: Controller, name: str, int_offset: int = 0, float_offset: int = 0) -> None:
-        self.ctrl, self.name = ctrl, name
-        self.io, self.fo = int_offset, float_offset
-        self.executing = False
-        self._waiting_move = False
-        self.watchdog_frequency = 0.0
-        self._async_count = 0
-        self._async_id = 0
-        self.commands_seen: dict[int, int] = {}
-
-    # register helpers, offsets applied as the script's read_input_*_reg do
-    def _in_int(self, i: int) -> int:
-        return self.ctrl.input_int[i + self.io]
-
-    def _in_double(self, i: int) -> float:
-        return self.ctrl.input_double[i + self.fo]
-
-    def _q(self, first: int) -> np.ndarray:
-        return np.array([self._in_double(first + k) for k in range(6)])
-
-    def _out_int(self, i: int, value: int) -> None:
-        self.ctrl.output_int[i + self.io] = int(value)
-
-    def _signal_ready(self) -> None:
-        self._out_int(0, 1)
-
-    def _signal_done(self) -> None:
-        self._out_int(0, 2)
-
-    def _async_progress(self, value: int) -> None:
-        """``write_async_progress_register``: change count, operation id, running bit, progress."""
-        self._async_count = (self._async_count + 1) % 128
-        if value == 0:
-            self._async_id = (self._async_id + 1) % 128
-        reg = self._async_count * 65536 + self._async_id * 16777216
-        if value >= 0:
-            reg += min(value, 32767) + 32768
-        self._out_int(2, reg)
-
-    def start(self) -> None:
-        self._async_progress(-1)
-        self._signal_ready()
-
-    def tick(self) -> None:
-        """One pass of the script's main loop (called once per control period)."""
-        if self._waiting_move:
-            if self.ctrl.motion.mode == "move":
-                return
-            self._waiting_move = False
-            self._signal_done()
-        cmd = self._in_int(0)
-        if cmd in self.REALTIME:
-            self._process(cmd)
-            self._signal_ready()
-        elif cmd == 0:
-            self.executing = False
-            self._signal_ready()
-        elif not self.executing:
-            self.executing = True
-            self._process(cmd)
-
-    def _process(self, cmd: int) -> None:
-        self.commands_seen[cmd] = self.commands_seen.get(cmd, 0) + 1
-        motion = self.ctrl.motion
-        if cmd == self.SERVOJ:
-            motion.servo(self._q(0), self._in_double(9))
-            return
-        if cmd == self.SPEEDJ:
-            motion.speed(self._q(0), self._in_double(6))
-            return
-        if cmd in self.REALTIME:
-            self.ctrl.program_error(f"realtime command code {cmd} is not emulated")
-            return
-        if cmd == self.MOVEJ:
-            motion.move(self._q(0), self._in_double(6), self._in_double(7))
-            self.ctrl.event(f"moveJ to {np.round(self._q(0), 4).tolist()}")
-            if self._in_int(1) == 1:
-                self._async_progress(0)
-                self._signal_done()
-            else:
-                self._waiting_move = True
-            return
-        if cmd in (self.SERVO_STOP, self.SPEED_STOP, self.STOPJ, self.STOPL):
-            decel = self._in_double(0)
-            motion.stop(decel if decel > 0 else self.ctrl.config.max_joint_acceleration)
-            self.ctrl.event(f"stop command {cmd} with deceleration {decel:.3f} rad/s^2")
-        elif cmd == self.PROTECTIVE_STOP:
-            self.ctrl.protective_stop("triggered by the control script (triggerProtectiveStop)")
-            return
-        elif cmd == self.WATCHDOG:
-            self.watchdog_frequency = self._in_double(0)
-            self.ctrl.event(f"watchdog on input_int_register_{self.io} at {self.watchdog_frequency:.1f} Hz")
-        elif cmd == self.STOP_SCRIPT:
-            self.ctrl.stop_program("the client sent stopScript (255)")
-            return
-        else:
-            self.ctrl.program_error(f"unknown command code {cmd} in input_int_register_{self.io}")
-            return
-        self._signal_done()
-
-
 class Controller:
-    """Registers, I/O, safety and program state of one emulated UR controller."""
+    """Registers, I/O, the running program and the time of one emulated UR controller.
+
+    Its parts: :attr:`motion` (``robots.ur.emulator.motion``), :attr:`safety`
+    (``robots.ur.emulator.safety``), :attr:`program` (``robots.ur.emulator.program``), the world it
+    drives (``robots.ur.emulator.world``).
+    """
 
     def __init__(self, world: World, config: ControllerConfig | None = None) -> None:
         self.config = config or ControllerConfig()
@@ -325,13 +85,9 @@ class Controller:
         self.output_double = [0.0] * 48
         self.output_bits = [False] * 128
         self.digital_outputs = 0
-        self.robot_mode = RobotMode.RUNNING
-        self.safety_mode = SafetyMode.NORMAL
+        self.safety = Safety(self.config.protective_stop_holdoff)
         self.program: RtdeControlProgram | None = None
         self.last_program: tuple[str, str] | None = None
-        self.protective_stop_at: float | None = None
-        self.stop_reason = ""
-        self.popup_open = False
         q0, _ = world.joint_state()
         self.motion = JointMotion(q0, self.config.max_joint_speed, self.config.max_joint_acceleration)
         self.errors: list[str] = []
@@ -374,24 +130,18 @@ class Controller:
     # ------------------------------------------------------------------ program life cycle
     def load_script(self, text: str, source: str) -> None:
         """Start a program received on a script port (only the ``ur-rtde`` control script runs)."""
-        match = re.search(r"^def\s+(\w+)\s*\(\s*\)\s*:", text, re.MULTILINE)
-        if match is None:
-            self.error(f"script from {source} is not a program (no 'def name():'): {text[:60]!r}")
+        try:
+            name, *offsets = read_control_script(text, source)
+        except ValueError as exc:
+            self.error(str(exc))
             return
-        name = match.group(1)
-        if name != "rtde_control" or "rtde_cmd" not in text:
-            self.error(f"program '{name}' from {source} is not the ur-rtde control script; the emulator runs only that")
+        if not self.safety.ready:
+            self.error(f"cannot start '{name}': {self.safety.describe()}")
             return
-        if self.robot_mode != RobotMode.RUNNING or self.safety_mode != SafetyMode.NORMAL:
-            self.error(f"cannot start '{name}': robot mode {RobotMode.NAMES.get(self.robot_mode)}, "
-                       f"safety {SafetyMode.NAMES.get(self.safety_mode)}")
-            return
-        offsets = [int(m) if m else 0 for m in (
-            _first(r"reg_offset_int\s*=\s*(\d+)", text), _first(r"reg_offset_float\s*=\s*(\d+)", text))]
         if self.program is not None:
             self.stop_program("replaced by a newly uploaded program")
         self.last_program = (text, source)
-        self.program = RtdeControlProgram(self, name, *offsets)
+        self.program = RtdeControlProgram(self, name, *offsets, stop_deceleration=self.config.max_joint_acceleration)
         self.program.start()
         self.event(f"program '{name}' started from {source} ({len(text)} bytes, register offsets {offsets})")
 
@@ -409,43 +159,37 @@ class Controller:
 
     # ------------------------------------------------------------------ safety
     def protective_stop(self, reason: str) -> None:
-        if self.safety_mode != SafetyMode.NORMAL:
+        """Halt the joints at once and stop the program (nothing happens while a stop is in force)."""
+        if not self.safety.protective_stop(self.t, reason):
             return
-        self.safety_mode, self.protective_stop_at, self.stop_reason = SafetyMode.PROTECTIVE_STOP, self.t, reason
-        self.popup_open = True
         self.motion.halt()
         self.event(f"PROTECTIVE STOP: {reason}")
         self.text_messages.append((f"protective stop: {reason}", 1))
-        if self.program is not None:
-            self.event(f"program '{self.program.name}' stopped: protective stop")
-            self.program = None
+        self._end_program("protective stop")
 
     def emergency_stop(self, reason: str) -> None:
-        self.safety_mode, self.stop_reason = SafetyMode.ROBOT_EMERGENCY_STOP, reason
-        self.robot_mode = RobotMode.POWER_OFF
-        self.popup_open = True
+        """Halt the joints, stop the program and power the arm off."""
+        self.safety.emergency_stop(reason)
         self.motion.halt()
         self.event(f"EMERGENCY STOP: {reason}")
+        self._end_program("emergency stop")
+
+    def _end_program(self, why: str) -> None:
+        """Drop the program at once (a stop has halted the joints already)."""
         if self.program is not None:
-            self.event(f"program '{self.program.name}' stopped: emergency stop")
+            self.event(f"program '{self.program.name}' stopped: {why}")
             self.program = None
 
     def release_emergency_stop(self) -> None:
-        if self.safety_mode == SafetyMode.ROBOT_EMERGENCY_STOP:
-            self.safety_mode = SafetyMode.NORMAL
+        if self.safety.release_emergency_stop():
             self.event("emergency stop released (arm stays powered off until 'power on' and 'brake release')")
 
     def unlock_protective_stop(self) -> str:
         """Dashboard ``unlock protective stop``: the real controller's answers."""
-        if self.safety_mode != SafetyMode.PROTECTIVE_STOP:
-            return "Protective stop releasing"
-        since = self.t - (self.protective_stop_at if self.protective_stop_at is not None else -1e9)
-        if since < self.config.protective_stop_holdoff:
-            return (f"Cannot unlock protective stop until {self.config.protective_stop_holdoff:g}s after occurrence. "
-                    "Always inspect cause of protective stop before unlocking")
-        self.safety_mode, self.protective_stop_at = SafetyMode.NORMAL, None
-        self.event("protective stop unlocked")
-        return "Protective stop releasing"
+        unlocked, answer = self.safety.unlock_protective_stop(self.t)
+        if unlocked:
+            self.event("protective stop unlocked")
+        return answer
 
     # ------------------------------------------------------------------ RTDE inputs and outputs
     @property
@@ -454,18 +198,11 @@ class Controller:
 
     def robot_status_bits(self) -> int:
         bits = 0
-        if self.robot_mode in (RobotMode.POWER_ON, RobotMode.IDLE, RobotMode.RUNNING):
+        if self.safety.powered:
             bits |= 1 << STATUS_BIT_POWER_ON
         if self.program is not None:
             bits |= 1 << STATUS_BIT_PROGRAM_RUNNING
         return bits
-
-    def safety_status_bits(self) -> int:
-        if self.safety_mode == SafetyMode.NORMAL:
-            return 1 << SAFETY_BIT_NORMAL
-        if self.safety_mode == SafetyMode.PROTECTIVE_STOP:
-            return 1 << SAFETY_BIT_PROTECTIVE
-        return (1 << SAFETY_BIT_ROBOT_ESTOP) | (1 << SAFETY_BIT_ESTOPPED)
 
     def apply_inputs(self, names: list[str], values: list[object], received: float | None = None) -> None:
         """Values of one client data package (masks before values, as the controller applies them).
@@ -513,14 +250,14 @@ class Controller:
             "timestamp": lambda: self.t,
             "actual_q": q, "target_q": lambda: tuple(self.motion.q), "actual_qd": qd,
             "target_qd": lambda: tuple(self.motion.qd),
-            "robot_mode": lambda: self.robot_mode, "safety_mode": lambda: self.safety_mode,
-            "safety_status": lambda: self.safety_mode,
+            "robot_mode": lambda: self.safety.robot_mode, "safety_mode": lambda: self.safety.mode,
+            "safety_status": lambda: self.safety.mode,
             "runtime_state": lambda: self.runtime_state,
-            "robot_status_bits": self.robot_status_bits, "safety_status_bits": self.safety_status_bits,
+            "robot_status_bits": self.robot_status_bits, "safety_status_bits": self.safety.status_bits,
             "actual_digital_input_bits": lambda: world.digital_in(),
             "actual_digital_output_bits": lambda: self.digital_outputs,
             "speed_scaling": lambda: 1.0, "target_speed_fraction": lambda: 1.0,
-            "joint_mode": lambda: (253,) * 6 if self.robot_mode == RobotMode.RUNNING else (236,) * 6,
+            "joint_mode": lambda: (253,) * 6 if self.safety.robot_mode == RobotMode.RUNNING else (236,) * 6,
             "actual_main_voltage": lambda: 48.0, "actual_robot_voltage": lambda: 48.0,
             "actual_joint_voltage": lambda: (48.0,) * 6, "joint_temperatures": lambda: (30.0,) * 6,
             "actual_execution_time": lambda: 0.5,
@@ -567,19 +304,8 @@ class Controller:
             self.t += dt
 
     def _check_watchdog(self) -> None:
-        prog = self.program
-        assert prog is not None
-        if prog.watchdog_frequency <= 0:
-            return
-        field = f"input_int_register_{prog.io}"
-        last = self._input_written.get(field, self.t)
-        if self.t - last > 1.0 / prog.watchdog_frequency:
-            self.error(f"RTDE watchdog: {field} not updated for {self.t - last:.3f} s "
-                       f"(minimum {prog.watchdog_frequency:g} Hz)")
+        assert self.program is not None
+        lapse = self.program.watchdog_lapse(self.t, self._input_written)
+        if lapse is not None:
+            self.error(lapse)
             self.stop_program("RTDE input watchdog expired")
-
-
-def _first(pattern: str, text: str) -> str | None:
-    m = re.search(pattern, text)
-    return m.group(1) if m else None
-

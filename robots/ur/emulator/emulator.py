@@ -4,7 +4,8 @@
 the control loop in threads of the current process.  The ``ur-rtde`` Python bindings hold the GIL
 while they wait for the controller (the constructor waits for replies without releasing it), so a
 client in the same process as the emulator deadlocks: run the emulator in another process --
-:class:`EmulatorProcess` (tests, benchmarks, the ``ur-emulated`` backend) or ``pickcell emulate-ur``.
+:class:`~robots.ur.emulator.process.EmulatorProcess` (tests, benchmarks, the ``ur-emulated``
+backend) or ``pickcell emulate-ur``.
 
 ``ur-rtde`` 1.6.5 connects to fixed ports (30004 RTDE, 29999 dashboard, 30003 script); only the
 host is configurable.  Emulators side by side therefore differ by address: every 127.0.0.x routes to
@@ -14,28 +15,24 @@ answer on a network where a real arm could be confused with it.
 
 from __future__ import annotations
 
-import importlib
 import ipaddress
-import json
 import logging
-import os
-import select
-import subprocess
-import sys
 import threading
 import time
-from collections.abc import Callable
-from dataclasses import asdict, dataclass
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from robots.ur.emulator.controller import Controller, ControllerConfig
-from robots.ur.emulator.servers import DashboardHandler, GripperHandler, RtdeServer, ScriptHandler, TcpServer
+from robots.ur.emulator.dashboard import DashboardHandler
+from robots.ur.emulator.gripper_port import GripperHandler
+from robots.ur.emulator.rtde_server import RtdeServer
+from robots.ur.emulator.script_port import ScriptHandler
+from robots.ur.emulator.tcp import TcpServer
 from robots.ur.emulator.world import JointSpaceWorld, World
 
-__all__ = ["EmulatorPorts", "EmulatorProcess", "URControllerEmulator", "check_loopback_host"]
+__all__ = ["EmulatorPorts", "URControllerEmulator", "check_loopback_host"]
 
 log = logging.getLogger("robots.ur.emulator")
 
@@ -214,7 +211,7 @@ class URControllerEmulator:
                 "digital_outputs": c.digital_outputs, "digital_inputs": self.world.digital_in(),
                 "program": c.program.name if c.program is not None else None,
                 "commands_seen": {str(k): n for k, n in c.program.commands_seen.items()} if c.program else {},
-                "safety_mode": c.safety_mode, "robot_mode": c.robot_mode,
+                "safety_mode": c.safety.mode, "robot_mode": c.safety.robot_mode,
                 "gripper_width": self.world.gripper.width(),
                 "errors": list(c.errors), "events": list(c.events),
                 "servo_gap_max": c.servo_gap_max, "servo_count": c.servo_count,
@@ -236,209 +233,3 @@ class URControllerEmulator:
             raise ValueError(f"the emulator's world ({type(self.world).__name__}) answers no world calls")
         with self.ctrl.lock:
             return rpc(method, *args)
-
-
-# ---------------------------------------------------------------------------------------------- child process
-
-
-def serve_rpc(spec: dict[str, Any], stdin: Any, stdout: Any) -> int:
-    """Run an emulator from ``spec`` and answer JSON-line calls on ``stdin`` until ``close`` or EOF.
-
-    ``spec``: host, ports (dict), config (dict), q0 (list or null), world ("module:callable" or null,
-    called in this process with the keyword arguments ``world_args``, a dict or null).  Each request
-    is ``[method, args]`` (one JSON line); each answer a JSON line ``["ok", result, sizes]`` or
-    ``["err", message, []]`` followed by ``sizes`` raw byte blobs: a ``bytes`` value in a result
-    (a camera frame) travels raw, as ``{"$blob": i}`` in the JSON, never as base64 text -- decoding
-    megabytes of text would hold the caller's interpreter lock for milliseconds, longer than a
-    control period.  ``stdin`` and ``stdout`` are binary streams.  The first answer reports the start.
-    """
-
-    def send(status: str, value: Any) -> None:
-        blobs: list[bytes] = []
-        header = json.dumps([status, _blobs_out(value, blobs), [len(b) for b in blobs]]) + "\n"
-        stdout.write(header.encode())
-        for blob in blobs:
-            stdout.write(blob)
-        stdout.flush()
-
-    try:
-        world = None
-        if spec.get("world"):
-            module, _, attr = spec["world"].partition(":")
-            world = getattr(importlib.import_module(module), attr)(**(spec.get("world_args") or {}))
-        config = dict(spec.get("config") or {})
-        if "version" in config:
-            config["version"] = tuple(config["version"])
-        q0 = spec.get("q0")
-        emu = URControllerEmulator(spec["host"], EmulatorPorts(**(spec.get("ports") or {})), ControllerConfig(**config),
-                                   world, None if q0 is None else np.asarray(q0, float))
-    except (OSError, ValueError, TypeError, ImportError, AttributeError) as exc:
-        send("err", str(exc))
-        return 2
-    send("ok", emu.addresses())
-    try:
-        for line in stdin:
-            method, args = json.loads(line)
-            if method == "close":
-                break
-            if method not in _FORWARDED:
-                send("err", f"unknown emulator call {method!r}")
-                continue
-            try:
-                send("ok", getattr(emu, method)(*args))
-            except Exception as exc:  # noqa: BLE001 - every failure goes back to the caller
-                send("err", f"{type(exc).__name__}: {exc}")
-    finally:
-        emu.close()
-    send("ok", None)
-    return 0
-
-
-class EmulatorProcess:
-    """:class:`URControllerEmulator` in a child Python process, with its fault-injection API forwarded.
-
-    Calls travel as JSON lines (answers with raw byte blobs, see :func:`serve_rpc`) over the child's
-    stdin/stdout; each waits at most ``timeout`` seconds
-    (TimeoutError otherwise).  The child's log goes to this process's stderr.
-
-    Args:
-        host, ports, config, q0: as for :class:`URControllerEmulator`.
-        world: "module:callable" building the world in the child (default JointSpaceWorld at ``q0``).
-        world_args: JSON-able keyword arguments of that callable.
-        log_level: the child's logging level.
-    """
-
-    def __init__(self, host: str, ports: EmulatorPorts | None = None, config: ControllerConfig | None = None,
-                 world: str | None = None, q0: np.ndarray | None = None,
-                 log_level: int = logging.WARNING, timeout: float = 10.0, world_args: dict | None = None) -> None:
-        check_loopback_host(host)
-        self.host, self.timeout = host, timeout
-        spec = {"host": host, "ports": asdict(ports or EmulatorPorts()), "config": asdict(config or ControllerConfig()),
-                "q0": None if q0 is None else [float(v) for v in q0], "world": world, "log_level": log_level,
-                "world_args": world_args}
-        env = dict(os.environ)
-        root = str(Path(__file__).resolve().parents[3])  # the checkout that holds this robots package
-        env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-        self._lock = threading.Lock()
-        self._buffer = bytearray()
-        self._proc: subprocess.Popen | None = subprocess.Popen(
-            [sys.executable, "-m", "robots.ur.emulator.child", json.dumps(spec)],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, cwd=root)
-        try:
-            self.addresses = self._reply("start")
-        except BaseException:
-            self._kill()
-            raise
-
-    def _read(self, what: str, deadline: float) -> None:
-        """Append one read of the child's stdout to the buffer (waiting at most until ``deadline``)."""
-        assert self._proc is not None and self._proc.stdout is not None
-        left = deadline - time.monotonic()
-        if left <= 0:
-            raise TimeoutError(f"emulator on {self.host}: no answer to {what} within {self.timeout:g} s")
-        ready, _, _ = select.select([self._proc.stdout.fileno()], [], [], left)
-        if ready:
-            chunk = os.read(self._proc.stdout.fileno(), 1 << 20)
-            if not chunk:
-                raise RuntimeError(f"emulator on {self.host} exited (code {self._proc.poll()}) during {what}")
-            self._buffer += chunk
-
-    def _reply(self, what: str) -> Any:
-        deadline = time.monotonic() + self.timeout
-        scanned = 0
-        while (end := self._buffer.find(b"\n", scanned)) < 0:
-            scanned = len(self._buffer)
-            self._read(what, deadline)
-        status, value, sizes = json.loads(self._buffer[:end])
-        del self._buffer[:end + 1]
-        while len(self._buffer) < sum(sizes):
-            self._read(what, deadline)
-        blobs = []
-        for size in sizes:
-            blobs.append(bytes(self._buffer[:size]))
-            del self._buffer[:size]
-        if status != "ok":
-            raise RuntimeError(f"emulator on {self.host}: {what}: {value}")
-        return _blobs_in(value, blobs)
-
-    def call(self, method: str, *args: Any) -> Any:
-        """Call ``URControllerEmulator.method(*args)`` in the child and return its (JSON) result."""
-        with self._lock:
-            if self._proc is None or self._proc.poll() is not None:
-                raise RuntimeError(f"emulator on {self.host} is not running")
-            assert self._proc.stdin is not None
-            self._proc.stdin.write((json.dumps([method, list(args)]) + "\n").encode())
-            self._proc.stdin.flush()
-            return self._reply(method)
-
-    def __getattr__(self, name: str) -> Callable[..., Any]:
-        if name.startswith("_") or name not in _FORWARDED:
-            raise AttributeError(name)
-        return lambda *args: self.call(name, *args)
-
-    def close(self) -> None:
-        """Stop the child (its servers and threads) and wait for it; safe to call twice."""
-        if self._proc is None:
-            return
-        try:
-            if self._proc.poll() is None:
-                with self._lock:
-                    assert self._proc.stdin is not None
-                    self._proc.stdin.write(b'["close", []]\n')
-                    self._proc.stdin.flush()
-                    self._reply("close")
-                self._proc.wait(5.0)
-        except (OSError, TimeoutError, RuntimeError, subprocess.TimeoutExpired):
-            pass
-        finally:
-            self._kill()
-
-    def _kill(self) -> None:
-        proc, self._proc = self._proc, None
-        if proc is None:
-            return
-        if proc.poll() is None:
-            proc.terminate()
-            try:
-                proc.wait(2.0)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(2.0)
-        for stream in (proc.stdin, proc.stdout):
-            if stream is not None:
-                stream.close()
-
-    def __enter__(self) -> EmulatorProcess:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-def _blobs_out(value: Any, blobs: list[bytes]) -> Any:
-    """``value`` with every ``bytes`` inside replaced by ``{"$blob": i}`` (the bytes appended to ``blobs``)."""
-    if isinstance(value, bytes | bytearray | memoryview):
-        blobs.append(bytes(value))
-        return {"$blob": len(blobs) - 1}
-    if isinstance(value, dict):
-        return {k: _blobs_out(v, blobs) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_blobs_out(v, blobs) for v in value]
-    return value
-
-
-def _blobs_in(value: Any, blobs: list[bytes]) -> Any:
-    """The inverse of :func:`_blobs_out`."""
-    if isinstance(value, dict):
-        if set(value) == {"$blob"}:
-            return blobs[value["$blob"]]
-        return {k: _blobs_in(v, blobs) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_blobs_in(v, blobs) for v in value]
-    return value
-
-
-_FORWARDED = frozenset({
-    "protective_stop", "emergency_stop", "release_emergency_stop", "drop_connections", "restore_connections", "stall",
-    "set_object_under_cup", "set_rod_obstacle", "set_gripper_object", "state", "reset_servo_stats", "world_call",
-})

@@ -1,6 +1,6 @@
 """The cell process's side of an emulator backed by the PyBullet cell (the ``ur-emulated`` backend).
 
-:func:`start_emulated_cell` starts an :class:`~robots.ur.emulator.emulator.EmulatorProcess` whose
+:func:`start_emulated_cell` starts an :class:`~robots.ur.emulator.process.EmulatorProcess` whose
 world is :class:`~robots.ur.emulator.sim_world.PyBulletWorld` and returns what the cell process
 needs besides the ``ur-rtde`` connections: :class:`EmulatorCamera`, a
 :class:`robots.interface.Camera` that renders the emulator's scene from a replica in this process,
@@ -25,7 +25,8 @@ from robots.layout import CellLayout
 from robots.objects import ObjectSpec
 from robots.pybullet.cell import ObjectState
 from robots.ur.emulator.controller import ControllerConfig
-from robots.ur.emulator.emulator import EmulatorPorts, EmulatorProcess
+from robots.ur.emulator.emulator import EmulatorPorts
+from robots.ur.emulator.process import EmulatorProcess
 from robots.ur.emulator.sim_world import layout_to_dict
 from robots.ur.emulator.world import DEFAULT_FORCE_LIMIT
 from robots.ur.io_map import IOMap
