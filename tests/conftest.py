@@ -1,4 +1,12 @@
-"""Shared fixtures: one torch thread per test, and simulated cells closed after each test."""
+"""Shared fixtures: one torch thread per test, simulated cells closed after each test, and the
+``slow`` mark derived from the fixtures a test uses.
+
+The quick loop, ``make quick`` (``pytest -m "not slow"``), leaves out every test that uses, directly
+or through another fixture, one of :data:`SLOW_FIXTURES`: the fixtures that build a simulated cell,
+run one, or start processes (an emulator, Ray, the command line in a child process).  A new test
+that needs one of those gets it from such a fixture and is slow by that alone; a new fixture that
+builds one belongs in the set.  ``make test`` runs every test.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +15,26 @@ import os
 import pytest
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+#: Fixtures (by name, wherever they are defined) whose tests are ``slow``.
+SLOW_FIXTURES = frozenset({
+    "make_cell",  # simulated cells (robots.pybullet.build_sim_cell), here
+    "cells",  # the same, in tests/behaviours
+    "emulate_ur_until_asked",  # pickcell emulate-ur in a thread, here
+    "emulator", "arm_on", "emu",  # UR controller emulators (child processes), tests/robots/ur
+    "local_ray",  # a Ray cluster, tests/cell/test_ray.py
+    "tiny_run",  # training scenes' labels from the simulator, tests/cell/test_train_affordance.py
+    "plain_check_s",  # pickcell check in child processes, tests/cell/test_check_models.py
+    "report_dir",  # a whole run with its report, tests/cell/test_pictures.py
+    "sim_frames",  # the simulated camera, tests/robots/test_realsense.py
+})
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark ``slow`` every test that uses one of :data:`SLOW_FIXTURES`."""
+    for item in items:
+        if SLOW_FIXTURES.intersection(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(autouse=True)

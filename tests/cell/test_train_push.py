@@ -13,7 +13,6 @@ import torch
 from cell.envs.push_env import PushToPickEnv
 from cell.training.push_config import PushTrainingConfig
 from cell.training.push_trainer import PushTrainer, validation_score
-from cell.training.revision import source_revision
 from cell.training.symmetries import Symmetries, _turn, symmetry_tables
 from robots.layout import CameraMount
 from skills.policy.actions import push_vector_image
@@ -126,12 +125,6 @@ def test_validation_score_ranks_success_then_removals_then_fewer_operations():
             {"success_rate": 0.5, "mean_removed": 4.5, "mean_operations": 25.0},
             {"success_rate": 0.6, "mean_removed": 3.0, "mean_operations": 29.0}]
     assert sorted(rows, key=validation_score) == rows
-
-
-def test_source_revision_names_the_commit_and_unknown_outside_git(tmp_path):
-    revision = source_revision()
-    assert revision is None or revision.split("+")[0].isalnum()
-    assert source_revision(tmp_path) is None
 
 
 def test_the_sensor_presets_and_resolution_of_a_run_survive_its_checkpoint(tmp_path: Path):

@@ -9,7 +9,6 @@ import pytest
 
 rs = pytest.importorskip("pyrealsense2")
 
-from robots.interface import Camera  # noqa: E402
 from robots.layout import CameraMount, CellLayout  # noqa: E402
 from robots.pybullet.objects import ObjectSpec  # noqa: E402
 from robots.realsense import (  # noqa: E402
@@ -53,7 +52,6 @@ def test_simulated_frames_come_back_through_the_pipeline(sim_frames, tmp_path):
     path = record_frames(tmp_path / "sim.db3", sim_frames, fps=30)
     settings = CameraStreamSettings(width=W, height=H, fps=30)
     with RealSenseCamera.from_recording(path, sim_frames[0].world_T_camera, settings) as camera:
-        assert isinstance(camera, Camera)
         assert camera.depth_units == pytest.approx(0.001, rel=1e-6)
         np.testing.assert_allclose(camera.intrinsics.K, sim_frames[0].intrinsics.K, atol=1e-4)
         assert (camera.intrinsics.width, camera.intrinsics.height) == (W, H)
@@ -92,7 +90,6 @@ def test_live_software_device_camera_passes_frames_through_librealsense(sim_fram
     calibrated[:3, 3] = [0.1, 0.2, 0.3]
     camera = SoftwareDeviceCamera(_Replay(sim_frames), world_T_camera=calibrated)
     try:
-        assert isinstance(camera, Camera)
         np.testing.assert_allclose(camera.intrinsics.K, sim_frames[0].intrinsics.K, atol=1e-4)
         for n, sent in enumerate(sim_frames, 1):
             got = camera.capture()

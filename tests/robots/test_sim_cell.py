@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from robots.description import COMPOSITE_HAND
-from robots.interface import Arm, Camera, Clock, Hand, MotionStatus, SuctionOutcome
+from robots.interface import MotionStatus, SuctionOutcome
 from robots.pybullet import ObjectSpec
 from robots.pybullet.bullet import pb
 from robots.pybullet.objects import random_objects
@@ -61,12 +61,27 @@ def lift(cell, kin, xy, z) -> None:
 
 
 def test_backend_implements_the_interface(make_cell):
+    """Each member of the robot interface answers as ``robots.interface`` says (not merely exists)."""
     cell = make_cell()
     robot = cell.robot
-    assert isinstance(robot.arm, Arm)
-    assert isinstance(robot.hand, Hand)
-    assert isinstance(robot.camera, Camera)
-    assert isinstance(robot.clock, Clock)
+    arm, hand, camera, clock = robot.arm, robot.hand, robot.camera, robot.clock
+    assert len(arm.joint_names) == 6
+    assert arm.joint_positions().shape == (6,) and np.isfinite(arm.joint_positions()).all()
+    assert np.abs(arm.joint_velocities()).max() < 1e-2  # at rest after the scene settled
+    t0 = clock.now()
+    for _ in range(50):
+        clock.advance(robot.control_period)  # whole physics steps, the remainder carried on
+    assert clock.now() == pytest.approx(t0 + 50 * robot.control_period, abs=0.5 / 240)
+    frame = camera.capture()
+    k = camera.intrinsics
+    assert frame.rgb.shape == (k.height, k.width, 3) and frame.rgb.dtype == np.uint8
+    assert frame.depth.shape == (k.height, k.width) and np.isfinite(frame.depth).any()
+    assert 0.0 <= hand.finger_width() <= hand.geometry.finger_max_width + 1.5e-3
+    assert not hand.vacuum_on() and not hand.vacuum_sealed() and not hand.holding()
+    hand.set_vacuum(True)
+    assert hand.vacuum_on() and not hand.vacuum_sealed()  # nothing under the cup
+    hand.set_vacuum(False)
+    assert not hand.vacuum_on()
 
 
 def test_hand_joints_move_within_limits(make_cell):

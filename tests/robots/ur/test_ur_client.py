@@ -7,7 +7,8 @@ import time
 import numpy as np
 import pytest
 
-from robots.interface import Arm, Hand, JointTrajectory, MotionStatus, SuctionOutcome
+from robots.description import ARM_JOINTS
+from robots.interface import JointTrajectory, MotionStatus, SuctionOutcome
 from robots.ur.arm import URArm
 from robots.ur.clock import WallClock
 from robots.ur.connection import open_io, open_receive, release
@@ -73,7 +74,7 @@ def test_real_interfaces_connect_and_movej_reaches_the_target(emulator):
 
 def test_streamed_servoj_trajectory_reaches_the_target(arm_on):
     emu, clock, arm = arm_on()
-    assert isinstance(arm, Arm)
+    assert arm.joint_names == ARM_JOINTS and arm.joint_positions().shape == (6,)
     handle = arm.follow(smooth(arm.joint_positions(), GOAL))
     run(clock, handle)
     assert handle.status is MotionStatus.SUCCEEDED, handle.message
@@ -181,7 +182,6 @@ def test_hand_on_io_seals_only_over_an_object_and_drives_the_rod(emulator):
     emu = emulator()
     clock, receive, io, hand = hand_on(emu)
     try:
-        assert isinstance(hand, Hand)
         hand.set_vacuum(True)
         for _ in range(10):
             clock.advance(0.02)
@@ -239,14 +239,11 @@ class _NoCamera:
 
 
 def test_robot_from_the_factory_runs_and_closes_cleanly_even_after_a_drop(emulator):
-    from robots.interface import Clock, Robot
     from robots.ur.robot import URConfig, connect_ur_robot
 
     emu = emulator()
     robot = connect_ur_robot(URConfig(emu.host), _NoCamera())
     try:
-        assert isinstance(robot, Robot) and isinstance(robot.clock, Clock)
-        assert isinstance(robot.arm, Arm) and isinstance(robot.hand, Hand)
         assert robot.control_period == pytest.approx(PERIOD)
         handle = robot.arm.follow(smooth(robot.arm.joint_positions(), GOAL, duration=0.4))
         rod = robot.hand.move_rod(UR_HAND.rod_travel)

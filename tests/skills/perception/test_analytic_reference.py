@@ -9,6 +9,8 @@ map to float rounding and the same top-1 pixel.
 
 from __future__ import annotations
 
+import time
+
 import cv2
 import numpy as np
 import pytest
@@ -161,9 +163,12 @@ def test_the_top_lift_point_is_the_same_pixel(maps):
 def test_stage_times_cover_the_call():
     frame = seen_by(scene(0), D435, 0)
     laps: dict[str, float] = {}
+    started = time.perf_counter()
     analytic_affordance(frame, stage_ms=laps)
+    call_ms = 1e3 * (time.perf_counter() - started)
     assert set(laps) == {"preprocess", "foreground", "smooth", "normals", "flatness", "score", "shape"}
-    assert all(v >= 0 for v in laps.values()) and laps["preprocess"] > 0
+    assert all(v > 0 for v in laps.values()), laps  # every stage does work
+    assert sum(laps.values()) <= call_ms  # the stages are parts of the call, not more
     again = dict(laps)
     analytic_affordance(frame, stage_ms=laps)  # adds up; the preprocessing is cached on the frame now
     assert all(laps[k] >= again[k] for k in laps)

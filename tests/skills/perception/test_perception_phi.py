@@ -198,8 +198,10 @@ def test_constant_single_pixel_and_saturated_maps():
     assert constant.region_box == PixelBox(0, 0, 30, 40) and 0 <= constant.phi <= 1
     single = evaluate_phi(np.array([[0.4]]), PAPER)
     assert single.p_max == (0, 0) and single.phi_d == 1.0 and 0 <= single.phi <= 1
-    saturated = evaluate_phi(np.where(hump((60, 80), 10) > 0.5, np.inf, -np.inf), PAPER)
-    assert saturated.v_max == 1.0 and saturated.p_max is not None
+    disk = hump((60, 80), 10) > 0.5
+    saturated = evaluate_phi(np.where(disk, np.inf, -np.inf), PAPER)  # +inf reads 1, -inf reads 0
+    assert saturated.v_max == 1.0
+    assert saturated.p_max == tuple(np.argwhere(disk)[0])  # the argmax: the disk's first pixel, row-major
 
 
 def test_sanitize_replaces_nan_and_clips():

@@ -8,7 +8,7 @@ import torch
 
 from skills.policy.actions import action_mask, decode_action, pushes_worth_making
 from skills.policy.patch import extract_patch
-from skills.policy.policies import DQNPushPolicy, PushPolicy, RandomPushPolicy
+from skills.policy.policies import DQNPushPolicy, RandomPushPolicy
 from skills.policy.qnet import PushQNetwork
 
 
@@ -23,8 +23,13 @@ def dqn_policy() -> DQNPushPolicy:
     return DQNPushPolicy(PushQNetwork(base_channels=4))
 
 
-def test_policies_follow_the_protocol(dqn_policy):
-    assert isinstance(RandomPushPolicy(), PushPolicy) and isinstance(dqn_policy, PushPolicy)
+def test_both_policies_answer_with_a_push_of_the_patch_that_starts_inside_the_image(scene, dqn_policy):
+    patch = extract_patch(*scene)
+    for policy, name in ((RandomPushPolicy(), "random"), (dqn_policy, "dqn")):
+        assert policy.name == name  # what reports call it
+        push = policy.choose(*scene, np.random.default_rng(0))
+        assert push == decode_action(push.index, patch)  # one of the patch's 8 x 32 x 32 pushes
+        assert action_mask(patch)[push.index], f"{name}: the push starts outside the image"
 
 
 def test_random_policy_is_seeded(scene):
