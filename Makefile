@@ -1,10 +1,11 @@
-# pickcell — set-up and the two main jobs.  `make demo` runs the default scenario, `make test` the suite.
+# pickcell — set-up and the main jobs.  `make demo` runs the default scenario, `make test` the whole suite,
+# `make quick` the quick loop (every test that builds no simulator and starts no process).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint bench graphviz libusb clean
+.PHONY: demo test quick lint bench graphviz libusb clean
 
 $(BIN)/python:
 	@echo "== creating the virtual environment $(VENV) ($(PYTHON) -m venv) and upgrading pip"
@@ -41,6 +42,15 @@ test: $(STAMP) graphviz
 	$(BIN)/ruff check .
 	$(BIN)/lint-imports
 	$(BIN)/python -m pytest
+
+# The quick loop while editing: lint, the import layers, and the tests not marked slow.  A test is slow
+# when it uses a fixture that builds a simulated cell, runs one or starts processes (tests/conftest.py,
+# SLOW_FIXTURES); every module is still imported (tests/test_every_module_imports.py).  Under a minute
+# and a half on two idle cores; `make test` runs everything, as CI does.
+quick: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/lint-imports
+	$(BIN)/python -m pytest -m "not slow"
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -186,13 +186,17 @@ class CalibrationResult:
                 f"{math.degrees(self.rotation_rms_rad):.3f} deg")
 
 
+#: The fewest views the eye-to-hand solution takes.
+MIN_VIEWS = 3
+
+
 def solve_eye_to_hand(views: Sequence[BoardView], board: Chessboard, intrinsics: CameraIntrinsics) -> CalibrationResult:
     """Solve for the camera in the base frame (and the board on the flange) from ``views``.
 
-    Raises CalibrationError with fewer than 3 views or when the flange rotations span less than
-    two axes."""
-    if len(views) < 3:
-        raise CalibrationError(f"{len(views)} usable views: the eye-to-hand calibration needs at least 3")
+    Raises CalibrationError with fewer than :data:`MIN_VIEWS` views or when the flange rotations span
+    less than two axes."""
+    if len(views) < MIN_VIEWS:
+        raise CalibrationError(f"{len(views)} usable views: the eye-to-hand calibration needs at least {MIN_VIEWS}")
     K = np.asarray(intrinsics.K, float)
     objects = board.object_points()
     base_T_tool = [np.asarray(v.base_T_tool, float) for v in views]

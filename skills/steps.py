@@ -438,14 +438,31 @@ class ConditionStep(Step):
         return StepResult.running()
 
 
-class SequenceStep(Step):
-    """Several steps run one after the other as one step (fails at the first failure)."""
+class CompositeStep(Step):
+    """A step made of several steps (:class:`SequenceStep`, :class:`ParallelStep`): each of them runs
+    its planning on the composite's executor."""
 
     def __init__(self, name: str, steps: Sequence[Step]) -> None:
         self.name = name
         self._steps = list(steps)
-        self._index = 0
         self._cancelled = False
+
+    def use_executor(self, executor: Executor) -> None:
+        for step in self._steps:
+            step.use_executor(executor)
+
+    @property
+    def steps(self) -> tuple[Step, ...]:
+        """The steps it is made of, in the order given."""
+        return tuple(self._steps)
+
+
+class SequenceStep(CompositeStep):
+    """Several steps run one after the other as one step (fails at the first failure)."""
+
+    def __init__(self, name: str, steps: Sequence[Step]) -> None:
+        super().__init__(name, steps)
+        self._index = 0
 
     def start(self) -> None:
         self._index = 0
@@ -472,17 +489,8 @@ class SequenceStep(Step):
     def resume(self) -> None:
         self._steps[self._index].resume()
 
-    def use_executor(self, executor: Executor) -> None:
-        for step in self._steps:
-            step.use_executor(executor)
 
-    @property
-    def steps(self) -> tuple[Step, ...]:
-        """The steps in order."""
-        return tuple(self._steps)
-
-
-class ParallelStep(Step):
+class ParallelStep(CompositeStep):
     """Several steps run at the same time as one step: it succeeds once every one has succeeded,
     and fails at the first failure, cancelling the others still running (an arm motion brakes, a
     hand motion holds where it is).
@@ -492,10 +500,8 @@ class ParallelStep(Step):
     """
 
     def __init__(self, name: str, steps: Sequence[Step]) -> None:
-        self.name = name
-        self._steps = list(steps)
+        super().__init__(name, steps)
         self._done = [False] * len(self._steps)
-        self._cancelled = False
 
     def start(self) -> None:
         self._done = [False] * len(self._steps)
@@ -535,15 +541,6 @@ class ParallelStep(Step):
         for step, done in zip(self._steps, self._done, strict=True):
             if not done:
                 step.resume()
-
-    def use_executor(self, executor: Executor) -> None:
-        for step in self._steps:
-            step.use_executor(executor)
-
-    @property
-    def steps(self) -> tuple[Step, ...]:
-        """The steps run together."""
-        return tuple(self._steps)
 
 
 class PlannedStep(Step):

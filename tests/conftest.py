@@ -19,7 +19,15 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 #: Fixtures (by name, wherever they are defined) whose tests are ``slow``.
 SLOW_FIXTURES = frozenset({
     "make_cell",  # simulated cells (robots.pybullet.build_sim_cell), here
-    "cells",  # the same, in tests/behaviours
+    "new_cell",  # cells (cell.cell.Cell) on the simulated backend, here
+    "make_env",  # push environments (cell.envs.PushToPickEnv), each a simulated cell, here
+    "settle",  # scenes built and settled in the simulator (cell.scenes.settle), here
+    "child_process",  # a child process (the command line as a user runs it), here
+    "run_command",  # pickcell's commands that run, evaluate or train cells, in this process, here
+    "run_scenario",  # a whole run of a scenario with its report (cell.commands.run), here
+    "push_trainer",  # the push DQN's trainer: its environments or collector processes, here
+    "run_benchmark",  # a benchmark's measurement, here
+    "simulation",  # code under test that builds simulated cells itself (and must close them), here
     "emulate_ur_until_asked",  # pickcell emulate-ur in a thread, here
     "emulator", "arm_on", "emu",  # UR controller emulators (child processes), tests/robots/ur
     "local_ray",  # a Ray cluster, tests/cell/test_ray.py
@@ -27,6 +35,8 @@ SLOW_FIXTURES = frozenset({
     "plain_check_s",  # pickcell check in child processes, tests/cell/test_check_models.py
     "report_dir",  # a whole run with its report, tests/cell/test_pictures.py
     "sim_frames",  # the simulated camera, tests/robots/test_realsense.py
+    "counted_vhacd",  # V-HACD decompositions from a fresh cache, tests/robots/test_model_bodies.py
+    "every_identity_mesh",  # every object identity's mesh generated, tests/robots/test_object_library.py
 })
 
 
@@ -63,6 +73,162 @@ def make_cell():
     yield factory
     for cell in cells:
         cell.close()
+
+
+@pytest.fixture
+def new_cell():
+    """Factory for cells: ``new_cell(scenario, seed, **kwargs)`` is ``cell.cell.Cell(...)`` and
+    ``new_cell.from_scenario(path, seed, **options)`` is ``Cell.from_scenario(...)``; every cell it
+    built is closed at teardown (closing twice is harmless, so ``with new_cell(...) as cell:`` too)."""
+    from cell.cell import Cell
+
+    built: list[Cell] = []
+
+    def keep(cell: Cell) -> Cell:
+        built.append(cell)
+        return cell
+
+    def factory(*args, **kwargs) -> Cell:
+        return keep(Cell(*args, **kwargs))
+
+    factory.from_scenario = lambda *args, **kwargs: keep(Cell.from_scenario(*args, **kwargs))
+    yield factory
+    for cell in built:
+        cell.close()
+
+
+@pytest.fixture
+def make_env():
+    """Factory for push environments: ``make_env(scenes, **kwargs)`` is
+    ``cell.envs.PushToPickEnv(...)``, ``make_env.registered(**kwargs)`` the registered one
+    (``gymnasium.make``, its wrappers around it); every one closed at teardown."""
+    import gymnasium
+
+    from cell.envs import PUSH_TO_PICK_ID, PushToPickEnv
+
+    made: list = []
+
+    def keep(env):
+        made.append(env)
+        return env
+
+    def factory(*args, **kwargs) -> PushToPickEnv:
+        return keep(PushToPickEnv(*args, **kwargs))
+
+    factory.registered = lambda **kwargs: keep(gymnasium.make(PUSH_TO_PICK_ID, **kwargs))
+    yield factory
+    for env in made:
+        env.close()
+
+
+@pytest.fixture
+def settle():
+    """``settle(specs, layout=None, seed=0)``: the scene built in the simulator and let settle, as
+    :func:`cell.scenes.settle.settle_check` does (its problems: ``.problems()``)."""
+    from cell.scenes.settle import settle_check
+
+    return settle_check
+
+
+@pytest.fixture
+def child_process():
+    """``child_process(program, *args, timeout=120, **kwargs)``: ``program ARGS`` in a child process,
+    its output captured as text (a :class:`subprocess.CompletedProcess`); ``child_process.python(*args,
+    ...)`` runs this interpreter (``python ARGS``), as a user runs pickcell; ``child_process.popen(*args,
+    **kwargs)`` starts ``python ARGS`` without waiting (a :class:`subprocess.Popen`, killed at teardown
+    if it still runs)."""
+    import subprocess
+    import sys
+
+    started: list[subprocess.Popen] = []
+
+    def run(program, *args, timeout: float = 120.0, **kwargs) -> subprocess.CompletedProcess:
+        return subprocess.run([str(program), *(str(arg) for arg in args)], capture_output=True, text=True,
+                              timeout=timeout, **kwargs)
+
+    def popen(*args, **kwargs) -> subprocess.Popen:
+        started.append(subprocess.Popen([sys.executable, *(str(arg) for arg in args)], **kwargs))
+        return started[-1]
+
+    run.python = lambda *args, **kwargs: run(sys.executable, *args, **kwargs)
+    run.popen = popen
+    yield run
+    for process in started:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+
+
+@pytest.fixture
+def run_command():
+    """``run_command(*argv)``: ``pickcell ARGV`` in this process (``cell.cli.main``), its exit status;
+    for the commands that run, evaluate or train cells (a command that only reads files needs none)."""
+    from cell.cli import main
+
+    return lambda *argv: main([str(arg) for arg in argv])
+
+
+@pytest.fixture
+def run_scenario():
+    """:func:`cell.commands.run.run_scenario`: a whole run of a scenario, its report written."""
+    from cell.commands.run import run_scenario
+
+    return run_scenario
+
+
+@pytest.fixture
+def push_trainer():
+    """Factory for push trainers: ``push_trainer(config, out, collection=None, **kwargs)`` is
+    ``cell.training.push_trainer.PushTrainer(...)`` (``push_trainer.resume(out, ...)`` its resume);
+    every one closed at teardown (its environments, its collector processes)."""
+    from cell.training.push_trainer import PushTrainer
+
+    made: list[PushTrainer] = []
+
+    def keep(trainer: PushTrainer) -> PushTrainer:
+        made.append(trainer)
+        return trainer
+
+    def factory(*args, **kwargs) -> PushTrainer:
+        return keep(PushTrainer(*args, **kwargs))
+
+    factory.resume = lambda *args, **kwargs: keep(PushTrainer.resume(*args, **kwargs))
+    yield factory
+    for trainer in made:
+        trainer.close()
+
+
+@pytest.fixture
+def run_benchmark(capsys):
+    """``run_benchmark(module, argv)``: a benchmark's ``main(argv)`` (``benchmarks.NAME``) in this
+    process; the one JSON object it printed on its last line (the benchmarks' contract), as a dict."""
+    import json
+
+    def run(module, argv: list[str]) -> dict:
+        module.main([str(arg) for arg in argv])
+        last = capsys.readouterr().out.splitlines()[-1]
+        printed = json.loads(last)
+        assert isinstance(printed, dict), last
+        return printed
+
+    return run
+
+
+def _pybullet_clients() -> set[int]:
+    from robots.pybullet.bullet import pb
+
+    return {client for client in range(256) if pb.isConnected(physicsClientId=client)}
+
+
+@pytest.fixture
+def simulation():
+    """For a test whose code under test builds simulated cells itself (an evaluation, a benchmark's
+    measurement, a decision compared at two resolutions): after the test, every PyBullet client it
+    connected must be disconnected again (a cell left open holds its physics server)."""
+    before = _pybullet_clients()
+    yield
+    left = _pybullet_clients() - before
+    assert not left, f"the test left {len(left)} PyBullet client(s) connected: {sorted(left)}"
 
 
 @pytest.fixture

@@ -8,11 +8,14 @@ import math
 from cell.calibration import calibrate_cell
 from cell.errors import UserError
 from cell.scenario import load_scenario
-from skills.calibration import CalibrationError, Chessboard, write_calibration
+from skills.calibration import MIN_VIEWS, CalibrationError, Chessboard, write_calibration
 
 
 def calibrate_command(args: argparse.Namespace) -> int:
     """``pickcell calibrate SCENARIO.yaml [--backend KIND] --poses N --out FILE``: calibrate the scenario's cell."""
+    if args.poses < MIN_VIEWS:  # said before a cell is built and moved for nothing
+        raise UserError(f"pickcell calibrate: --poses {args.poses}: the eye-to-hand calibration needs at least "
+                        f"{MIN_VIEWS} views")
     scenario = load_scenario(args.scenario).with_overrides(backend=getattr(args, "backend", None) or "sim")
     board = Chessboard()
     try:

@@ -29,11 +29,11 @@ from behaviours.perception import (
     WorkspaceEmpty,
 )
 from behaviours.pushing import ChoosePush, ExecutePush, LiftFailedSincePush, NoPushPolicy, PushesWithoutLiftPoint
-from cell.cell import Cell
 from cell.scenario import parse_scenario
 from skills.policy.actions import decode_action, encode_action
 from skills.policy.patch import extract_patch
 from skills.workspace import table_point
+from tests.behaviours.ticking import run
 
 
 def scenario(objects, **extra):
@@ -52,28 +52,9 @@ TURNED_PAIR = [{**PAIR[0], "position": [0.5043, -0.0246], "yaw_deg": 10},
 
 
 @pytest.fixture
-def cells():
-    made = []
-
-    def make(objects, **extra):
-        cell = Cell(scenario(objects, **extra))
-        made.append(cell)
-        return cell
-
-    yield make
-    for cell in made:
-        cell.close()
-
-
-def run(cell, behaviour, timeout: float = 10.0) -> Status:
-    """Tick ``behaviour`` like the runner does until it is no longer RUNNING."""
-    behaviour.setup(services=cell.services)
-    deadline = cell.robot.clock.now() + timeout
-    behaviour.tick_once()
-    while behaviour.status is Status.RUNNING and cell.robot.clock.now() < deadline:
-        cell.robot.clock.advance(cell.robot.control_period)
-        behaviour.tick_once()
-    return behaviour.status
+def cells(new_cell):
+    """Factory: ``cells(objects, **extra)``, a cell of ``objects`` on the active tree."""
+    return lambda objects, **extra: new_cell(scenario(objects, **extra))
 
 
 def observe(cell) -> None:

@@ -9,7 +9,6 @@ from py_trees.common import Status
 from behaviours.base import AFFORDANCE, FAILED_SUCTION_SPOTS, FRAME, LIFT_POINT, OBJECT_CLASS, PHI
 from behaviours.lifting import ChooseGrasp, LiftSucceeded
 from behaviours.perception import Capture, EvaluatePhi, ScoreAffordance
-from tests.behaviours.test_job_behaviours import make_cell
 
 
 def perceive(cell) -> None:
@@ -21,8 +20,8 @@ def perceive(cell) -> None:
     assert sequence.status is Status.SUCCESS
 
 
-def test_the_cup_goes_elsewhere_after_its_seal_failed_at_a_spot():
-    with make_cell() as cell:
+def test_the_cup_goes_elsewhere_after_its_seal_failed_at_a_spot(jobs_cell):
+    with jobs_cell() as cell:
         perceive(cell)
         first = cell.blackboard.get(LIFT_POINT).position
         cell.blackboard.set(FAILED_SUCTION_SPOTS, (first.copy(),))
@@ -37,8 +36,8 @@ def test_the_cup_goes_elsewhere_after_its_seal_failed_at_a_spot():
         assert np.array_equal(kept, first)
 
 
-def test_a_lift_that_succeeds_nearby_makes_the_cell_forget_the_failed_spot_there():
-    with make_cell() as cell:
+def test_a_lift_that_succeeds_nearby_makes_the_cell_forget_the_failed_spot_there(jobs_cell):
+    with jobs_cell() as cell:
         perceive(cell)
         taken = cell.blackboard.get(LIFT_POINT).position
         near, far = taken + np.array([0.03, 0.0, 0.0]), taken + np.array([0.0, 0.2, 0.0])
@@ -51,15 +50,16 @@ def test_a_lift_that_succeeds_nearby_makes_the_cell_forget_the_failed_spot_there
         assert np.array_equal(kept, far)
 
 
-def test_spots_that_would_clear_the_whole_map_are_forgotten_and_the_map_kept():
+def test_spots_that_would_clear_the_whole_map_are_forgotten_and_the_map_kept(jobs_cell):
     """A tree that cannot push would otherwise have nothing left to lift (and stop)."""
-    with make_cell() as cell:
+    with jobs_cell() as cell:
         perceive(cell)
         frame, whole = cell.blackboard.get(FRAME), cell.blackboard.get(AFFORDANCE).copy()
+        lift = cell.blackboard.get(LIFT_POINT).position.copy()
         rows, cols = np.nonzero(whole > 0)
         points = frame.point_cloud()[rows[::7], cols[::7]]
         cell.blackboard.set(FAILED_SUCTION_SPOTS, tuple(points))
         perceive(cell)
         assert cell.blackboard.get(FAILED_SUCTION_SPOTS) == ()
         assert np.allclose(cell.blackboard.get(AFFORDANCE), whole)
-        assert cell.blackboard.get(LIFT_POINT) is not None
+        assert np.allclose(cell.blackboard.get(LIFT_POINT).position, lift, atol=1e-3)  # the same map, the same lift

@@ -9,8 +9,8 @@ from behaviours.base import FAILED_LIFTS, FINGER_GRASP, LAST_FAILED_LIFT, PUSHES
 from behaviours.finger import FINGER_GRASP_THRESHOLD, FingerGraspGood
 from behaviours.lifting import AbortLift, BeginLift, ChooseGrasp
 from behaviours.perception import Capture, MoveToObservePose
-from cell.cell import Cell
-from cell.scenario import parse_scenario
+from cell.scenario import Scenario, parse_scenario
+from tests.behaviours.ticking import run
 
 THIN = {"name": "thin", "shape": "box", "class": "red", "size": [0.025, 0.10, 0.05], "position": [0.48, -0.03],
         "yaw_deg": 20}
@@ -19,34 +19,16 @@ LYING_CAN = {"name": "can", "shape": "cylinder", "class": "blue", "size": [0.045
 BOX = {"name": "box", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05], "position": [0.5, 0.0]}
 
 
-def make_cell(objects, policy="random") -> Cell:
+def finger_scenario(objects, policy="random") -> Scenario:
     data = {"name": "finger test", "tree": "active_pick_and_sort", "sort": {"red": "left", "default": "right"},
             "objects": objects, "policy": policy, "limits": {"max_operations": 8}}
-    return Cell(parse_scenario(data, "<test>"))
+    return parse_scenario(data, "<test>")
 
 
 @pytest.fixture
-def cells():
-    made = []
-
-    def make(objects, **kwargs):
-        made.append(make_cell(objects, **kwargs))
-        return made[-1]
-
-    yield make
-    for cell in made:
-        cell.close()
-
-
-def run(cell, behaviour, timeout: float = 10.0) -> Status:
-    """Tick ``behaviour`` like the runner does until it is no longer RUNNING."""
-    behaviour.setup(services=cell.services)
-    deadline = cell.robot.clock.now() + timeout
-    behaviour.tick_once()
-    while behaviour.status is Status.RUNNING and cell.robot.clock.now() < deadline:
-        cell.robot.clock.advance(cell.robot.control_period)
-        behaviour.tick_once()
-    return behaviour.status
+def cells(new_cell):
+    """Factory: ``cells(objects, policy="random")``, a cell of ``objects`` on the active tree."""
+    return lambda objects, **kwargs: new_cell(finger_scenario(objects, **kwargs))
 
 
 def test_the_active_tree_pinches_what_the_cup_cannot_seal_on(cells):

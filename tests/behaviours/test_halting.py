@@ -23,7 +23,7 @@ from py_trees.common import Status
 
 from behaviours.base import StepBehaviour
 from cell.cell import Cell
-from cell.scenario import parse_scenario
+from cell.scenario import Scenario, parse_scenario
 
 pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="the interrupt sweep forks the process")
 
@@ -39,10 +39,10 @@ CHILD_TIMEOUT = 30.0  # s of wall time for one check
 ROD_SETTLE_GRIPPED = 0.002
 
 
-def make_cell(objects) -> Cell:
+def sweep_scenario(objects) -> Scenario:
     data = {"name": "interrupt sweep", "tree": "static_pick_and_sort", "policy": "none",
             "sort": {"red": "left", "default": "right"}, "objects": objects}
-    return Cell(parse_scenario(data, "<interrupt sweep>"))
+    return parse_scenario(data, "<interrupt sweep>")
 
 
 def interrupt_and_check(cell: Cell, by_cell_stop: bool = False) -> str:
@@ -105,9 +105,9 @@ def in_child(check, cell: Cell) -> str:
     return "" if message == "ok" else message or "the child died"
 
 
-def sweep(objects) -> tuple[dict[str, int], list[str]]:
+def sweep(new_cell, objects) -> tuple[dict[str, int], list[str]]:
     """Interrupt the first operation of a cell at every tick; (interrupts per behaviour, problems)."""
-    cell = make_cell(objects)
+    cell = new_cell(sweep_scenario(objects))
     interrupted: dict[str, int] = {}
     problems = []
     try:
@@ -129,18 +129,16 @@ def sweep(objects) -> tuple[dict[str, int], list[str]]:
     return interrupted, problems
 
 
-@pytest.mark.slow
-def test_interrupting_a_pick_and_place_at_every_tick():
-    interrupted, problems = sweep([BOX])
+def test_interrupting_a_pick_and_place_at_every_tick(new_cell):
+    interrupted, problems = sweep(new_cell, [BOX])
     assert not problems, "\n".join(problems)
     for name in ("MoveToObservePose", "MoveToLiftPoint", "ExtendSuction", "Lift", "MoveToBin", "Release"):
         assert interrupted.get(name, 0) >= 1, f"{name} was never interrupted: {interrupted}"
     assert sum(interrupted.values()) > 100
 
 
-@pytest.mark.slow
-def test_interrupting_a_failed_lift_at_every_tick():
-    interrupted, problems = sweep(PAIR)
+def test_interrupting_a_failed_lift_at_every_tick(new_cell):
+    interrupted, problems = sweep(new_cell, PAIR)
     assert not problems, "\n".join(problems)
     assert interrupted.get("CheckSeal", 0) >= 5, f"the seal check was not interrupted while waiting: {interrupted}"
     assert interrupted.get("AbortSuctionLift", 0) >= 1, interrupted

@@ -13,7 +13,6 @@ import time
 
 import numpy as np
 import py_trees
-import pytest
 from py_trees.common import Status
 
 from behaviours.base import AFFORDANCE, FINGER_GRASP, FRAME, LIFT_POINT, PHI
@@ -21,24 +20,10 @@ from behaviours.lifting import ChooseGrasp
 from behaviours.perception import Capture, EvaluatePhi, ScoreAffordance
 from behaviours.pushing import ChoosePush, ExecutePush
 from cell.cell import Cell
-from cell.scenario import parse_scenario
 from skills.executor import InlineExecutor, JobHandle, ThreadExecutor
 from skills.steps import CANCELLED, StepStatus
 
-OBJECTS = [{"name": "red", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.04], "position": [0.48, 0.08]},
-           {"name": "blue", "shape": "cylinder", "class": "blue", "size": [0.05, 0.05, 0.05],
-            "position": [0.56, -0.09]}]
 SLOW = 0.2  # s, the deliberately slow affordance model's extra time
-
-
-def make_cell(executor=None, objects=OBJECTS, policy: str = "none") -> Cell:
-    """The scene's cell; its simulated-time limit is generous, since unpaced the simulated clock runs
-    on (one control period a tick) while a worker-thread job takes wall time, about 30 times as fast
-    as the wall clock (benchmarks/tick_budget.py paces it as hardware does)."""
-    data = {"name": "jobs", "tree": "active_pick_and_sort", "policy": policy, "seed": 3,
-            "sort": {"red": "left", "blue": "right"}, "objects": objects,
-            "limits": {"max_operations": 8, "max_sim_seconds": 3000}}
-    return Cell(parse_scenario(data, "<jobs>"), executor=executor)
 
 
 def slow(model, seconds: float = SLOW):
@@ -67,8 +52,8 @@ def wait_no_threads(executor: ThreadExecutor, timeout: float = 5.0) -> bool:
     return not executor.threads()
 
 
-def test_inline_job_behaviours_end_in_their_first_tick_without_simulated_time():
-    with make_cell() as cell:
+def test_inline_job_behaviours_end_in_their_first_tick_without_simulated_time(jobs_cell):
+    with jobs_cell() as cell:
         perceive = py_trees.composites.Sequence("perceive", memory=True, children=[
             Capture(), ScoreAffordance(), EvaluatePhi(), ChooseGrasp("suction"), ChooseGrasp("fingers")])
         for behaviour in perceive.children:
@@ -84,10 +69,9 @@ def test_inline_job_behaviours_end_in_their_first_tick_without_simulated_time():
         assert [e["event"] for e in cell.record.events].count("phi") == 1
 
 
-@pytest.mark.slow
-def test_thread_executor_keeps_ticks_short_while_a_slow_model_runs_and_the_run_completes():
+def test_thread_executor_keeps_ticks_short_while_a_slow_model_runs_and_the_run_completes(jobs_cell):
     executor = ThreadExecutor()
-    with make_cell(executor) as cell:
+    with jobs_cell(executor) as cell:
         cell.services.affordance = slow(cell.services.affordance)
         during: list[float] = []  # tree tick wall times while the affordance job was under way
         state = {}
@@ -115,9 +99,9 @@ def test_thread_executor_keeps_ticks_short_while_a_slow_model_runs_and_the_run_c
     assert wait_no_threads(executor)
 
 
-def test_terminate_cancels_the_job_writes_nothing_and_leaves_no_thread():
+def test_terminate_cancels_the_job_writes_nothing_and_leaves_no_thread(jobs_cell):
     executor = ThreadExecutor()
-    with make_cell(executor) as cell:
+    with jobs_cell(executor) as cell:
         cell.services.affordance = slow(cell.services.affordance, 0.3)
         cell.blackboard.set(FRAME, cell.robot.camera.capture())
         score = ScoreAffordance()
@@ -135,9 +119,9 @@ def _goal(cell: Cell) -> np.ndarray:
     return cell.robot.arm.joint_positions() + np.array([0.3, -0.1, 0.1, 0.0, 0.2, 0.0])
 
 
-def test_arm_motion_plans_on_the_executor_then_follows():
+def test_arm_motion_plans_on_the_executor_then_follows(jobs_cell):
     executor = GatedExecutor()
-    with make_cell(executor) as cell:
+    with jobs_cell(executor) as cell:
         clock, arm = cell.robot.clock, cell.robot.arm
         goal = _goal(cell)
         step = cell.services.motions.to_joints("test move", goal)
@@ -157,9 +141,9 @@ def test_arm_motion_plans_on_the_executor_then_follows():
         assert np.abs(arm.joint_positions() - goal).max() < 0.01
 
 
-def test_arm_motion_cancelled_or_paused_while_planning():
+def test_arm_motion_cancelled_or_paused_while_planning(jobs_cell):
     executor = GatedExecutor()
-    with make_cell(executor) as cell:
+    with jobs_cell(executor) as cell:
         clock, arm, period = cell.robot.clock, cell.robot.arm, cell.robot.control_period
         q0 = arm.joint_positions()
         cancelled = cell.services.motions.to_joints("cancelled move", _goal(cell))
@@ -191,10 +175,10 @@ def test_arm_motion_cancelled_or_paused_while_planning():
         assert np.abs(arm.joint_positions() - goal).max() < 0.01
 
 
-def test_the_push_is_planned_on_the_executor_while_the_tick_returns():
+def test_the_push_is_planned_on_the_executor_while_the_tick_returns(jobs_cell):
     executor = GatedExecutor()
     executor.gate.set()
-    with make_cell(executor, policy="random") as cell:
+    with jobs_cell(executor, policy="random") as cell:
         clock, arm, period = cell.robot.clock, cell.robot.arm, cell.robot.control_period
         choose = py_trees.composites.Sequence("choose", memory=True, children=[
             Capture(), ScoreAffordance(), EvaluatePhi(), ChoosePush()])

@@ -60,13 +60,12 @@ def vacuum_output_on(cell: Cell) -> bool:
     return cell.robot.hand.io_map.vacuum_valve.logical(bits)
 
 
-@pytest.mark.slow
-def test_the_same_tree_object_sorts_on_sim_and_on_the_emulated_ur_through_the_real_client():
+def test_the_same_tree_object_sorts_on_sim_and_on_the_emulated_ur_through_the_real_client(new_cell):
     scenario = scene()
     tree = None
     reports = {}
     for kind in ("sim", "ur-emulated"):
-        with Cell.from_scenario(scenario, backend=kind, tree=tree) as cell:
+        with new_cell.from_scenario(scenario, backend=kind, tree=tree) as cell:
             if tree is None:
                 tree = cell.root
             assert cell.root is tree
@@ -84,9 +83,8 @@ def test_the_same_tree_object_sorts_on_sim_and_on_the_emulated_ur_through_the_re
     assert reports["sim"]["judged_by"] == "the simulator's ground truth"
 
 
-@pytest.mark.slow
-def test_a_protective_stop_mid_lift_aborts_the_lift_with_the_vacuum_off_and_stops_the_run():
-    with Cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated") as cell:
+def test_a_protective_stop_mid_lift_aborts_the_lift_with_the_vacuum_off_and_stops_the_run(new_cell):
+    with new_cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated") as cell:
         hand = cell.robot.hand
         run_until(cell, lambda c: hand.vacuum_sealed(), 30.0)  # sealed on the object
         run_until(cell, lambda c: np.abs(c.robot.arm.joint_velocities()).max() > 0.05, 10.0)  # lifting
@@ -107,9 +105,8 @@ def test_a_protective_stop_mid_lift_aborts_the_lift_with_the_vacuum_off_and_stop
     assert not report["success"]
 
 
-@pytest.mark.slow
-def test_a_dropped_connection_stops_the_run_cleanly_within_a_second():
-    cell = Cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated")
+def test_a_dropped_connection_stops_the_run_cleanly_within_a_second(new_cell):
+    cell = new_cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated")
     try:
         run_until(cell, lambda c: np.abs(c.robot.arm.joint_velocities()).max() > 0.05, 30.0)  # first motion
         cell.parts.emulator.drop_connections()
@@ -126,7 +123,7 @@ def test_a_dropped_connection_stops_the_run_cleanly_within_a_second():
     assert closed < 5.0
 
 
-def test_guarded_arm_refuses_a_trajectory_leaving_the_workspace_box_or_too_fast():
+def test_guarded_arm_refuses_a_trajectory_leaving_the_workspace_box_or_too_fast(simulation):
     parts = build_backend(scene(objects=(RED,)))
     try:
         arm = parts.robot.arm
@@ -184,10 +181,10 @@ def test_a_calibration_file_that_cannot_be_read_fails_the_build_with_the_key(tmp
         build_backend(scenario)
 
 
-def test_a_real_cell_report_says_unknown_where_only_an_oracle_knows():
+def test_a_real_cell_report_says_unknown_where_only_an_oracle_knows(new_cell):
     parts = build_backend(scene(objects=(RED,)))
     parts.judge = None  # the same robot, judged as a real cell is: by nobody
-    with Cell(scene(objects=(RED,)), parts=parts) as cell:
+    with new_cell(scene(objects=(RED,)), parts=parts) as cell:
         report = cell.report()
     assert report["objects_sorted_correctly"] == report["objects_lost"] == report["objects_picked"] == "unknown"
     assert report["objects"]["r"]["verdict"] == "unknown"
@@ -195,9 +192,8 @@ def test_a_real_cell_report_says_unknown_where_only_an_oracle_knows():
     assert set(report) >= {"objects_total", "objects_removed", "success", "stop_reason", "sim_seconds"}
 
 
-@pytest.mark.slow
-def test_the_emulated_ur_says_what_it_starts_and_its_report_names_the_wall_clock(capsys):
-    with Cell(scene(objects=(RED,)), backend="ur-emulated") as cell:
+def test_the_emulated_ur_says_what_it_starts_and_its_report_names_the_wall_clock(new_cell, capsys):
+    with new_cell(scene(objects=(RED,)), backend="ur-emulated") as cell:
         err = capsys.readouterr().err
         for _ in range(5):
             cell.tick()
@@ -215,11 +211,10 @@ def test_gui_on_the_emulated_ur_is_refused_before_starting_anything():
         build_backend(scene().with_overrides(backend="ur-emulated"), gui=True)
 
 
-@pytest.mark.slow
-def test_a_contact_force_above_the_limit_raises_a_protective_stop_that_ends_the_run():
+def test_a_contact_force_above_the_limit_raises_a_protective_stop_that_ends_the_run(new_cell):
     # 5 N: the cup pressing on the object is already too much
-    with Cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated",
-                            backend_settings={"force_limit": 5.0}) as cell:
+    with new_cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated",
+                                backend_settings={"force_limit": 5.0}) as cell:
         report = cell.run()
         events = cell.parts.emulator.state()["events"]
     assert "protective stop" in report["stop_reason"], report["stop_reason"]
@@ -235,14 +230,13 @@ class BrokenSetup(py_trees.behaviour.Behaviour):
         return py_trees.common.Status.SUCCESS
 
 
-@pytest.mark.slow
-def test_a_failed_cell_build_closes_the_emulator_it_started():
+def test_a_failed_cell_build_closes_the_emulator_it_started(new_cell):
     from robots.ur.emulator.remote import free_loopback_host
 
     host = free_loopback_host()
     with pytest.raises(RuntimeError, match="broken setup"):  # fails after the backend is built
-        Cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated", backend_settings={"host": host},
-                           tree=BrokenSetup("x"))
+        new_cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated", backend_settings={"host": host},
+                               tree=BrokenSetup("x"))
     probe = build_backend(scene(objects=(RED,)).with_overrides(backend="ur-emulated", backend_settings={"host": host}))
     # the address is free again
     probe.closer()

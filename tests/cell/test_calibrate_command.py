@@ -15,8 +15,6 @@ from cell.calibration import board_mount, calibrate_cell
 from cell.scenario import load_scenario
 from skills.calibration import Chessboard, find_corners, read_calibration
 
-pytestmark = pytest.mark.slow
-
 
 def _errors(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     r = a[:3, :3].T @ b[:3, :3]
@@ -54,7 +52,7 @@ def test_board_on_the_flange_is_rendered_and_follows_it(make_cell):
     assert np.abs(uv - corners).max() < 1.0
 
 
-def test_calibration_recovers_the_camera_pose_from_a_rough_guess():
+def test_calibration_recovers_the_camera_pose_from_a_rough_guess(simulation):
     rough = np.eye(4)
     rough[:3, :3] = cv2.Rodrigues(np.radians([2.0, -3.0, 4.0]))[0]
     rough[:3, 3] = [0.02, -0.03, 0.01]
@@ -65,9 +63,9 @@ def test_calibration_recovers_the_camera_pose_from_a_rough_guess():
     assert outcome.result.reprojection_rms_px < 0.5
 
 
-def test_calibrate_command_writes_the_file_the_backend_reads(tmp_path, capsys):
+def test_calibrate_command_writes_the_file_the_backend_reads(run_command, tmp_path, capsys):
     out = tmp_path / "calib.yaml"
-    assert cli.main(["calibrate", "scenarios/demo.yaml", "--poses", "8", "--out", str(out)]) == 0
+    assert run_command("calibrate", "scenarios/demo.yaml", "--poses", 8, "--out", out) == 0
     printed = capsys.readouterr().out
     assert "reprojection RMS" in printed and str(out) in printed
     truth = load_scenario("scenarios/demo.yaml").layout().camera.world_T_camera()
@@ -83,13 +81,13 @@ def test_calibrate_command_refuses_too_few_poses(tmp_path, capsys):
     assert "at least 3" in capsys.readouterr().err and not out.exists()
 
 
-def test_calibrate_on_the_emulated_ur_through_the_real_client(tmp_path, capsys):
+def test_calibrate_on_the_emulated_ur_through_the_real_client(run_command, tmp_path, capsys):
     """The real-cell procedure, dry-run: ur-rtde streams the arm to each pose on the emulated
     controller, the emulated camera sees the board on the flange, the solution is within 2 mm / 0.2 deg."""
     pytest.importorskip("rtde_control")
     out = tmp_path / "calib.yaml"
-    assert cli.main(["calibrate", "scenarios/demo.yaml", "--backend", "ur-emulated", "--poses", "8",
-                     "--out", str(out)]) == 0
+    assert run_command("calibrate", "scenarios/demo.yaml", "--backend", "ur-emulated", "--poses", 8,
+                       "--out", out) == 0
     printed = capsys.readouterr().out
     assert "emulated cell, error against the true camera pose" in printed
     truth = load_scenario("scenarios/demo.yaml").layout().camera.world_T_camera()

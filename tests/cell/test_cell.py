@@ -7,8 +7,6 @@ import json
 import numpy as np
 import pytest
 
-from cell.cell import Cell
-from cell.commands.run import run_scenario
 from cell.scenario import parse_scenario
 from skills.policy.policies import RandomPushPolicy
 
@@ -28,8 +26,7 @@ def small_scene(**extra) -> object:
     return parse_scenario(data, "<two boxes>")
 
 
-@pytest.mark.slow
-def test_demo_sorts_every_object_into_its_bin(tmp_path):
+def test_demo_sorts_every_object_into_its_bin(run_scenario, tmp_path):
     report = run_scenario(DEMO, report_dir=tmp_path, live=False)
     assert report["success"], report["stop_reason"]
     assert report["objects_sorted_correctly"] == report["objects_total"] == 6
@@ -42,9 +39,9 @@ def test_demo_sorts_every_object_into_its_bin(tmp_path):
     assert all({"t", "event"} <= set(e) for e in written["events"])
 
 
-def test_same_seed_gives_the_same_report():
+def test_same_seed_gives_the_same_report(new_cell):
     def run(seed):
-        with Cell(small_scene(), seed=seed) as cell:
+        with new_cell(small_scene(), seed=seed) as cell:
             report = cell.run()
         return {k: v for k, v in report.items() if k not in ("wall_seconds",)}
 
@@ -52,9 +49,9 @@ def test_same_seed_gives_the_same_report():
     assert first == second
 
 
-def test_a_host_drives_the_cell_tick_by_tick():
+def test_a_host_drives_the_cell_tick_by_tick(new_cell):
     seen = []
-    with Cell(small_scene()) as cell:
+    with new_cell(small_scene()) as cell:
         cell.on_event(seen.append)
         ticks = 0
         while not cell.done and ticks < 5000:
@@ -82,20 +79,20 @@ class CountingPolicy(RandomPushPolicy):
         return super().choose(frame, affordance, p_max_rc, rng)
 
 
-def test_a_host_passes_its_own_push_policy():
+def test_a_host_passes_its_own_push_policy(new_cell):
     gathered = [{"name": n, "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05], "position": [0.5, y]}
                 for n, y in (("a", -0.025), ("b", 0.025))]
     policy = CountingPolicy()
-    with Cell(small_scene(objects=gathered, limits={"max_operations": 2}), policy=policy) as cell:
+    with new_cell(small_scene(objects=gathered, limits={"max_operations": 2}), policy=policy) as cell:
         cell.run()
         report = cell.report()
     assert cell.services.policy is policy and report["policy"] == "counting"
     assert policy.calls == report["pushes"] >= 1, "a failed lift at the junction or a low Φ makes the cell push"
 
 
-def test_every_object_is_accounted_for_when_the_budget_ends_the_run():
+def test_every_object_is_accounted_for_when_the_budget_ends_the_run(new_cell):
     scene = small_scene(limits={"max_operations": 1})
-    with Cell(scene) as cell:
+    with new_cell(scene) as cell:
         report = cell.run()
     assert not report["success"]
     assert "budget" in report["stop_reason"]
@@ -105,8 +102,8 @@ def test_every_object_is_accounted_for_when_the_budget_ends_the_run():
     assert len(report["objects"]) == 2
 
 
-def test_stopping_mid_motion_brakes_the_arm():
-    with Cell(small_scene()) as cell:
+def test_stopping_mid_motion_brakes_the_arm(new_cell):
+    with new_cell(small_scene()) as cell:
         for _ in range(200):  # into the first pick
             cell.tick()
             if np.abs(cell.robot.arm.joint_velocities()).max() > 0.3:

@@ -46,8 +46,8 @@ def assert_safe(cell: Cell) -> None:
     assert all(b.status is Status.INVALID for b in cell.root.iterate()), "the tree was not halted"
 
 
-def test_stop_from_an_event_hook_holds_the_lifted_object_and_ends_the_run():
-    with Cell(scene()) as cell:
+def test_stop_from_an_event_hook_holds_the_lifted_object_and_ends_the_run(new_cell):
+    with new_cell(scene()) as cell:
         seen = []
         cell.on_event(seen.append)
         cell.on_event(lambda e: cell.stop("operator in the cell") if e["event"] == "lift_succeeded" else None)
@@ -70,8 +70,8 @@ def test_stop_from_an_event_hook_holds_the_lifted_object_and_ends_the_run():
         assert cell.report()["stop_reason"] == "operator in the cell"
 
 
-def test_stop_from_another_thread():
-    with Cell(scene()) as cell:
+def test_stop_from_another_thread(new_cell):
+    with new_cell(scene()) as cell:
         started = threading.Event()
         cell.on_event(lambda e: started.set() if e["event"] == "lift_attempt" else None)
         stopper = threading.Thread(target=lambda: started.wait(30) and cell.stop("host shutdown"))
@@ -85,10 +85,10 @@ def test_stop_from_another_thread():
         assert_safe(cell)
 
 
-def test_a_hook_hears_stopped_only_once_the_arm_is_still():
+def test_a_hook_hears_stopped_only_once_the_arm_is_still(new_cell):
     """Stopped from another thread 0.2 s into a carry (the arm near full speed): the clock runs until
     the arm is still, then ``stopped`` is sent; the hook reads the arm's speed when it hears it."""
-    with Cell(scene()) as cell:
+    with new_cell(scene()) as cell:
         def speed() -> float:
             return float(np.abs(cell.robot.arm.joint_velocities()).max())
 
@@ -109,8 +109,8 @@ def test_a_hook_hears_stopped_only_once_the_arm_is_still():
         assert_safe(cell)
 
 
-def test_stop_between_ticks_acts_at_once():
-    with Cell(scene()) as cell:
+def test_stop_between_ticks_acts_at_once(new_cell):
+    with new_cell(scene()) as cell:
         for _ in range(400):
             cell.tick()
             if np.abs(cell.robot.arm.joint_velocities()).max() > 0.3:
@@ -121,8 +121,8 @@ def test_stop_between_ticks_acts_at_once():
         assert_safe(cell)
 
 
-def test_pause_holds_the_arm_and_resume_finishes_the_run():
-    with Cell(scene()) as cell:
+def test_pause_holds_the_arm_and_resume_finishes_the_run(new_cell):
+    with new_cell(scene()) as cell:
         carrying = None
         for _ in range(2000):
             cell.tick()
@@ -152,16 +152,16 @@ def test_pause_holds_the_arm_and_resume_finishes_the_run():
     assert report["objects_sorted_correctly"] == 2
 
 
-def test_the_time_limit_halts_the_operation_under_way():
-    with Cell(scene(limits={"max_sim_seconds": 3.0})) as cell:
+def test_the_time_limit_halts_the_operation_under_way(new_cell):
+    with new_cell(scene(limits={"max_sim_seconds": 3.0})) as cell:
         report = cell.run()
         assert not report["success"] and "simulated time limit of 3 s" in report["stop_reason"]
         assert report["sim_seconds"] < 3.0 + 1.0, "halted at the limit (plus the brake)"
         assert_safe(cell)
 
 
-def test_failing_passes_end_the_run_after_the_limit():
-    with Cell(scene()) as cell:
+def test_failing_passes_end_the_run_after_the_limit(new_cell):
+    with new_cell(scene()) as cell:
         cell.root = py_trees.behaviours.Failure(name="always fails")
         cell.tree = py_trees.trees.BehaviourTree(cell.root)
         for _ in range(MAX_FAILED_PASSES - 1):
@@ -174,8 +174,8 @@ def test_failing_passes_end_the_run_after_the_limit():
         assert [e["event"] for e in cell.record.events].count("pass_failed") == MAX_FAILED_PASSES
 
 
-def test_the_budget_is_checked_before_each_operation_not_during_one():
-    with Cell(scene(limits={"max_operations": 1})) as cell:
+def test_the_budget_is_checked_before_each_operation_not_during_one(new_cell):
+    with new_cell(scene(limits={"max_operations": 1})) as cell:
         report = cell.run()
     kinds = [e["event"] for e in report["events"]]
     assert kinds.count("lift_attempt") == 1 and "budget of 1" in report["stop_reason"]
@@ -183,8 +183,8 @@ def test_the_budget_is_checked_before_each_operation_not_during_one():
     assert report["objects_picked"] == 1
 
 
-def test_a_goal_ends_the_run_with_success():
-    with Cell.from_scenario(scene(), goal=Goal(objects=1, classes=("blue",))) as cell:
+def test_a_goal_ends_the_run_with_success(new_cell):
+    with new_cell.from_scenario(scene(), goal=Goal(objects=1, classes=("blue",))) as cell:
         report = cell.run()
     assert report["success"] and report["stop_reason"] == ""
     assert report["goal"] == "1 blue object" and report["goal_reached"]
@@ -195,17 +195,17 @@ def test_a_goal_ends_the_run_with_success():
     assert "success: goal reached, 1 blue object" in line
 
 
-def test_an_unfinished_report_says_why():
-    with Cell(scene()) as cell:
+def test_an_unfinished_report_says_why(new_cell):
+    with new_cell(scene()) as cell:
         for _ in range(10):
             cell.tick()
         report = cell.report()
     assert not report["success"] and report["stop_reason"]
 
 
-def test_two_cells_in_one_process_ticked_in_turn():
-    one = Cell(scene())
-    two = Cell(scene(objects=[{"name": "x", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05],
+def test_two_cells_in_one_process_ticked_in_turn(new_cell):
+    one = new_cell(scene())
+    two = new_cell(scene(objects=[{"name": "x", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05],
                                "position": [0.5, 0.0]}], seed=7))
     try:
         assert one.namespace != two.namespace
@@ -226,11 +226,11 @@ def test_two_cells_in_one_process_ticked_in_turn():
     assert not left, f"closed cells left keys on the blackboard: {left}"
 
 
-def test_a_cell_built_and_ticked_in_another_thread():
+def test_a_cell_built_and_ticked_in_another_thread(new_cell):
     result = {}
 
     def host():
-        with Cell(scene()) as cell:
+        with new_cell(scene()) as cell:
             result["report"] = cell.run()
 
     thread = threading.Thread(target=host)
@@ -239,11 +239,10 @@ def test_a_cell_built_and_ticked_in_another_thread():
     assert result["report"]["success"]
 
 
-@pytest.mark.slow
-def test_sort_only_red_on_the_demo_reports_success():
+def test_sort_only_red_on_the_demo_reports_success(new_cell):
     scenario = load_scenario("scenarios/demo.yaml")
     scenario = type(scenario)(**{**scenario.__dict__, "tree": "sort_only_red"})
-    with Cell(scenario) as cell:
+    with new_cell(scenario) as cell:
         report = cell.run()
     reds = [o for o in report["objects"].values() if o["class"] == "red"]
     assert report["success"], report["stop_reason"]
@@ -268,8 +267,8 @@ def test_a_bad_goal_is_a_user_error_naming_the_scenario():
         Cell.from_scenario(scene(), goal={"objects": 0})
 
 
-def test_visitors_and_tick_handlers_added_to_the_tree_see_every_tick():
-    with Cell(scene()) as cell:
+def test_visitors_and_tick_handlers_added_to_the_tree_see_every_tick(new_cell):
+    with new_cell(scene()) as cell:
         snapshot = py_trees.visitors.SnapshotVisitor()
         handled = []
         cell.tick()  # no visitors yet: ticked without py_trees' walk over the nodes

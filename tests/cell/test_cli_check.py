@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
 import sys
 from pathlib import Path
 
@@ -45,11 +44,11 @@ def test_check_reports_a_bad_file_and_keeps_checking(bad_file, capsys):
                    "model)\n")
 
 
-def test_the_installed_command_exits_2_without_a_traceback(bad_file):
+def test_the_installed_command_exits_2_without_a_traceback(child_process, bad_file):
     command = Path(sys.executable).with_name("pickcell")
     if not command.exists():
         pytest.skip("pickcell is not installed in this environment")
-    result = subprocess.run([str(command), "check", str(bad_file)], capture_output=True, text=True, timeout=60)
+    result = child_process(command, "check", bad_file, timeout=60)
     assert result.returncode == 2
     # the installed command runs the installed copy of pickcell, which may word the key path differently
     assert result.stderr.startswith(f"{bad_file}: objects[") and "unknown shape 'cube'" in result.stderr

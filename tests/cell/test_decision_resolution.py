@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from benchmarks import resolution as benchmark
-from cell.cell import Cell
 from cell.scenes.sources import procedural_source
 from skills.perception.phi import evaluate_phi
 from skills.policy.patch import PATCH_CELLS, extract_patch
@@ -22,12 +21,12 @@ def _pixel_of(frame, point: np.ndarray) -> tuple[int, int]:
     return int(round(k.fy * y / z + k.cy)), int(round(k.fx * x / z + k.cx))
 
 
-def test_the_patch_covers_the_same_table_area_at_both_resolutions():
+def test_the_patch_covers_the_same_table_area_at_both_resolutions(new_cell):
     scenario = procedural_source("clutter").sample(np.random.default_rng(3))
     patches, crops = [], []
     for width, height in benchmark.RESOLUTIONS:
-        with Cell.from_scenario(scenario, seed=3, policy="none", protocol="paper-sim",
-                                resolution=(width, height)) as cell:
+        with new_cell.from_scenario(scenario, seed=3, policy="none", protocol="paper-sim",
+                                    resolution=(width, height)) as cell:
             frame = cell.robot.camera.capture()
             assert frame.shape == (height, width)
             affordance = cell.services.affordance(frame) * workspace_mask(frame, cell.services.layout)
@@ -51,7 +50,7 @@ def test_the_patch_covers_the_same_table_area_at_both_resolutions():
 
 
 @pytest.mark.parametrize("seed", [0, 9])
-def test_the_decision_picks_the_same_lift_point_at_both_resolutions(seed):
+def test_the_decision_picks_the_same_lift_point_at_both_resolutions(simulation, seed):
     scenario = procedural_source("procedural").sample(np.random.default_rng(seed))
     result = benchmark.compare_map(scenario, seed)
     assert result["lift_agrees"], result

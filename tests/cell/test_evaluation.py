@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 import pytest
 
-from cell.commands.eval import eval_command
-from cell.errors import UserError
 from cell.evaluation import evaluate, phi_increments, plan_episodes, summarise
 
 SUMMARY_KEYS = {"policy", "episodes", "success_rate", "operations_per_test", "phi_increment_per_push",
@@ -52,10 +49,10 @@ def test_summary_pools_lifts_and_pushes_over_the_tests():
     assert row["phi_increment_per_push"] == 0.04 and row["suction_success_rate"] == 0.9
 
 
-def test_eval_writes_the_summary_and_does_not_depend_on_the_workers(tmp_path: Path, two_boxes: Path, capsys):
-    args = argparse.Namespace(scenarios=[str(two_boxes)], policy=["random", "static"], episodes=2,
-                              protocol="paper-sim", seed=5, out=str(tmp_path / "out"), workers=2)
-    assert eval_command(args) == 0
+def test_eval_writes_the_summary_and_does_not_depend_on_the_workers(run_command, tmp_path: Path, two_boxes: Path,
+                                                                    capsys):
+    assert run_command("eval", two_boxes, "--policy", "random", "--policy", "static", "--episodes", 2,
+                       "--protocol", "paper-sim", "--seed", 5, "--out", tmp_path / "out", "--workers", 2) == 0
     table = capsys.readouterr().out
     assert "Random operation (2)" in table and "Static affordance (2)" in table and "Test success rate" in table
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
@@ -76,11 +73,15 @@ def _without_wall(row: dict) -> dict:
     return {key: value for key, value in row.items() if key != "wall_seconds"}
 
 
-def test_eval_decides_at_the_resolution_asked_and_refuses_one_the_files_cannot_take(tmp_path: Path, two_boxes: Path):
-    args = argparse.Namespace(scenarios=[str(two_boxes)], policy=["static"], episodes=1, protocol="paper-sim", seed=0,
-                              out=str(tmp_path / "out"), resolution=(160, 120))
-    assert eval_command(args) == 0
+def test_eval_decides_at_the_resolution_asked_and_refuses_one_the_files_cannot_take(run_command, tmp_path: Path,
+                                                                                   two_boxes: Path, capsys):
+    def evaluate_at(resolution: str) -> int:
+        return run_command("eval", two_boxes, "--policy", "static", "--episodes", 1, "--protocol", "paper-sim",
+                           "--out", tmp_path / "out", "--resolution", resolution)
+
+    assert evaluate_at("160x120") == 0
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["resolution"] == [160, 120] and summary["rows"][0]["success_rate"] == 1.0
-    with pytest.raises(UserError, match="two_boxes.yaml: decision resolution 320x200 has another aspect ratio"):
-        eval_command(argparse.Namespace(**{**vars(args), "resolution": (320, 200)}))
+    capsys.readouterr()
+    assert evaluate_at("320x200") == 2
+    assert "two_boxes.yaml: decision resolution 320x200 has another aspect ratio" in capsys.readouterr().err

@@ -7,7 +7,6 @@ from pathlib import Path
 import tomllib
 
 from cell import registry
-from cell.cell import Cell
 from cell.commands.run import summary
 from cell.registry import load_tree_factory
 from cell.scenario import load_scenario, parse_scenario
@@ -22,13 +21,13 @@ def test_the_goal_limited_sort_is_a_shipped_entry_point():
     assert declared["sort_three_blue_green"] == "cell.examples.goal_limited:sort_three_blue_green"
 
 
-def test_the_goal_limited_sort_stops_after_three_blue_or_green_objects(monkeypatch):
+def test_the_goal_limited_sort_stops_after_three_blue_or_green_objects(new_cell, monkeypatch):
     monkeypatch.setenv(registry.ALLOW_IMPORT_ENV, "1")
     scenario = load_scenario(ROOT / "scenarios/demo.yaml")
     tree = "cell.examples.goal_limited:sort_three_blue_green"
     scenario = type(scenario)(**{**scenario.__dict__, "tree": tree})
     load_tree_factory(tree, allow_import=True)
-    with Cell(scenario) as cell:
+    with new_cell(scenario) as cell:
         report = cell.run()
     assert report["success"], report["stop_reason"]
     assert cell.record.reached is not None and cell.record.reached["event"] == "goal_reached"
@@ -49,16 +48,16 @@ def touching_pair(tree: str):
         "<touching pair>")
 
 
-def lifts(tree: str) -> tuple[list[dict], dict]:
+def lifts(new_cell, tree: str) -> tuple[list[dict], dict]:
     """The lift attempts of a whole run on the touching pair, and its report."""
-    with Cell(touching_pair(tree)) as cell:
+    with new_cell(touching_pair(tree)) as cell:
         report = cell.run()
     return [e for e in cell.record.events if e["event"] == "lift_attempt"], report
 
 
-def test_masking_before_the_lift_point_keeps_the_cup_on_the_red_object(monkeypatch):
+def test_masking_before_the_lift_point_keeps_the_cup_on_the_red_object(new_cell, monkeypatch):
     monkeypatch.setenv(registry.ALLOW_IMPORT_ENV, "1")
-    attempts, report = lifts("cell.examples.no_cross_class:sort_only_red_clear")
+    attempts, report = lifts(new_cell, "cell.examples.no_cross_class:sort_only_red_clear")
     assert report["success"] and attempts, report["stop_reason"]
     assert all(a["object_class"] == "red" for a in attempts), attempts
     assert report["objects"]["r"]["location"] == "bin:left" and report["objects"]["b"]["location"] == "workspace"
@@ -69,10 +68,10 @@ def test_masking_before_the_lift_point_keeps_the_cup_on_the_red_object(monkeypat
     assert abs(x - 0.5) + CUP_RADIUS_M <= 0.025 + 0.002 and abs(y) + CUP_RADIUS_M <= 0.025 + 0.002, lift
 
 
-def test_the_fingers_keep_to_the_goals_classes(monkeypatch):
+def test_the_fingers_keep_to_the_goals_classes(new_cell, monkeypatch):
     """``sort_only_red`` masks its map to red only after scoring; where Φ then fails the fingers may
     pinch, but only an object of the goal's class: the blue box stays on the table."""
     monkeypatch.setenv(registry.ALLOW_IMPORT_ENV, "1")
-    attempts, report = lifts("cell.examples.one_class:sort_only_red")
+    attempts, report = lifts(new_cell, "cell.examples.one_class:sort_only_red")
     assert attempts and all(a["object_class"] == "red" for a in attempts), attempts
     assert report["objects"]["b"]["location"] == "workspace", report["objects"]["b"]

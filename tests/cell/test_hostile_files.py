@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 import textwrap
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -33,18 +32,23 @@ print(json.dumps({"status": status, "seconds": took,
 """
 
 
-def pickcell(*args: str, watch: tuple[str, ...] = ("this",), pythonpath: str = "",
-             allow_env: bool = False) -> tuple[dict, str, str]:
-    """(report, stdout without the report, stderr) of ``pickcell ARGS`` run in a subprocess."""
-    env = {k: v for k, v in os.environ.items() if k not in ("PICKCELL_ALLOW_IMPORT", "PYTHONPATH")}
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), pythonpath) if p)
-    if allow_env:
-        env["PICKCELL_ALLOW_IMPORT"] = "1"
-    result = subprocess.run([sys.executable, "-c", CHILD, ",".join(watch), *args], capture_output=True, text=True,
-                            timeout=120, cwd=ROOT, env=env)
-    assert "Traceback" not in result.stderr, result.stderr
-    *out, report = result.stdout.splitlines() or [""]
-    return json.loads(report), "\n".join(out), result.stderr
+@pytest.fixture
+def pickcell(child_process) -> Callable[..., tuple[dict, str, str]]:
+    """``pickcell(*args, watch=("this",), pythonpath="", allow_env=False)``: (report, stdout without the
+    report, stderr) of ``pickcell ARGS`` run in a child process."""
+
+    def run(*args: str, watch: tuple[str, ...] = ("this",), pythonpath: str = "",
+            allow_env: bool = False) -> tuple[dict, str, str]:
+        env = {k: v for k, v in os.environ.items() if k not in ("PICKCELL_ALLOW_IMPORT", "PYTHONPATH")}
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), pythonpath) if p)
+        if allow_env:
+            env["PICKCELL_ALLOW_IMPORT"] = "1"
+        result = child_process.python("-c", CHILD, ",".join(watch), *args, cwd=ROOT, env=env)
+        assert "Traceback" not in result.stderr, result.stderr
+        *out, report = result.stdout.splitlines() or [""]
+        return json.loads(report), "\n".join(out), result.stderr
+
+    return run
 
 
 def assert_one_line_exit_2(report: dict, stderr: str, *expected: str) -> str:
@@ -57,7 +61,7 @@ def assert_one_line_exit_2(report: dict, stderr: str, *expected: str) -> str:
     return lines[0]
 
 
-def test_an_alias_bomb_is_refused_at_once(tmp_path):
+def test_an_alias_bomb_is_refused_at_once(pickcell, tmp_path):
     rows = ['a: &a ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']
     rows += [f"{c}: &{c} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]" for p, c in zip("abcdefgh", "bcdefghi",
                                                                                                strict=True)]
@@ -76,7 +80,7 @@ def test_an_alias_without_an_anchor_of_its_own_is_refused(tmp_path):
         parse_yaml("name: *a\n")
 
 
-def test_a_50_mb_file_is_refused_without_reading_it(tmp_path):
+def test_a_50_mb_file_is_refused_without_reading_it(pickcell, tmp_path):
     path = tmp_path / "huge.yaml"
     with path.open("w") as stream:
         stream.write(GOOD.format(tree="active_pick_and_sort"))
@@ -95,7 +99,7 @@ def test_a_50_mb_file_is_refused_without_reading_it(tmp_path):
     ("name: !!python/object/apply:os.system [echo hi]\n", "could not determine a constructor"),
     (b"name: \xff\xfe\n", "not a text (UTF-8) file"),
 ], ids=["deep nesting", "huge integer", "python tag", "not utf-8"])
-def test_other_hostile_yaml_gets_one_line(tmp_path, text, reason):
+def test_other_hostile_yaml_gets_one_line(pickcell, tmp_path, text, reason):
     path = tmp_path / "bad.yaml"
     path.write_bytes(text if isinstance(text, bytes) else text.encode())
     report, out, err = pickcell("check", str(path))
@@ -126,7 +130,7 @@ def test_huge_values_are_quoted_short(tmp_path):
 
 
 @pytest.mark.parametrize("tree", ["this:x", "os:system"])
-def test_check_imports_no_module_a_file_names(tmp_path, tree):
+def test_check_imports_no_module_a_file_names(pickcell, tmp_path, tree):
     path = tmp_path / "import.yaml"
     path.write_text(GOOD.format(tree=tree))
     report, out, err = pickcell("check", str(path), watch=("this",))
@@ -136,7 +140,7 @@ def test_check_imports_no_module_a_file_names(tmp_path, tree):
     assert report["seconds"] < 1.0
 
 
-def test_run_refuses_a_module_tree_without_permission(tmp_path):
+def test_run_refuses_a_module_tree_without_permission(pickcell, tmp_path):
     path = tmp_path / "import.yaml"
     path.write_text(GOOD.format(tree="this:x"))
     report, out, err = pickcell("run", str(path), watch=("this", "pybullet"))
@@ -169,14 +173,14 @@ FACTORIES = {
 
 
 @pytest.mark.parametrize("case", list(FACTORIES))
-def test_a_bad_factory_gives_one_line_at_check(tmp_path, case):
+def test_a_bad_factory_gives_one_line_at_check(pickcell, tmp_path, case):
     body, reason = FACTORIES[case]
     path = scenario_with_module(tmp_path, body)
     report, _, err = pickcell("check", "--allow-import", str(path), watch=("mytrees",))
     assert_one_line_exit_2(report, err, f"{path}: {reason}")
 
 
-def test_a_bad_factory_gives_one_line_at_tree(tmp_path):
+def test_a_bad_factory_gives_one_line_at_tree(pickcell, tmp_path):
     path = scenario_with_module(tmp_path, FACTORIES["returns something else"][0])
     report, _, err = pickcell("tree", str(path), allow_env=True)
     assert_one_line_exit_2(report, err, "not a py_trees behaviour")
@@ -190,7 +194,7 @@ def make(goal_objects=None):
 """
 
 
-def test_a_module_beside_the_scenario_is_found_with_permission(tmp_path):
+def test_a_module_beside_the_scenario_is_found_with_permission(pickcell, tmp_path):
     path = scenario_with_module(tmp_path, GOOD_FACTORY)
     report, out, err = pickcell("check", "--allow-import", str(path), watch=("mytrees",))
     assert (report["status"], out, err) == (0, f"ok  {path}", "")
@@ -199,7 +203,7 @@ def test_a_module_beside_the_scenario_is_found_with_permission(tmp_path):
     assert report["status"] == 0 and "active pick and sort" in out, err
 
 
-def test_a_module_nowhere_says_where_it_looked(tmp_path):
+def test_a_module_nowhere_says_where_it_looked(pickcell, tmp_path):
     path = tmp_path / "scene.yaml"
     path.write_text(GOOD.format(tree="nowhere_trees:make"))
     report, _, err = pickcell("check", "--allow-import", str(path))
@@ -217,7 +221,7 @@ def fake_package(tmp_path: Path) -> Path:
     return site
 
 
-def test_an_installed_tree_is_found_by_name(tmp_path):
+def test_an_installed_tree_is_found_by_name(pickcell, tmp_path):
     site = fake_package(tmp_path)
     path = tmp_path / "scene.yaml"
     path.write_text(GOOD.format(tree="shipped_tree"))
@@ -226,7 +230,7 @@ def test_an_installed_tree_is_found_by_name(tmp_path):
     assert report["imported"] == ["faketrees"]  # check builds it (an installed package is trusted)
 
 
-def test_listing_installed_trees_imports_none(tmp_path):
+def test_listing_installed_trees_imports_none(pickcell, tmp_path):
     site = fake_package(tmp_path)
     path = tmp_path / "scene.yaml"
     path.write_text(GOOD.format(tree="shiped_tree"))

@@ -19,7 +19,6 @@ from cell.scenes.sources import validation_seeds
 from cell.training.collectors import ENV_STREAM, CollectorSettings, ProcessCollectors, seed_of, weights_of
 from cell.training.episodes import EpisodeTask, play_episode, validation_task
 from cell.training.push_config import PushTrainingConfig
-from cell.training.push_trainer import PushTrainer
 
 STAIRCASE = "scenarios/situations/staircase.yaml"
 #: Tests of 3 operations on the staircase scene (its first decision is a push), jittered.
@@ -36,15 +35,14 @@ def two_envs(round_episodes: int = 1, pipeline: bool = False) -> CollectorSettin
     return CollectorSettings(size=2, env_factory=QUICK_ENV, round_episodes=round_episodes, pipeline=pipeline)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("round_episodes, pipeline", [(1, False), (2, True)])
-def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipeline: bool):
+def test_two_collectors_resume_exactly(push_trainer, tmp_path: Path, round_episodes: int, pipeline: bool):
     """Stopped after one round and resumed, a 2-environment run ends as the same run never stopped
     (rounds of one episode per collector; and of two, the next round played while the learner learns)."""
     collection = two_envs(round_episodes, pipeline)
     config = dataclasses.replace(tiny_config(), steps=9 * round_episodes)  # two rounds at least
     (tmp_path / "straight").mkdir()
-    straight = PushTrainer(config, tmp_path / "straight", collection)
+    straight = push_trainer(config, tmp_path / "straight", collection)
     try:
         result = straight.train(show_progress=False)
     finally:
@@ -53,7 +51,7 @@ def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipe
     assert result["episodes"] >= 4 * round_episodes
 
     (tmp_path / "stopped").mkdir()
-    stopped = PushTrainer(config, tmp_path / "stopped", collection)
+    stopped = push_trainer(config, tmp_path / "stopped", collection)
     try:
         first = stopped.train(show_progress=False, episodes=1)  # one round, as if stopped by Ctrl-C
     finally:
@@ -61,7 +59,7 @@ def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipe
     assert first["episodes"] == 2 * round_episodes and stopped.agent.env_steps < config.steps
     assert (stopped._ahead is not None) == pipeline  # the next round was in flight at the checkpoint
 
-    resumed = PushTrainer.resume(tmp_path / "stopped", collection=collection)
+    resumed = push_trainer.resume(tmp_path / "stopped", collection=collection)
     try:
         assert resumed.agent.env_steps == stopped.agent.env_steps and resumed._sent_at == stopped._sent_at
         second = resumed.train(show_progress=False)
@@ -77,16 +75,15 @@ def test_two_collectors_resume_exactly(tmp_path: Path, round_episodes: int, pipe
     assert [int(row["episode"]) for row in rows] == sorted(int(row["episode"]) for row in rows)
 
 
-@pytest.mark.slow
-def test_the_collectors_validate_as_the_learner_would_and_the_run_goes_on_unchanged(tmp_path: Path):
+def test_the_collectors_validate_as_the_learner_would_and_the_run_goes_on_unchanged(push_trainer, tmp_path: Path):
     """A pipelined run that validates every 3 updates learns exactly what it learns without validating;
     its validations, played by the collectors, score as the one-environment trainer's would."""
     collection = two_envs(round_episodes=1, pipeline=True)
     runs = {}
     for name, every in (("plain", 0), ("validated", 3)):
         (tmp_path / name).mkdir()
-        runs[name] = PushTrainer(dataclasses.replace(tiny_config(), validation_every=every, validation_scenes=2),
-                                 tmp_path / name, collection)
+        runs[name] = push_trainer(dataclasses.replace(tiny_config(), validation_every=every, validation_scenes=2),
+                                  tmp_path / name, collection)
         try:
             runs[name].train(show_progress=False)
         finally:
@@ -102,7 +99,7 @@ def test_the_collectors_validate_as_the_learner_would_and_the_run_goes_on_unchan
     try:
         weights = weights_of(validated.agent.online)
         ours = validated.collectors.validate(tasks, weights)  # on the collectors (started again), the final weights
-        serial = PushTrainer(validated.config, tmp_path / "validated", validation_env=QUICK_ENV())
+        serial = push_trainer(validated.config, tmp_path / "validated", validation_env=QUICK_ENV())
         serial.agent.online.load_state_dict(validated.agent.online.state_dict())
         theirs = serial.collectors.validate(tasks, weights)
     finally:
@@ -115,9 +112,9 @@ def test_the_collectors_validate_as_the_learner_would_and_the_run_goes_on_unchan
                                                                        for e in theirs]
 
 
-def test_an_episode_follows_its_seeds_alone():
+def test_an_episode_follows_its_seeds_alone(make_env):
     """A collector's episode depends only on its task: the same task twice gives the same pushes."""
-    env = QUICK_ENV()
+    env = make_env(STAIRCASE, max_operations=3)
     try:
         task = EpisodeTask(5, seed_of(0, ENV_STREAM, 5), 11, 1.0, 10)
         first, second = play_episode(env, None, task), play_episode(env, None, task)
@@ -130,7 +127,7 @@ def test_an_episode_follows_its_seeds_alone():
     assert seed_of(0, ENV_STREAM, 5) != seed_of(0, ENV_STREAM, 6) != seed_of(1, ENV_STREAM, 6)
 
 
-def test_a_round_hands_its_episodes_to_the_next_free_collector():
+def test_a_round_hands_its_episodes_to_the_next_free_collector(make_env):
     """Three episodes on two processes come back in the order of their tasks, each as its task alone plays it."""
     tasks = [EpisodeTask(k, seed_of(0, ENV_STREAM, k), 100 + k, 1.0, 2) for k in range(3)]
     collectors = ProcessCollectors(CollectorSettings(size=2), QUICK_ENV, base_channels=4)
@@ -138,7 +135,7 @@ def test_a_round_hands_its_episodes_to_the_next_free_collector():
         played = collectors.play(tasks)
     finally:
         collectors.close()
-    env = QUICK_ENV()
+    env = make_env(STAIRCASE, max_operations=3)
     try:
         alone = [play_episode(env, None, task) for task in tasks]
     finally:
@@ -149,7 +146,7 @@ def test_a_round_hands_its_episodes_to_the_next_free_collector():
         assert [p.phi for p in ours.pushes] == [p.phi for p in theirs.pushes]
 
 
-def test_the_command_picks_the_collectors_and_refuses_a_changed_collection(tmp_path: Path):
+def test_the_command_picks_the_collectors_and_refuses_a_changed_collection(push_trainer, tmp_path: Path):
     def args(**given) -> argparse.Namespace:
         return argparse.Namespace(**{"resume": False, "envs": None, "ray": None, "actors": None,
                                      "weights_every": None, "prioritised": False, "round_episodes": None,
@@ -172,7 +169,7 @@ def test_the_command_picks_the_collectors_and_refuses_a_changed_collection(tmp_p
 
     run = tmp_path / "run"
     run.mkdir()
-    trainer = PushTrainer(tiny_config(), run, CollectorSettings(size=3, weights_every=5))
+    trainer = push_trainer(tiny_config(), run, CollectorSettings(size=3, weights_every=5))
     trainer.save_checkpoint()  # a run collected with --envs 3, before its first round
     trainer.close()
     again = collection_from_args(args(resume=True), run)  # --envs not said again: as saved
@@ -181,4 +178,4 @@ def test_the_command_picks_the_collectors_and_refuses_a_changed_collection(tmp_p
     for changed in (args(resume=True, envs=2), args(resume=True, ray=""), args(resume=True, round_episodes=2),
                     args(resume=True, pipeline=True)):
         with pytest.raises(UserError, match="collected with --envs 3"):
-            PushTrainer.resume(run, collection=collection_from_args(changed, run))
+            push_trainer.resume(run, collection=collection_from_args(changed, run))

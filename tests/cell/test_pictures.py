@@ -71,23 +71,23 @@ def test_the_gif_plays_each_frame_for_its_delay_and_shows_two_views(report_dir):
     assert (overview.std(axis=(0, 1)) > 10).all(), "the overview shows a scene, not a blank"
 
 
-def run_touching_pair(folder, policy: str) -> tuple[Cell, RunRecorder, dict]:
+def run_touching_pair(new_cell, folder, policy: str) -> tuple[Cell, RunRecorder, dict]:
     """Two touching red boxes, two operations, recorded without a film into ``folder``."""
     pair = {"name": "red pair", "tree": "active_pick_and_sort", "seed": 7, "policy": policy,
             "sort": {"red": "left"}, "limits": {"max_operations": 2},
             "objects": [{"name": n, "shape": "box", "class": "red", "size": [0.05, 0.05, 0.04], "position": [0.46, y]}
                         for n, y in (("a", 0.055), ("b", 0.105))]}
-    with Cell(parse_scenario(pair, "<red pair>")) as cell:
+    with new_cell(parse_scenario(pair, "<red pair>")) as cell:
         recorder = RunRecorder(cell, folder, film=False)
         report = cell.run()
         assert recorder.write_animation() is None  # nothing filmed
     return cell, recorder, report
 
 
-def test_overlays_name_the_decision_taken(tmp_path):
+def test_overlays_name_the_decision_taken(new_cell, tmp_path):
     """A touching pair: Φ passes, the lift on the junction fails, the map is cleared there, Φ drops
     and the tree pushes; each overlay names the decision taken."""
-    _, recorder, report = run_touching_pair(tmp_path, "random")
+    _, recorder, report = run_touching_pair(new_cell, tmp_path, "random")
     assert [e["event"] for e in report["events"] if e["event"] in ("phi", "lift_attempt", "push")] == [
         "phi", "lift_attempt", "phi", "push"]
     first, second = report["phi_history"]
@@ -130,13 +130,12 @@ def _red_columns(view: np.ndarray) -> np.ndarray:
     return np.nonzero(red)[1]
 
 
-@pytest.mark.slow
-def test_both_views_of_the_gif_agree_on_left_and_right(tmp_path):
+def test_both_views_of_the_gif_agree_on_left_and_right(new_cell, tmp_path):
     """A red box on the arm's left (+y): on the left half of the camera view and of the cell view."""
     scene = {"name": "left box", "tree": "static_pick_and_sort", "seed": 1, "policy": "none", "sort": {"red": "left"},
              "objects": [{"name": "r", "shape": "box", "class": "red", "size": [0.05, 0.05, 0.05],
                           "position": [0.5, 0.15]}]}
-    with Cell(parse_scenario(scene, "<left box>")) as cell:
+    with new_cell(parse_scenario(scene, "<left box>")) as cell:
         recorder = RunRecorder(cell, tmp_path)
         cell.tick()  # films the first frame
         frame = recorder.frames[0]
@@ -179,10 +178,10 @@ def test_the_overlay_words_are_under_the_scene_not_on_it():
     assert ((words > 200).all(axis=2)).sum() > 100, "the words are in the panel"
 
 
-def test_a_lift_below_the_threshold_says_why_in_a_run(tmp_path):
+def test_a_lift_below_the_threshold_says_why_in_a_run(new_cell, tmp_path):
     """The touching pair without a push policy: the first lift fails, Φ drops below the threshold,
     the finger grasp is not good enough, and the tree lifts by suction because it cannot push."""
-    cell, recorder, report = run_touching_pair(tmp_path, "none")
+    cell, recorder, report = run_touching_pair(new_cell, tmp_path, "none")
     assert report["phi_history"][1] < cell.services.phi.threshold
     assert recorder.labels[:2] == ["decision: LIFT (a red object)",
                                    "decision: LIFT (a red object; Phi below the threshold: no push policy)"]

@@ -13,8 +13,7 @@ from py_trees.common import Status
 
 import cell.envs  # noqa: F401  (registers the environment)
 from behaviours.pushing import ChoosePush
-from cell.cell import Cell
-from cell.envs import PUSH_TO_PICK_ID, ProceduralClutter, SceneJitter, ShippedScenes
+from cell.envs import ProceduralClutter, SceneJitter, ShippedScenes
 from cell.errors import UserError
 from cell.scenario import load_scenario, parse_resolution
 from skills.policy.policies import ExternalPushPolicy
@@ -23,17 +22,16 @@ from skills.policy.reward import push_reward
 STAIRCASE = "scenarios/situations/staircase.yaml"  # Φ starts at ~0.65: the first decision is a push
 
 
-@pytest.mark.slow
-def test_check_env_passes_on_the_registered_environment():
-    env = gym.make(PUSH_TO_PICK_ID, scenes=STAIRCASE, max_operations=3)  # short tests of a jittered scene
+def test_check_env_passes_on_the_registered_environment(make_env):
+    env = make_env.registered(scenes=STAIRCASE, max_operations=3)  # short tests of a jittered scene
     try:
         check_env(env.unwrapped, skip_render_check=True)
     finally:
         env.close()
 
 
-def test_step_rewards_phi_and_ends_at_the_operations_budget():
-    env = cell.envs.PushToPickEnv(ShippedScenes.from_paths([STAIRCASE]), max_operations=2)
+def test_step_rewards_phi_and_ends_at_the_operations_budget(make_env):
+    env = make_env(ShippedScenes.from_paths([STAIRCASE]), max_operations=2)
     try:
         observation, info = env.reset(seed=4)
         assert env.observation_space.contains(observation) and info["action_mask"].shape == (8192,)
@@ -54,8 +52,8 @@ def test_step_rewards_phi_and_ends_at_the_operations_budget():
         env.close()
 
 
-def test_sensor_presets_are_drawn_per_scene_and_checked():
-    env = cell.envs.PushToPickEnv(ShippedScenes.from_paths([STAIRCASE]), max_operations=1, sensors=("ideal", "d435"))
+def test_sensor_presets_are_drawn_per_scene_and_checked(make_env):
+    env = make_env(ShippedScenes.from_paths([STAIRCASE]), max_operations=1, sensors=("ideal", "d435"))
     try:
         drawn = {env.reset(seed=seed)[1]["sensor"] for seed in range(6)}
         assert drawn == {"ideal", "d435"}
@@ -63,11 +61,11 @@ def test_sensor_presets_are_drawn_per_scene_and_checked():
     finally:
         env.close()
     with pytest.raises(ValueError, match="d999"):
-        cell.envs.PushToPickEnv("packed", sensors=("d999",))
+        make_env("packed", sensors=("d999",))
 
 
-def test_the_decision_resolution_renders_and_decides_at_that_size():
-    env = cell.envs.PushToPickEnv(ShippedScenes.from_paths([STAIRCASE]), max_operations=1, resolution=(160, 120))
+def test_the_decision_resolution_renders_and_decides_at_that_size(make_env):
+    env = make_env(ShippedScenes.from_paths([STAIRCASE]), max_operations=1, resolution=(160, 120))
     try:
         observation, info = env.reset(seed=2)
         assert info["resolution"] == (160, 120) and env.policy.request.frame.shape == (120, 160)
@@ -85,9 +83,9 @@ def test_the_decision_resolution_renders_and_decides_at_that_size():
         parse_resolution("320")
 
 
-def test_choose_push_waits_for_the_host_without_an_action():
+def test_choose_push_waits_for_the_host_without_an_action(new_cell):
     policy = ExternalPushPolicy()
-    cell = Cell.from_scenario(load_scenario(STAIRCASE), seed=0, policy="none", protocol="paper-sim")
+    cell = new_cell.from_scenario(load_scenario(STAIRCASE), seed=0, policy="none", protocol="paper-sim")
     cell.services.policy = policy
     try:
         while not policy.waiting:
@@ -134,10 +132,9 @@ def _distances(xy: np.ndarray) -> np.ndarray:
     return np.linalg.norm(xy[:, None] - xy[None], axis=-1)
 
 
-@pytest.mark.slow
-def test_two_environments_in_one_process_under_sync_vector_env():
-    envs = gym.vector.SyncVectorEnv([lambda: cell.envs.PushToPickEnv(ShippedScenes.from_paths([STAIRCASE]),
-                                                                     max_operations=3) for _ in range(2)])
+def test_two_environments_in_one_process_under_sync_vector_env(make_env):
+    envs = gym.vector.SyncVectorEnv([lambda: make_env(ShippedScenes.from_paths([STAIRCASE]),
+                                                       max_operations=3) for _ in range(2)])
     try:
         observations, infos = envs.reset(seed=[1, 2])
         assert observations.shape == (2, 5, 32, 32)

@@ -3,13 +3,10 @@ observes, an action mask without pushes over empty table."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 
-import cell.envs
 from skills.policy.actions import NUM_DIRECTIONS, encode_action, push_touch_mask
 from skills.policy.patch import HEIGHT_UNIT_M, NUM_CHANNELS, PATCH_CELLS, Patch
 
@@ -19,19 +16,19 @@ STAIRCASE = "scenarios/situations/staircase.yaml"  # Φ starts at ~0.65: the fir
 LOOKING_DOWN = np.array([[0.0, -1.0, 0.0, 0.5], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.7], [0, 0, 0, 1]])
 
 
-def test_the_module_id_form_makes_the_environment_in_a_fresh_interpreter():
+def test_the_module_id_form_makes_the_environment_in_a_fresh_interpreter(child_process):
     code = ("import sys, gymnasium as gym\n"
             f"env = gym.make('cell.envs:pickcell/PushToPick-v0', scenes={STAIRCASE!r}, max_operations=2)\n"
             "observation, info = env.reset(seed=1)\n"
             "assert observation.shape == (5, 32, 32), observation.shape\n"
             "print('ok', info['operations'], type(env.unwrapped).__name__)\n")
-    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=240)
+    done = child_process.python("-c", code, cwd=ROOT, timeout=240)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.split()[-3:] == ["ok", "0", "PushToPickEnv"]
 
 
-def test_reset_only_observes():
-    env = cell.envs.PushToPickEnv("mixed")
+def test_reset_only_observes(make_env):
+    env = make_env("mixed")
     skipped = 0
     try:
         for seed in range(3):  # seed 0 draws a scene whose first decision would be a removal: it is skipped
@@ -75,8 +72,8 @@ def test_a_push_landing_on_a_packed_mass_passes_over_it_unless_something_taller_
     assert push_touch_mask(patch, LOOKING_DOWN)[encode_action(6, 16, 10)]
 
 
-def test_the_environment_mask_keeps_pushes_on_the_objects_only():
-    env = cell.envs.PushToPickEnv(STAIRCASE)
+def test_the_environment_mask_keeps_pushes_on_the_objects_only(make_env):
+    env = make_env(STAIRCASE)
     try:
         _, info = env.reset(seed=1)
         request = env.policy.request

@@ -19,7 +19,6 @@ from cell.training.push_config import PushTrainingConfig
 from cell.training.push_trainer import PushTrainer
 
 ray = pytest.importorskip("ray")
-pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[2]
 TWO_BOXES = """

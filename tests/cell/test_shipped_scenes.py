@@ -31,7 +31,6 @@ import pytest
 
 from cell.scenario import load_scenario
 from cell.scenes.mixed_tight import MAX_SHIFT_M
-from cell.scenes.settle import settle_check
 from cell.scenes.toy_blocks import finger_only
 from robots.description import COMPOSITE_HAND
 from robots.interface import SuctionOutcome
@@ -66,9 +65,9 @@ def test_the_tight_test_set_has_twelve_scenes_of_3_to_8_objects_with_finger_only
 
 
 @pytest.mark.parametrize("path", ALL_FILES, ids=lambda p: str(p.relative_to(SCENARIOS)))
-def test_each_shipped_scene_settles_in_the_workspace(path):
+def test_each_shipped_scene_settles_in_the_workspace(settle, path):
     scenario = load_scenario(path)
-    check = settle_check(scenario.object_specs(), scenario.layout(), seed=scenario.seed)
+    check = settle(scenario.object_specs(), scenario.layout(), seed=scenario.seed)
     shift = MAX_SHIFT_M if path.parent.name == "mixed_tight" else None
     assert not check.problems(shift_m=shift), f"{path.name}: {check.problems(shift_m=shift)}"
 
@@ -91,10 +90,10 @@ def _distinct_objects():
 
 
 @pytest.mark.parametrize(("source", "spec"), _distinct_objects(), ids=lambda v: getattr(v, "name", v))
-def test_each_shipped_object_alone_is_liftable(make_cell, source, spec):
+def test_each_shipped_object_alone_is_liftable(settle, make_cell, source, spec):
     what = f"{source}: {spec.name} {spec.shape} {spec.size} alone"
     if source.startswith("mixed_tight/") and finger_only(spec):  # only fingers take it: it must rest still
-        problems = settle_check([spec]).problems()
+        problems = settle([spec]).problems()
         assert not problems, f"{what}: {problems}"
         return
     sim = make_cell(objects=[spec])

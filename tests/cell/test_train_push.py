@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import pytest
 import torch
 
 from cell.envs.push_env import PushToPickEnv
@@ -67,12 +69,13 @@ def tiny_config() -> PushTrainingConfig:
                               target_sync_every=2, validation_every=2, validation_scenes=1)
 
 
-def quick_env() -> PushToPickEnv:
+@pytest.fixture
+def quick_env(make_env) -> Callable[[], PushToPickEnv]:
     """Tests of 3 operations on the staircase scene (its first decision is a push), jittered."""
-    return PushToPickEnv(STAIRCASE, max_operations=3)
+    return lambda: make_env(STAIRCASE, max_operations=3)
 
 
-def test_an_interrupted_run_resumes_exactly(tmp_path: Path):
+def test_an_interrupted_run_resumes_exactly(quick_env, tmp_path: Path):
     straight = PushTrainer(tiny_config(), tmp_path / "straight", env=quick_env(), validation_env=quick_env())
     (tmp_path / "straight").mkdir()
     result = straight.train(show_progress=False)
@@ -127,7 +130,7 @@ def test_validation_score_ranks_success_then_removals_then_fewer_operations():
     assert sorted(rows, key=validation_score) == rows
 
 
-def test_the_sensor_presets_and_resolution_of_a_run_survive_its_checkpoint(tmp_path: Path):
+def test_the_sensor_presets_and_resolution_of_a_run_survive_its_checkpoint(quick_env, tmp_path: Path):
     config = dataclasses.replace(tiny_config(), sensors=("ideal", "d435"), resolution=(160, 120))
     trainer = PushTrainer(config, tmp_path, env=quick_env(), validation_env=quick_env())
     trainer.save_checkpoint()

@@ -20,7 +20,6 @@ import pytest
 
 from cell.errors import UserError
 from cell.scenario import load_scenario
-from cell.scenes.settle import settle_check
 from cell.scenes.sources import (
     PROCEDURAL_SOURCES,
     TRAINING_SCENES,
@@ -49,21 +48,22 @@ def signature(objects) -> tuple:
     return tuple(kinds), tuple(np.round(np.sort(distances), 3))
 
 
-def shipped_signatures() -> dict[tuple, str]:
-    return {signature(load_scenario(path).objects): str(path.relative_to(SCENARIOS))
-            for path in SHIPPED if load_scenario(path).objects}
+@pytest.fixture(scope="module")
+def shipped() -> dict[tuple, str]:
+    """The signature of every shipped scene with fixed objects -> its path under scenarios/."""
+    scenarios = {path: load_scenario(path) for path in SHIPPED}
+    return {signature(s.objects): str(path.relative_to(SCENARIOS)) for path, s in scenarios.items() if s.objects}
 
 
-def test_the_signature_sees_a_shipped_scene_through_a_rigid_move():
+def test_the_signature_sees_a_shipped_scene_through_a_rigid_move(shipped):
     path = SCENARIOS / "situations" / "pairs.yaml"
     scenario = load_scenario(path)
     moved = SceneJitter(shift_m=0.01, turn_deg=10).apply(scenario, np.random.default_rng(1))
     assert moved.objects != scenario.objects and signature(moved.objects) == signature(scenario.objects)
-    assert shipped_signatures()[signature(moved.objects)] == "situations/pairs.yaml"
+    assert shipped[signature(moved.objects)] == "situations/pairs.yaml"
 
 
-def test_no_training_or_validation_scene_is_a_shipped_one():
-    shipped = shipped_signatures()
+def test_no_training_or_validation_scene_is_a_shipped_one(shipped):
     assert len(shipped) >= 40  # challenging, situations, clutter10, mixed_tight and the single files
     draws = {f"training draw {seed}": TRAINING_SCENES.sample(np.random.default_rng(seed))
              for seed in range(TRAINING_DRAWS)}
@@ -129,21 +129,21 @@ def test_the_trainer_takes_procedural_scenes_and_the_users_own_files(tmp_path):
 
 
 @pytest.mark.parametrize("name", PROCEDURAL_SOURCES[1:])
-def test_each_procedural_source_settles_in_the_workspace(name):
+def test_each_procedural_source_settles_in_the_workspace(settle, name):
     source = make_scene_source(name)
     for seed in range(3):
         scenario = source.sample(np.random.default_rng(seed))
-        problems = settle_check(scenario.object_specs(), scenario.layout()).problems()
+        problems = settle(scenario.object_specs(), scenario.layout()).problems()
         assert not problems, f"{name} draw {seed}: {problems}"
 
 
-def test_tight_arrangements_rest_as_placed_and_hold_every_toy():
+def test_tight_arrangements_rest_as_placed_and_hold_every_toy(settle):
     seen = set()
     for seed in range(8):
         arrangement = tight_arrangement(np.random.default_rng(100 + seed), count=3 + seed % 6)
         assert len(arrangement.objects) == 3 + seed % 6
         seen |= {o.name.rstrip("0123456789") for o in arrangement.objects}
-        problems = settle_check(arrangement.objects).problems(shift_m=0.005)
+        problems = settle(arrangement.objects).problems(shift_m=0.005)
         assert not problems, f"arrangement {seed}: {problems}"
     draws = [tight_arrangement(np.random.default_rng(seed)) for seed in range(40)]
     seen |= {o.name.rstrip("0123456789") for a in draws for o in a.objects}

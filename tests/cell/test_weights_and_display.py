@@ -5,15 +5,12 @@ from __future__ import annotations
 
 import shutil
 import socket
-import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
 
 import pytest
 
-from cell.cell import Cell
 from cell.cli import main
 from cell.errors import UserError
 from cell.scenario import WeightFiles, load_scenario
@@ -33,26 +30,26 @@ def test_a_missing_weight_file_is_a_one_line_usage_error(capsys):
         assert "argument --policy-weights: /no/such/push.pt: no such file" in capsys.readouterr().err
 
 
-def test_the_cell_loads_the_weight_files_it_is_given(tmp_path):
+def test_the_cell_loads_the_weight_files_it_is_given(new_cell, tmp_path):
     not_weights = tmp_path / "notes.pt"
     not_weights.write_text("these are not weights\n")
     scenario = load_scenario(DEMO)
     with pytest.raises(UserError, match=r"notes\.(pt|json)"):
-        Cell.from_scenario(scenario, policy="dqn", weights=WeightFiles(policy=not_weights))
+        new_cell.from_scenario(scenario, policy="dqn", weights=WeightFiles(policy=not_weights))
     with pytest.raises(UserError, match=r"notes\.(pt|json)"):
-        Cell.from_scenario(scenario, affordance="convnet", weights=WeightFiles(affordance=not_weights))
+        new_cell.from_scenario(scenario, affordance="convnet", weights=WeightFiles(affordance=not_weights))
     copy = tmp_path / "copy.pt"
     shutil.copy(DQN, copy)
     shutil.copy(DQN.with_suffix(".json"), copy.with_suffix(".json"))
-    with Cell.from_scenario(scenario, policy="dqn", weights=WeightFiles(policy=copy)) as cell:
+    with new_cell.from_scenario(scenario, policy="dqn", weights=WeightFiles(policy=copy)) as cell:
         assert cell.scenario.perception.weights.policy == copy
         assert cell.scenario.perception.weights.affordance == scenario.perception.weights.affordance
 
 
-def test_the_cli_hands_the_weight_files_to_the_cell(tmp_path, capsys):
+def test_the_cli_hands_the_weight_files_to_the_cell(run_command, tmp_path, capsys):
     not_weights = tmp_path / "fake.pt"
     not_weights.write_text("version https://git-lfs.github.com/spec/v1\n")
-    assert main(["run", str(DEMO), "--affordance", "convnet", "--affordance-weights", str(not_weights)]) == 2
+    assert run_command("run", DEMO, "--affordance", "convnet", "--affordance-weights", not_weights) == 2
     assert "fake.pt" in capsys.readouterr().err
 
 
@@ -100,11 +97,10 @@ def test_the_display_probe():
         server.close()
 
 
-def test_gui_on_a_display_nobody_answers_fails_fast():
+def test_gui_on_a_display_nobody_answers_fails_fast(child_process):
     env = {"DISPLAY": ":4242", "PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT)}
     started = time.monotonic()
-    done = subprocess.run([sys.executable, "-m", "cell.cli", "run", str(DEMO), "--gui"], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=60)
+    done = child_process.python("-m", "cell.cli", "run", DEMO, "--gui", cwd=ROOT, env=env, timeout=60)
     assert done.returncode == 2, done.stderr
     assert "--gui needs a display (no X server answers on DISPLAY=:4242" in done.stderr
     assert "Traceback" not in done.stderr and time.monotonic() - started < 30

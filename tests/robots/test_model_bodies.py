@@ -80,8 +80,7 @@ def world():
     pb.disconnect(client)
 
 
-@pytest.mark.slow
-def test_the_decomposition_of_a_mug_keeps_its_cavity_open(world):
+def test_the_decomposition_of_a_mug_keeps_its_cavity_open(counted_vhacd, world):
     geometry = model_geometry("everyday:mugs:171")
     shape = pb.createCollisionShape(pb.GEOM_MESH, fileName=str(decompose(geometry.collision).path),
                                     physicsClientId=world)
@@ -89,10 +88,10 @@ def test_the_decomposition_of_a_mug_keeps_its_cavity_open(world):
     bottom, top = geometry.hull[:, 2].min(), geometry.hull[:, 2].max()
     hit = pb.rayTest([0, 0, 1], [0, 0, -1], physicsClientId=world)[0]
     hit_z = 1 - 2 * hit[2]
+    assert counted_vhacd, "decomposed here, from a fresh cache"
     assert hit[0] >= 0 and hit_z < bottom + 0.3 * (top - bottom)  # the ray down the axis reaches the inside bottom
 
 
-@pytest.mark.slow
 def test_models_rest_on_the_table_with_their_mass_inertia_and_class_colour(make_cell):
     specs = [model_object("can", "everyday:cans:3", "blue", (0.45, -0.08, None)),
              model_object("mug", "everyday:mugs:3", "red", (0.55, 0.08, None), rpy=(0.0, 0.0, 0.7)),
@@ -117,7 +116,6 @@ def test_models_rest_on_the_table_with_their_mass_inertia_and_class_colour(make_
     assert cell.specs["duck"].mass == pytest.approx(1.5**3 * model_geometry("pybullet_data:duck_vhacd.urdf").mass)
 
 
-@pytest.mark.slow
 def test_a_model_dropped_from_a_height_falls_and_rests(make_cell):
     spec = model_object("bottle", "everyday:boxes:10", "green", (0.5, 0.0, 0.0))
     high = model_object("bottle", "everyday:boxes:10", "green", (0.5, 0.0, spec.rest_height + 0.08))

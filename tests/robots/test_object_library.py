@@ -47,18 +47,25 @@ def test_the_splits_of_every_family_are_disjoint_and_complete():
         assert set.union(*parts) == set(range(family.count))
 
 
-@pytest.mark.slow
-def test_training_never_sees_a_test_identity():
+@pytest.fixture(scope="module")
+def every_identity_mesh() -> dict[str, str]:
+    """Every identity of the everyday families' test, train and validation splits, generated: its
+    name -> the hash of its mesh."""
+    return {name: _mesh_hash(generate(*parse_identity(name)))
+            for split in ("test", "train", "validation") for name in split_members(f"everyday:{split}")}
+
+
+def test_training_never_sees_a_test_identity(every_identity_mesh):
     """Every identity of everyday:train and everyday:validation, generated: none is a test identity,
     by family and index, nor by the content of its mesh."""
     test = split_members("everyday:test")
-    test_hashes = {_mesh_hash(generate(*parse_identity(name))): name for name in test}
+    test_hashes = {every_identity_mesh[name]: name for name in test}
     assert len(test_hashes) == len(test), "two test identities share a mesh"
     seen = set()
     for split in ("train", "validation"):
         for name in split_members(f"everyday:{split}"):
             assert name not in test and split_of(name) == split
-            digest = _mesh_hash(generate(*parse_identity(name)))
+            digest = every_identity_mesh[name]
             assert digest not in test_hashes, f"{name} has the mesh of test identity {test_hashes[digest]}"
             seen.add(digest)
     assert len(seen) == 170 * len(PRODUCTS)

@@ -2,29 +2,23 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 from robots.pybullet.bullet import import_quietly
 
 
-def _run(code: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
-
-
-def test_importing_the_simulated_cell_prints_nothing():
-    done = _run("import robots.pybullet")
+def test_importing_the_simulated_cell_prints_nothing(child_process):
+    done = child_process.python("-c", "import robots.pybullet", timeout=60, check=True)
     assert done.stdout == "" and done.stderr == ""
 
 
-def test_the_emulators_world_module_prints_nothing_either():
-    done = _run("import robots.ur.emulator.sim_world")
+def test_the_emulators_world_module_prints_nothing_either(child_process):
+    done = child_process.python("-c", "import robots.ur.emulator.sim_world", timeout=60, check=True)
     assert done.stdout == "" and done.stderr == ""
 
 
-def test_output_before_and_after_the_import_is_kept():
-    done = _run("import sys; print('before'); print('before', file=sys.stderr); import robots.pybullet; "
-                "import pybullet; print('after'); print('after', file=sys.stderr)")
+def test_output_before_and_after_the_import_is_kept(child_process):
+    done = child_process.python("-c", "import sys; print('before'); print('before', file=sys.stderr); "
+                                "import robots.pybullet; import pybullet; print('after'); "
+                                "print('after', file=sys.stderr)", timeout=60, check=True)
     assert done.stdout == "before\nafter\n" and done.stderr == "before\nafter\n"
 
 

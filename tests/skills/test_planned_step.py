@@ -71,13 +71,18 @@ def test_a_refused_plan_fails_with_the_step_name_and_builds_nothing():
     assert built == []
 
 
-def test_on_a_thread_the_step_runs_once_the_plan_is_there_and_a_cancelled_plan_builds_nothing():
-    executor = ThreadExecutor()
-    gate = threading.Event()
-    log = []
-    step, built = planned_step(log, lambda: gate.wait(5.0) and "slow plan")
+def started_on_a_thread(log: list[str], result: str):
+    """A planned step started on a thread executor, its plan held until the returned gate is set."""
+    executor, gate = ThreadExecutor(), threading.Event()
+    step, built = planned_step(log, lambda: gate.wait(5.0) and result)
     step.use_executor(executor)
     step.start()
+    return executor, gate, step, built
+
+
+def test_on_a_thread_the_step_runs_once_the_plan_is_there_and_a_cancelled_plan_builds_nothing():
+    log = []
+    executor, gate, step, built = started_on_a_thread(log, "slow plan")
     assert step.poll().status is StepStatus.RUNNING and built == []
     assert executor.running() == ["plan push"]
     gate.set()
@@ -85,10 +90,7 @@ def test_on_a_thread_the_step_runs_once_the_plan_is_there_and_a_cancelled_plan_b
         pass
     assert log == ["plan", "start slow plan"]
 
-    cancelled, never = planned_step([], lambda: gate.wait(5.0))
-    gate.clear()
-    cancelled.use_executor(executor)
-    cancelled.start()
+    executor, gate, cancelled, never = started_on_a_thread([], "never built")
     cancelled.cancel()
     gate.set()
     executor.shutdown(timeout=5.0)
@@ -96,12 +98,8 @@ def test_on_a_thread_the_step_runs_once_the_plan_is_there_and_a_cancelled_plan_b
 
 
 def test_paused_while_planning_the_built_step_starts_on_resume():
-    executor = ThreadExecutor()
-    gate = threading.Event()
     log = []
-    step, built = planned_step(log, lambda: gate.wait(5.0) and "plan")
-    step.use_executor(executor)
-    step.start()
+    executor, gate, step, built = started_on_a_thread(log, "plan")
     step.pause()
     gate.set()
     deadline = time.monotonic() + 5.0

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import signal
 import subprocess
-import sys
 import threading
 
 from cell.cli import EXIT_INTERRUPTED, main
@@ -23,20 +22,15 @@ def test_emulate_ur_serves_the_dashboard_until_stopped(emulate_ur_until_asked):
     assert not [th for th in threading.enumerate() if th.name.startswith("ur-emu")]
 
 
-def test_ctrl_c_on_emulate_ur_says_it_stopped_and_exits_130():
+def test_ctrl_c_on_emulate_ur_says_it_stopped_and_exits_130(child_process):
     """Ctrl-C (SIGINT) on ``pickcell emulate-ur`` in its own process: the line saying it stopped, status 130."""
     host = free_loopback_host()
-    proc = subprocess.Popen([sys.executable, "-m", "cell.cli", "emulate-ur", "--host", host],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        started = proc.stdout.readline()  # blocks until the emulator says where it listens
-        assert started.startswith(f"emulated UR controller on {host}") and "dashboard" in started, started
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=10)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    proc = child_process.popen("-m", "cell.cli", "emulate-ur", "--host", host,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    started = proc.stdout.readline()  # blocks until the emulator says where it listens
+    assert started.startswith(f"emulated UR controller on {host}") and "dashboard" in started, started
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=10)
     assert proc.returncode == EXIT_INTERRUPTED == 130, err
     assert f"pickcell emulate-ur: stopped (Ctrl-C); the emulated controller on {host} is closed" in err, err
     assert "Traceback" not in err, err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -143,7 +144,8 @@ def test_learn_waits_for_enough_transitions_and_syncs_the_target():
     for t in items[3:]:
         agent.observe(t)
     for _ in range(3):
-        assert isinstance(agent.learn(), float)
+        loss = agent.learn()
+        assert isinstance(loss, float) and math.isfinite(loss) and loss > 0  # the TD loss of random transitions
     for online, target in zip(agent.online.parameters(), agent.target.parameters(), strict=True):
         assert torch.equal(online, target)
     assert agent.env_steps == 6 and agent.epsilon == pytest.approx(1.0 - 0.8 * 6 / 20)
