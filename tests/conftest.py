@@ -11,6 +11,8 @@ builds one belongs in the set.  ``make test`` runs every test.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from typing import Any
 
 import pytest
 
@@ -58,21 +60,38 @@ def one_torch_thread():
     torch.set_num_threads(threads)
 
 
+class Closing:
+    """A factory that keeps what it builds and closes it all at the end (a fixture's teardown).
+
+    ``Closing(build, **alternates)(...)`` is ``build(...)``; ``Closing(...).NAME(...)`` is
+    ``alternates[NAME](...)``; :meth:`close_all` calls ``close()`` on each in turn."""
+
+    def __init__(self, build: Callable[..., Any], **alternates: Callable[..., Any]) -> None:
+        self._build, self._made = build, []
+        for name, alternate in alternates.items():
+            setattr(self, name, lambda *args, _build=alternate, **kwargs: self._keep(_build(*args, **kwargs)))
+
+    def _keep(self, made: Any) -> Any:
+        self._made.append(made)
+        return made
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        return self._keep(self._build(*args, **kwargs))
+
+    def close_all(self) -> None:
+        for made in self._made:
+            made.close()
+
+
 @pytest.fixture
 def make_cell():
-    """Factory for simulated cells (``make_cell(objects=[...], **kwargs)``), all closed at teardown."""
+    """Factory for simulated cells (``make_cell(objects=[...], **kwargs)``, ``robots.pybullet.build_sim_cell``),
+    all closed at teardown."""
     from robots.pybullet import build_sim_cell
 
-    cells = []
-
-    def factory(*args, **kwargs):
-        cell = build_sim_cell(*args, **kwargs)
-        cells.append(cell)
-        return cell
-
+    factory = Closing(build_sim_cell)
     yield factory
-    for cell in cells:
-        cell.close()
+    factory.close_all()
 
 
 @pytest.fixture
@@ -82,19 +101,9 @@ def new_cell():
     built is closed at teardown (closing twice is harmless, so ``with new_cell(...) as cell:`` too)."""
     from cell.cell import Cell
 
-    built: list[Cell] = []
-
-    def keep(cell: Cell) -> Cell:
-        built.append(cell)
-        return cell
-
-    def factory(*args, **kwargs) -> Cell:
-        return keep(Cell(*args, **kwargs))
-
-    factory.from_scenario = lambda *args, **kwargs: keep(Cell.from_scenario(*args, **kwargs))
+    factory = Closing(Cell, from_scenario=Cell.from_scenario)
     yield factory
-    for cell in built:
-        cell.close()
+    factory.close_all()
 
 
 @pytest.fixture
@@ -106,19 +115,9 @@ def make_env():
 
     from cell.envs import PUSH_TO_PICK_ID, PushToPickEnv
 
-    made: list = []
-
-    def keep(env):
-        made.append(env)
-        return env
-
-    def factory(*args, **kwargs) -> PushToPickEnv:
-        return keep(PushToPickEnv(*args, **kwargs))
-
-    factory.registered = lambda **kwargs: keep(gymnasium.make(PUSH_TO_PICK_ID, **kwargs))
+    factory = Closing(PushToPickEnv, registered=lambda **kwargs: gymnasium.make(PUSH_TO_PICK_ID, **kwargs))
     yield factory
-    for env in made:
-        env.close()
+    factory.close_all()
 
 
 @pytest.fixture
@@ -183,19 +182,9 @@ def push_trainer():
     every one closed at teardown (its environments, its collector processes)."""
     from cell.training.push_trainer import PushTrainer
 
-    made: list[PushTrainer] = []
-
-    def keep(trainer: PushTrainer) -> PushTrainer:
-        made.append(trainer)
-        return trainer
-
-    def factory(*args, **kwargs) -> PushTrainer:
-        return keep(PushTrainer(*args, **kwargs))
-
-    factory.resume = lambda *args, **kwargs: keep(PushTrainer.resume(*args, **kwargs))
+    factory = Closing(PushTrainer, resume=PushTrainer.resume)
     yield factory
-    for trainer in made:
-        trainer.close()
+    factory.close_all()
 
 
 @pytest.fixture

@@ -5,28 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import pytest
-
 from cell.evaluation import evaluate, phi_increments, plan_episodes, summarise
 
 SUMMARY_KEYS = {"policy", "episodes", "success_rate", "operations_per_test", "phi_increment_per_push",
                 "objects_per_test", "suction_success_rate"}
-
-TWO_BOXES = """
-name: two_boxes
-tree: active_pick_and_sort
-objects:
-  - {name: a, shape: box, class: red, size: [0.05, 0.05, 0.04], position: [0.42, -0.08]}
-  - {name: b, shape: box, class: blue, size: [0.05, 0.05, 0.04], position: [0.58, 0.08], yaw_deg: 20}
-sort: {red: left, blue: right}
-"""
-
-
-@pytest.fixture
-def two_boxes(tmp_path: Path) -> Path:
-    path = tmp_path / "two_boxes.yaml"
-    path.write_text(TWO_BOXES)
-    return path
 
 
 def test_phi_increment_pairs_each_push_with_the_next_map():

@@ -21,14 +21,6 @@ from cell.training.push_trainer import PushTrainer
 ray = pytest.importorskip("ray")
 
 ROOT = Path(__file__).resolve().parents[2]
-TWO_BOXES = """
-name: two_boxes
-tree: active_pick_and_sort
-objects:
-  - {name: a, shape: box, class: red, size: [0.05, 0.05, 0.04], position: [0.42, -0.08]}
-  - {name: b, shape: box, class: blue, size: [0.05, 0.05, 0.04], position: [0.58, 0.08], yaw_deg: 20}
-sort: {red: left, blue: right}
-"""
 QUICK_ENV = functools.partial(PushToPickEnv, str(ROOT / "scenarios/situations/staircase.yaml"), max_operations=3)
 
 
@@ -40,12 +32,10 @@ def local_ray():
     ray.shutdown()
 
 
-def test_a_ray_eval_writes_the_summary_of_a_local_one(local_ray, tmp_path: Path):
-    scene = tmp_path / "two_boxes.yaml"
-    scene.write_text(TWO_BOXES)
+def test_a_ray_eval_writes_the_summary_of_a_local_one(local_ray, tmp_path: Path, two_boxes: Path):
     summaries = {}
     for name, extra in (("local", {}), ("ray", {"ray": ""})):
-        args = argparse.Namespace(scenarios=[str(scene)], policy=["random"], episodes=2, protocol="paper-sim",
+        args = argparse.Namespace(scenarios=[str(two_boxes)], policy=["random"], episodes=2, protocol="paper-sim",
                                   seed=3, out=str(tmp_path / name), workers=1, **extra)
         assert eval_command(args) == 0
         summaries[name] = json.loads((tmp_path / name / "summary.json").read_text())

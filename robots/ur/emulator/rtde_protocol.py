@@ -103,13 +103,7 @@ def _output_types() -> dict[str, str]:
         "elbow_velocity": "VECTOR3D",
         "payload_cog": "VECTOR3D",
     })
-    for prefix in ("output", "input"):
-        for i in range(64, 128):
-            types[f"{prefix}_bit_register_{i}"] = "BOOL"
-        for i in range(48):
-            types[f"{prefix}_int_register_{i}"] = "INT32"
-            types[f"{prefix}_double_register_{i}"] = "DOUBLE"
-    return types
+    return {**types, **_registers("output"), **_registers("input")}
 
 
 def _input_types() -> dict[str, str]:
@@ -130,11 +124,16 @@ def _input_types() -> dict[str, str]:
         "input_bit_registers32_to_63": "UINT32",
         "external_force_torque": "VECTOR6D",
     }
-    for i in range(64, 128):
-        types[f"input_bit_register_{i}"] = "BOOL"
+    return {**types, **_registers("input")}
+
+
+def _registers(prefix: str) -> dict[str, str]:
+    """The general purpose registers ``{prefix}_bit_register_64..127``, ``_int_register_0..47`` and
+    ``_double_register_0..47`` (``prefix`` "input" or "output") and their types."""
+    types = {f"{prefix}_bit_register_{i}": "BOOL" for i in range(64, 128)}
     for i in range(48):
-        types[f"input_int_register_{i}"] = "INT32"
-        types[f"input_double_register_{i}"] = "DOUBLE"
+        types[f"{prefix}_int_register_{i}"] = "INT32"
+        types[f"{prefix}_double_register_{i}"] = "DOUBLE"
     return types
 
 
