@@ -193,7 +193,7 @@ def test_a_real_cell_report_says_unknown_where_only_an_oracle_knows(new_cell):
 
 
 def test_the_emulated_ur_says_what_it_starts_and_its_report_names_the_wall_clock(new_cell, capsys):
-    with new_cell(scene(objects=(RED,)), backend="ur-emulated") as cell:
+    with new_cell.from_scenario(scene(objects=(RED,)), backend="ur-emulated") as cell:
         err = capsys.readouterr().err
         for _ in range(5):
             cell.tick()
