@@ -1,4 +1,5 @@
-"""Fixtures of the cell tests: a scene of two boxes apart, as a scenario file."""
+"""Fixtures of the cell tests: a scene of two boxes apart (the one ``benchmarks/scaling.py`` evaluates), as a
+scenario file."""
 
 from __future__ import annotations
 
@@ -6,14 +7,7 @@ from pathlib import Path
 
 import pytest
 
-TWO_BOXES = """
-name: two_boxes
-tree: active_pick_and_sort
-objects:
-  - {name: a, shape: box, class: red, size: [0.05, 0.05, 0.04], position: [0.42, -0.08]}
-  - {name: b, shape: box, class: blue, size: [0.05, 0.05, 0.04], position: [0.58, 0.08], yaw_deg: 20}
-sort: {red: left, blue: right}
-"""
+from benchmarks.scaling import TWO_BOXES  # the scene the evaluation timings run on
 
 
 @pytest.fixture
