@@ -1,11 +1,12 @@
-# pickcell — set-up and the two main jobs.  `make demo` runs the default scenario, `make test` the checks
-# (ruff, the documentation's build, pytest).  `make docs` builds the documentation site into site/.
+# pickcell — set-up and the main jobs.  `make demo` runs the default scenario, `make test` the checks
+# (ruff, the import layers, the documentation's build, pytest), `make quick` the quick loop (every test
+# that builds no simulator and starts no process), `make docs` the documentation site into site/.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test docs lint bench graphviz libusb clean
+.PHONY: demo test quick docs lint bench graphviz libusb clean
 
 $(BIN)/python:
 	@echo "== creating the virtual environment $(VENV) ($(PYTHON) -m venv) and upgrading pip"
@@ -48,12 +49,21 @@ test: $(STAMP) graphviz
 docs: $(STAMP)
 	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --site-dir site
 
+# The quick loop while editing: lint, the import layers, and the tests not marked slow.  A test is slow
+# when it uses a fixture that builds a simulated cell, runs one or starts processes (tests/conftest.py,
+# SLOW_FIXTURES); every module is still imported (tests/test_every_module_imports.py).  Under a minute
+# and a half on two idle cores; `make test` runs everything, as CI does.
+quick: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/lint-imports
+	$(BIN)/python -m pytest -m "not slow"
+
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/lint-imports
 
 bench: $(STAMP)
-	for b in benchmarks/*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+	for b in benchmarks/[!_]*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 clean:
 	rm -rf $(VENV) reports site .pytest_cache .ruff_cache

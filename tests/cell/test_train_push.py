@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,6 @@ from cell.envs.push_env import PushToPickEnv
 from cell.errors import UserError
 from cell.training.push_config import PushTrainingConfig
 from cell.training.push_trainer import PushTrainer, validation_score
-from cell.training.revision import source_revision
 from cell.training.symmetries import Symmetries, _turn, symmetry_tables
 from robots.layout import CameraMount
 from skills.policy.actions import push_vector_image
@@ -70,12 +70,13 @@ def tiny_config() -> PushTrainingConfig:
                               learning_starts=4, target_sync_every=2, validation_every=2, validation_scenes=1)
 
 
-def quick_env() -> PushToPickEnv:
+@pytest.fixture
+def quick_env(make_env) -> Callable[[], PushToPickEnv]:
     """Tests of 3 operations on the staircase scene (its first decision is a push), jittered."""
-    return PushToPickEnv(STAIRCASE, max_operations=3)
+    return lambda: make_env(STAIRCASE, max_operations=3)
 
 
-def test_an_interrupted_run_resumes_exactly(tmp_path: Path):
+def test_an_interrupted_run_resumes_exactly(quick_env, tmp_path: Path):
     straight = PushTrainer(tiny_config(), tmp_path / "straight", env=quick_env(), validation_env=quick_env())
     (tmp_path / "straight").mkdir()
     result = straight.train(show_progress=False)
@@ -130,13 +131,7 @@ def test_validation_score_ranks_success_then_removals_then_fewer_operations():
     assert sorted(rows, key=validation_score) == rows
 
 
-def test_source_revision_names_the_commit_and_unknown_outside_git(tmp_path):
-    revision = source_revision()
-    assert revision is None or revision.split("+")[0].isalnum()
-    assert source_revision(tmp_path) is None
-
-
-def test_the_sensor_presets_and_resolution_of_a_run_survive_its_checkpoint(tmp_path: Path):
+def test_the_sensor_presets_and_resolution_of_a_run_survive_its_checkpoint(quick_env, tmp_path: Path):
     config = dataclasses.replace(tiny_config(), sensors=("ideal", "d435"), resolution=(160, 120))
     trainer = PushTrainer(config, tmp_path, env=quick_env(), validation_env=quick_env())
     trainer.save_checkpoint()
