@@ -153,8 +153,10 @@ def test_the_tree_picture_has_a_key_and_plain_names():
     dot = tree_dot(root)
     assert "*" not in dot and "[memory]" not in dot and "\u24c2" not in dot
     names = [node.name for node in root.iterate()]
-    assert names.count("Release") == 2 and dot.count('label="Release"') == 2
-    assert dot.count('label="map good, no failed lift since the last push"') == 2
+    releases = names.count("Release")  # one per grasp mode's lift, and the pinch's
+    assert releases >= 2 and dot.count('label="Release"') == releases
+    good = names.count("map good, no failed lift since the last push")
+    assert good >= 2 and dot.count('label="map good, no failed lift since the last push"') == good
     assert 'label="map not good\\n(Inverter)"' in dot, "a decorator says what it does"
     assert "subgraph cluster_key" in dot
     for _, _, meaning in TREE_NODE_KINDS.values():

@@ -102,6 +102,7 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "make demo": quick("make -n demo", says="pickcell run scenarios/demo.yaml --report reports/demo"),
     "make test": NotRun("it is what CI runs (.ci/run), this test among the rest; "
                         "test_the_makefile_runs_ruff_the_docs_build_and_pytest checks its recipe"),
+    "make quick": quick("make -n quick", says='pytest -m "not slow"'),
     "make docs": quick("python -m mkdocs build --strict --site-dir {tmp}/site", writes=("site/index.html",)),
     # -- running, looking, checking -------------------------------------------------------------------------------
     "pickcell run scenarios/demo.yaml --report reports/demo": quick(

@@ -116,12 +116,13 @@ def test_one_worker_serves_every_job_and_ends_when_the_queue_is_empty():
 
 def test_a_cancelled_waiting_job_leaves_running_and_shutdown_runs_no_waiting_job():
     executor = ThreadExecutor()
-    gate = threading.Event()
+    gate, started = threading.Event(), threading.Event()
     ran = []
-    busy = executor.submit(lambda: gate.wait(5.0) and ran.append("busy"), name="busy")
+    busy = executor.submit(lambda: started.set() or (gate.wait(5.0) and ran.append("busy")), name="busy")
     waiting = [executor.submit(lambda i=i: ran.append(i), name=f"w{i}") for i in range(3)]
     waiting[1].cancel()
     assert executor.running() == ["busy", "w0", "w2"]
+    assert started.wait(5.0), "the worker takes the first job"  # (a loaded machine may not have started it yet)
     threading.Timer(0.2, gate.set).start()  # the busy job ends while shutdown waits for it
     executor.shutdown(timeout=5.0)  # cancels every job; the one under way runs to its end, no other runs
     assert executor.threads() == []

@@ -55,7 +55,7 @@ def test_a_git_lfs_pointer_says_so_and_how_to_fetch_the_weights(tmp_path):
     # the same through the ConvNet loader, whose sidecar is fine
     save_weights(tmp_path / "affordance_convnet.pt", AffordanceConvNet(ConvNetConfig(width=4)), {})
     path.write_bytes(LFS_POINTER)
-    lfs = "affordance_convnet.pt: not a readable PyTorch weight file: it is a Git LFS"
+    lfs = "affordance_convnet.pt: not a weight file: it is a Git LFS pointer"
     with pytest.raises(WeightsError, match=lfs):
         load_weights(path)
 

@@ -73,17 +73,18 @@ def test_missing_files_are_named(model, tmp_path):
         load_weights(tmp_path / "nothing.pt")
     path = save_weights(tmp_path / "w.pt", model, {})
     sidecar_path(path).unlink()
-    with pytest.raises(WeightsError, match=r"w\.json: sidecar of w\.pt not found"):
+    with pytest.raises(WeightsError, match=r"w\.pt: no sidecar w\.json beside it"):
         load_weights(path)
 
 
 def test_corrupt_files_are_named(model, tmp_path):
     path = save_weights(tmp_path / "w.pt", model, {})
     path.write_bytes(b"not a torch file")
-    with pytest.raises(WeightsError, match=r"w\.pt: not a readable PyTorch weight file"):
+    with pytest.raises(WeightsError, match=r"w\.pt: not a weight file: it is not a PyTorch file"):
         load_weights(path)
+    path = save_weights(tmp_path / "w.pt", model, {})
     sidecar_path(path).write_text("{ broken")
-    with pytest.raises(WeightsError, match=r"w\.json: not a valid AffordanceConvNet sidecar"):
+    with pytest.raises(WeightsError, match=r"w\.json: not a readable weight sidecar file \(Expecting property name"):
         load_weights(path)
 
 

@@ -79,12 +79,12 @@ def test_missing_corrupt_and_mismatched_weights_give_clear_errors(model, tmp_pat
         load_weights(path)
 
     path.write_bytes(b"\x80\x02 certainly not a torch file")
-    with pytest.raises(WeightsError, match="push_qnet.pt: not a readable Q-network weight file"):
+    with pytest.raises(WeightsError, match="push_qnet.pt: not a readable Q-network weight file: it holds Python objects"):
         load_weights(path)
 
     save_weights(path, model, {})
     path.write_bytes(path.read_bytes()[:5000])  # an interrupted copy
-    with pytest.raises(WeightsError, match="push_qnet.pt: not a readable Q-network weight file"):
+    with pytest.raises(WeightsError, match="push_qnet.pt: not a weight file: it is truncated"):
         load_weights(path)
 
     torch.save(PushQNetwork(base_channels=4).state_dict(), path)
