@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: tube0, shape: model, class: red, model: 'everyday:tubes:176', position: [0.48221, 0.00205], yaw_deg: -36.341}
-  - {name: pouch1, shape: model, class: yellow, model: 'everyday:pouches:176', position: [0.59182, -0.04961], yaw_deg: -22.144}
-  - {name: mug2, shape: model, class: red, model: 'everyday:mugs:190', position: [0.50558, 0.06105], yaw_deg: 0.684}
-  - {name: tray3, shape: model, class: blue, model: 'everyday:trays:188', position: [0.37502, 0.06701], yaw_deg: 177.336}
-  - {name: can4, shape: model, class: yellow, model: 'everyday:cans:178', position: [0.45549, 0.1413], yaw_deg: -116.451}
-  - {name: mug5, shape: model, class: red, model: 'everyday:mugs:183', position: [0.53279, 0.2016], yaw_deg: -169.852}
+  - {name: tube0, shape: model, class: red, model: 'everyday:tubes:176', position: [0.4822, 0.0021], yaw_deg: -36.259}
+  - {name: pouch1, shape: model, class: yellow, model: 'everyday:pouches:176', position: [0.59181, -0.0496], yaw_deg: -21.973}
+  - {name: mug2, shape: model, class: red, model: 'everyday:mugs:190', position: [0.50558, 0.06105], yaw_deg: 0.686}
+  - {name: tray3, shape: model, class: blue, model: 'everyday:trays:188', position: [0.37487, 0.06672], yaw_deg: 177.755}
+  - {name: can4, shape: model, class: yellow, model: 'everyday:cans:178', position: [0.45548, 0.14129], yaw_deg: -116.428}
+  - {name: mug5, shape: model, class: red, model: 'everyday:mugs:183', position: [0.53278, 0.20162], yaw_deg: -169.83}
   - {name: pouch6, shape: model, class: green, model: 'everyday:pouches:191', position: [0.40661, -0.15758], yaw_deg: -107.542}
   - {name: mug7, shape: model, class: yellow, model: 'everyday:mugs:173', position: [0.45012, -0.05444], yaw_deg: -93.66}
-  - {name: tray8, shape: model, class: blue, model: 'everyday:trays:194', position: [0.49993, -0.1507], yaw_deg: -93.536}
-  - {name: tube9, shape: model, class: red, model: 'everyday:tubes:185', position: [0.44558, -0.04056, 0.08201], rpy_deg: [1.558, 4.047, -69.913]}
+  - {name: tube8, shape: model, class: red, model: 'everyday:tubes:185', position: [0.60423, 0.10434], yaw_deg: 5.625}
+  - {name: tray9, shape: model, class: blue, model: 'everyday:trays:194', position: [0.44552, -0.03935, 0.08484], rpy_deg: [0.003, 0.006, -169.168]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_05
-description: 10 everyday products (a bottle, a can, a mug, a tray, 6 tubes), 2 touching pairs, 1 on others
+description: 10 everyday products (a bottle, 3 cans, 2 mugs, 2 trays, 2 tubes), 2 touching pairs, 2 on others
 seed: 5
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: tube0, shape: model, class: green, model: 'everyday:tubes:192', position: [0.43195, -0.00828], yaw_deg: -48.067}
-  - {name: tube1, shape: model, class: yellow, model: 'everyday:tubes:190', position: [0.51422, -0.03804], yaw_deg: 74.327}
-  - {name: tube2, shape: model, class: red, model: 'everyday:tubes:174', position: [0.57537, -0.05641, 0.00217], rpy_deg: [26.458, 0.0, -56.158]}
-  - {name: bottle3, shape: model, class: blue, model: 'everyday:bottles:199', position: [0.44611, 0.05028], yaw_deg: 138.881}
-  - {name: can4, shape: model, class: yellow, model: 'everyday:cans:191', position: [0.49613, 0.10982], yaw_deg: -150.47}
-  - {name: tray5, shape: model, class: red, model: 'everyday:trays:188', position: [0.35436, 0.13595], yaw_deg: 41.326}
-  - {name: mug6, shape: model, class: yellow, model: 'everyday:mugs:189', position: [0.34471, 0.01844], yaw_deg: 117.7}
-  - {name: tube7, shape: model, class: yellow, model: 'everyday:tubes:187', position: [0.34105, -0.06704], yaw_deg: 36.467}
-  - {name: tube8, shape: model, class: blue, model: 'everyday:tubes:194', position: [0.49955, 0.12758, 0.13418], rpy_deg: [0.006, -0.001, -177.625]}
-  - {name: tube9, shape: model, class: green, model: 'everyday:tubes:186', position: [0.54974, -0.17891, 0.00168], rpy_deg: [136.822, 0.006, 164.08]}
+  - {name: tube0, shape: model, class: blue, model: 'everyday:tubes:192', position: [0.47287, 0.00747], yaw_deg: 165.153}
+  - {name: can1, shape: model, class: green, model: 'everyday:cans:181', position: [0.54439, 0.04303], yaw_deg: -113.732}
+  - {name: bottle2, shape: model, class: yellow, model: 'everyday:bottles:176', position: [0.48034, 0.05246], yaw_deg: 134.051}
+  - {name: mug3, shape: model, class: red, model: 'everyday:mugs:183', position: [0.42551, -0.07566], yaw_deg: 147.116}
+  - {name: can4, shape: model, class: yellow, model: 'everyday:cans:176', position: [0.50501, -0.05876, 0.00199], rpy_deg: [3.848, -0.002, 104.106]}
+  - {name: tube5, shape: model, class: green, model: 'everyday:tubes:182', position: [0.57052, -0.07319], yaw_deg: -91.316}
+  - {name: can6, shape: model, class: yellow, model: 'everyday:cans:193', position: [0.36591, 0.0355], yaw_deg: 156.91}
+  - {name: mug7, shape: model, class: red, model: 'everyday:mugs:198', position: [0.39365, 0.11439], yaw_deg: 22.548}
+  - {name: tray8, shape: model, class: red, model: 'everyday:trays:194', position: [0.44385, -0.08689, 0.08515], rpy_deg: [-0.007, -0.005, -7.4]}
+  - {name: tray9, shape: model, class: red, model: 'everyday:trays:178', position: [0.43454, -0.00139, 0.0553], rpy_deg: [-1.849, 43.212, -16.322]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

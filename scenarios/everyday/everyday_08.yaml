@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_08
-description: 10 everyday products (a bottle, a box, 2 cans, a mug, a pouch, 2 trays, 2 tubes), 2 touching pairs, 2 on others
+description: 10 everyday products (2 bottles, 2 boxes, a mug, 3 trays, 2 tubes), 2 touching pairs, 2 on others
 seed: 8
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: pouch0, shape: model, class: yellow, model: 'everyday:pouches:183', position: [0.48498, -0.03704], yaw_deg: -53.167}
-  - {name: box1, shape: model, class: blue, model: 'everyday:boxes:181', position: [0.44855, 0.07574], yaw_deg: -107.648}
-  - {name: bottle2, shape: model, class: blue, model: 'everyday:bottles:186', position: [0.5999, 0.05062], yaw_deg: -134.155}
-  - {name: can3, shape: model, class: blue, model: 'everyday:cans:199', position: [0.57042, -0.01102], yaw_deg: 2.26}
-  - {name: tube4, shape: model, class: green, model: 'everyday:tubes:192', position: [0.41923, -0.09836], yaw_deg: 102.472}
-  - {name: tube5, shape: model, class: yellow, model: 'everyday:tubes:178', position: [0.47688, -0.16658], yaw_deg: 9.879}
-  - {name: mug6, shape: model, class: red, model: 'everyday:mugs:193', position: [0.54231, 0.13911], yaw_deg: -110.69}
-  - {name: can7, shape: model, class: red, model: 'everyday:cans:170', position: [0.61465, 0.16348], yaw_deg: 149.754}
-  - {name: tray8, shape: model, class: green, model: 'everyday:trays:174', position: [0.48305, -0.0259, 0.0399], rpy_deg: [-0.129, -0.734, -115.179]}
-  - {name: tray9, shape: model, class: red, model: 'everyday:trays:172', position: [0.57333, -0.02551, 0.10168], rpy_deg: [-0.006, 0.004, -70.608]}
+  - {name: tray0, shape: model, class: yellow, model: 'everyday:trays:192', position: [0.5414, 0.0041], yaw_deg: -113.549}
+  - {name: tray1, shape: model, class: red, model: 'everyday:trays:188', position: [0.41858, -0.00978], yaw_deg: 143.57}
+  - {name: mug2, shape: model, class: green, model: 'everyday:mugs:196', position: [0.47588, 0.05664], yaw_deg: 155.648}
+  - {name: tube3, shape: model, class: yellow, model: 'everyday:tubes:175', position: [0.46505, 0.12291], yaw_deg: 169.546}
+  - {name: tube4, shape: model, class: blue, model: 'everyday:tubes:184', position: [0.44381, -0.12078], yaw_deg: 20.127}
+  - {name: bottle5, shape: model, class: blue, model: 'everyday:bottles:194', position: [0.50574, -0.16192], yaw_deg: -175.881}
+  - {name: bottle6, shape: model, class: green, model: 'everyday:bottles:177', position: [0.61108, -0.11963], yaw_deg: -21.681}
+  - {name: box7, shape: model, class: green, model: 'everyday:boxes:184', position: [0.66855, -0.05316], yaw_deg: -167.407}
+  - {name: box8, shape: model, class: red, model: 'everyday:boxes:198', position: [0.40814, 0.0028, 0.02271], rpy_deg: [-0.021, -0.015, 167.737]}
+  - {name: tray9, shape: model, class: red, model: 'everyday:trays:176', position: [0.51998, -0.01473, 0.02877], rpy_deg: [-48.796, -8.26, -122.676]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

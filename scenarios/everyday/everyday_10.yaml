@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_10
-description: 10 everyday products (3 boxes, a can, a mug, a pouch, a tray, 3 tubes), 3 touching pairs, 1 on others
+description: 10 everyday products (2 bottles, 3 boxes, 2 cans, a pouch, 2 tubes), 2 touching pairs, 1 on others
 seed: 10
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: pouch0, shape: model, class: blue, model: 'everyday:pouches:191', position: [0.55304, -0.02528], yaw_deg: 8.225}
-  - {name: box1, shape: model, class: green, model: 'everyday:boxes:194', position: [0.47674, 0.03059], yaw_deg: 45.376}
-  - {name: box2, shape: model, class: red, model: 'everyday:boxes:186', position: [0.41139, 0.07193], yaw_deg: -165.235}
-  - {name: tube3, shape: model, class: red, model: 'everyday:tubes:182', position: [0.5919, -0.10694], yaw_deg: 21.563}
-  - {name: tray4, shape: model, class: yellow, model: 'everyday:trays:187', position: [0.48452, -0.11597], yaw_deg: -179.534}
-  - {name: tube5, shape: model, class: blue, model: 'everyday:tubes:171', position: [0.39494, -0.15379], yaw_deg: 166.227}
-  - {name: can6, shape: model, class: red, model: 'everyday:cans:186', position: [0.53746, 0.0793], yaw_deg: 178.572}
-  - {name: box7, shape: model, class: green, model: 'everyday:boxes:170', position: [0.61073, 0.12476], yaw_deg: 92.395}
-  - {name: mug8, shape: model, class: red, model: 'everyday:mugs:196', position: [0.32598, 0.03379], yaw_deg: -20.101}
-  - {name: tube9, shape: model, class: yellow, model: 'everyday:tubes:173', position: [0.54438, -0.02177, 0.04187], rpy_deg: [0.877, 1.151, -169.373]}
+  - {name: bottle0, shape: model, class: green, model: 'everyday:bottles:173', position: [0.4666, 0.01163], yaw_deg: 127.165}
+  - {name: tube1, shape: model, class: green, model: 'everyday:tubes:190', position: [0.51916, 0.02889], yaw_deg: -65.859}
+  - {name: box2, shape: model, class: red, model: 'everyday:boxes:197', position: [0.41985, -0.05202], yaw_deg: -48.327}
+  - {name: box3, shape: model, class: yellow, model: 'everyday:boxes:170', position: [0.6045, 0.02857], yaw_deg: -61.43}
+  - {name: tube4, shape: model, class: green, model: 'everyday:tubes:196', position: [0.52149, -0.12182], yaw_deg: 116.822}
+  - {name: bottle5, shape: model, class: yellow, model: 'everyday:bottles:194', position: [0.3593, -0.1415], yaw_deg: -26.983}
+  - {name: can6, shape: model, class: yellow, model: 'everyday:cans:191', position: [0.47084, -0.17831], yaw_deg: -150.897}
+  - {name: can7, shape: model, class: yellow, model: 'everyday:cans:188', position: [0.54232, -0.19497], yaw_deg: 88.501}
+  - {name: box8, shape: model, class: green, model: 'everyday:boxes:171', position: [0.41293, 0.1551], yaw_deg: -90.353}
+  - {name: pouch9, shape: model, class: blue, model: 'everyday:pouches:177', position: [0.54568, 0.01821, 0.04165], rpy_deg: [0.452, 25.945, -151.642]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_11
-description: 10 everyday products (a bottle, 2 boxes, 3 cans, a mug, 2 pouches, a tube), 3 touching pairs, 1 on others
+description: 10 everyday products (3 bottles, a box, 3 mugs, 3 tubes), 3 touching pairs, 1 on others
 seed: 11
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: box0, shape: model, class: green, model: 'everyday:boxes:182', position: [0.60358, 0.01018], yaw_deg: 174.063}
-  - {name: can1, shape: model, class: blue, model: 'everyday:cans:185', position: [0.52587, 0.02962], yaw_deg: 175.73}
-  - {name: mug2, shape: model, class: green, model: 'everyday:mugs:184', position: [0.46211, 0.07525], yaw_deg: 104.485}
-  - {name: pouch3, shape: model, class: red, model: 'everyday:pouches:193', position: [0.38117, 0.07281], yaw_deg: -94.844}
-  - {name: bottle4, shape: model, class: red, model: 'everyday:bottles:198', position: [0.40081, -0.03083], yaw_deg: 95.871}
-  - {name: pouch5, shape: model, class: red, model: 'everyday:pouches:197', position: [0.43091, -0.12677], yaw_deg: -42.136}
-  - {name: can6, shape: model, class: red, model: 'everyday:cans:174', position: [0.56208, -0.07376], yaw_deg: 49.179}
-  - {name: can7, shape: model, class: blue, model: 'everyday:cans:196', position: [0.54261, 0.10593, 0.0017], rpy_deg: [1.523, 0.018, 160.806]}
-  - {name: box8, shape: model, class: green, model: 'everyday:boxes:176', position: [0.5036, -0.0314, 0.00097], rpy_deg: [-179.949, 66.165, -45.546]}
-  - {name: tube9, shape: model, class: blue, model: 'everyday:tubes:186', position: [0.55713, 0.10268, 0.06226], rpy_deg: [1.761, 0.126, 157.024]}
+  - {name: tube0, shape: model, class: yellow, model: 'everyday:tubes:182', position: [0.49858, -0.00747], yaw_deg: 121.045}
+  - {name: bottle1, shape: model, class: red, model: 'everyday:bottles:179', position: [0.61301, -0.04823], yaw_deg: -0.984}
+  - {name: mug2, shape: model, class: yellow, model: 'everyday:mugs:195', position: [0.56979, 0.02536], yaw_deg: -28.089}
+  - {name: tube3, shape: model, class: yellow, model: 'everyday:tubes:195', position: [0.54123, 0.08076, 0.00143], rpy_deg: [-1.534, -0.011, 23.784]}
+  - {name: bottle4, shape: model, class: yellow, model: 'everyday:bottles:171', position: [0.40188, -0.06492], yaw_deg: 156.033}
+  - {name: tube5, shape: model, class: blue, model: 'everyday:tubes:180', position: [0.45625, -0.05768], yaw_deg: -92.074}
+  - {name: bottle6, shape: model, class: green, model: 'everyday:bottles:196', position: [0.36606, -0.00133], yaw_deg: -25.104}
+  - {name: mug7, shape: model, class: red, model: 'everyday:mugs:196', position: [0.39138, 0.07564], yaw_deg: 72.701}
+  - {name: mug8, shape: model, class: red, model: 'everyday:mugs:198', position: [0.5055, -0.14313], yaw_deg: 160.4}
+  - {name: box9, shape: model, class: blue, model: 'everyday:boxes:194', position: [0.47393, -0.04922, 0.042], rpy_deg: [-4.5, 0.114, 121.689]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

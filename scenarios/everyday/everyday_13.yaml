@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: tray0, shape: model, class: blue, model: 'everyday:trays:185', position: [0.54845, -0.05733], yaw_deg: -1.511}
-  - {name: tube1, shape: model, class: green, model: 'everyday:tubes:189', position: [0.50705, -0.00723], yaw_deg: -159.667}
-  - {name: pouch2, shape: model, class: yellow, model: 'everyday:pouches:191', position: [0.42241, 0.03885], yaw_deg: -47.111}
-  - {name: tube3, shape: model, class: yellow, model: 'everyday:tubes:174', position: [0.58106, 0.06817], yaw_deg: 51.763}
-  - {name: can4, shape: model, class: red, model: 'everyday:cans:194', position: [0.66966, -0.06505], yaw_deg: 7.664}
-  - {name: can5, shape: model, class: blue, model: 'everyday:cans:195', position: [0.68369, 0.02096], yaw_deg: -54.669}
-  - {name: can6, shape: model, class: blue, model: 'everyday:cans:181', position: [0.67802, 0.10435, 0.00179], rpy_deg: [-2.357, 0.004, 31.381]}
-  - {name: tray7, shape: model, class: yellow, model: 'everyday:trays:178', position: [0.59624, 0.06871, 0.02484], rpy_deg: [13.259, -7.651, 81.307]}
-  - {name: box8, shape: model, class: blue, model: 'everyday:boxes:175', position: [0.55905, -0.06869, 0.04015], rpy_deg: [0.013, -0.0, -149.003]}
-  - {name: box9, shape: model, class: blue, model: 'everyday:boxes:172', position: [0.44734, 0.03237, 0.03782], rpy_deg: [4.509, 3.595, 44.523]}
+  - {name: tube0, shape: model, class: green, model: 'everyday:tubes:189', position: [0.55386, -0.07235], yaw_deg: -159.05}
+  - {name: tube1, shape: model, class: yellow, model: 'everyday:tubes:174', position: [0.50014, -0.00468], yaw_deg: -36.428}
+  - {name: box2, shape: model, class: blue, model: 'everyday:boxes:175', position: [0.42305, 0.05065], yaw_deg: -13.706}
+  - {name: can3, shape: model, class: red, model: 'everyday:cans:194', position: [0.56085, 0.04884], yaw_deg: 146.442}
+  - {name: can4, shape: model, class: blue, model: 'everyday:cans:195', position: [0.64731, -0.06557], yaw_deg: -54.733}
+  - {name: can5, shape: model, class: blue, model: 'everyday:cans:181', position: [0.65966, 0.02046], yaw_deg: 33.264}
+  - {name: box6, shape: model, class: blue, model: 'everyday:boxes:172', position: [0.65858, 0.09762], yaw_deg: 129.732}
+  - {name: tray7, shape: model, class: blue, model: 'everyday:trays:185', position: [0.57165, 0.05204, 0.06987], rpy_deg: [0.002, -0.002, -136.527]}
+  - {name: pouch8, shape: model, class: yellow, model: 'everyday:pouches:191', position: [0.5534, -0.07691, 0.0332], rpy_deg: [-4.186, -0.635, -177.273]}
+  - {name: tray9, shape: model, class: yellow, model: 'everyday:trays:178', position: [0.41037, 0.04851, 0.03366], rpy_deg: [-0.042, -0.066, 75.216]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

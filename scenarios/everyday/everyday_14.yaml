@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_14
-description: 10 everyday products (2 bottles, a box, a can, a pouch, 2 trays, 3 tubes), 3 touching pairs, 1 on others
+description: 10 everyday products (2 bottles, a box, 2 cans, a mug, 3 trays, a tube), 3 touching pairs, 1 on others
 seed: 14
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: box0, shape: model, class: green, model: 'everyday:boxes:172', position: [0.6037, 0.02416], yaw_deg: 76.462}
-  - {name: tray1, shape: model, class: yellow, model: 'everyday:trays:193', position: [0.54463, -0.02525], yaw_deg: 88.719}
-  - {name: tube2, shape: model, class: yellow, model: 'everyday:tubes:190', position: [0.46199, -0.10922], yaw_deg: -171.839}
-  - {name: can3, shape: model, class: blue, model: 'everyday:cans:199', position: [0.39164, -0.01964], yaw_deg: 56.491}
-  - {name: tray4, shape: model, class: blue, model: 'everyday:trays:184', position: [0.45461, 0.01552], yaw_deg: -61.278}
-  - {name: bottle5, shape: model, class: blue, model: 'everyday:bottles:172', position: [0.63794, -0.13837], yaw_deg: 165.544}
-  - {name: bottle6, shape: model, class: yellow, model: 'everyday:bottles:183', position: [0.66559, -0.08472], yaw_deg: 97.104}
-  - {name: pouch7, shape: model, class: green, model: 'everyday:pouches:198', position: [0.66589, 0.00151], yaw_deg: 90.336}
-  - {name: tube8, shape: model, class: red, model: 'everyday:tubes:192', position: [0.49001, 0.09833], yaw_deg: 1.17}
-  - {name: tube9, shape: model, class: red, model: 'everyday:tubes:199', position: [0.54299, -0.03666, 0.01967], rpy_deg: [1.231, 23.448, -9.39]}
+  - {name: tray0, shape: model, class: red, model: 'everyday:trays:183', position: [0.52559, 0.09932], yaw_deg: -122.511}
+  - {name: bottle1, shape: model, class: green, model: 'everyday:bottles:191', position: [0.53257, -0.00894], yaw_deg: 79.06}
+  - {name: mug2, shape: model, class: blue, model: 'everyday:mugs:179', position: [0.54193, -0.09846], yaw_deg: 146.729}
+  - {name: bottle3, shape: model, class: blue, model: 'everyday:bottles:197', position: [0.48941, -0.20876], yaw_deg: 178.445}
+  - {name: box4, shape: model, class: yellow, model: 'everyday:boxes:184', position: [0.59973, -0.17085], yaw_deg: 1.615}
+  - {name: can5, shape: model, class: red, model: 'everyday:cans:171', position: [0.42704, 0.13752], yaw_deg: -136.798}
+  - {name: tube6, shape: model, class: green, model: 'everyday:tubes:185', position: [0.52662, 0.16604, 0.00161], rpy_deg: [1.88, 0.0, 162.333]}
+  - {name: tray7, shape: model, class: green, model: 'everyday:trays:172', position: [0.64473, 0.17333], yaw_deg: 50.743}
+  - {name: can8, shape: model, class: blue, model: 'everyday:cans:181', position: [0.45959, 0.01998], yaw_deg: -169.601}
+  - {name: tray9, shape: model, class: yellow, model: 'everyday:trays:193', position: [0.44035, 0.0184, 0.06819], rpy_deg: [-1.418, -3.486, -41.1]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_17
-description: 10 everyday products (a bottle, 3 boxes, a mug, 2 pouches, 2 trays, a tube), 4 touching pairs, 1 on others
+description: 10 everyday products (2 bottles, 2 boxes, 2 cans, a pouch, 2 trays, a tube), 5 touching pairs, 1 on others
 seed: 17
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: tray0, shape: model, class: green, model: 'everyday:trays:180', position: [0.47475, -0.05776], yaw_deg: -52.895}
-  - {name: box1, shape: model, class: green, model: 'everyday:boxes:171', position: [0.5738, -0.00031], yaw_deg: -169.236}
-  - {name: box2, shape: model, class: blue, model: 'everyday:boxes:182', position: [0.36904, 0.01077], yaw_deg: 89.154}
-  - {name: pouch3, shape: model, class: green, model: 'everyday:pouches:194', position: [0.44615, 0.05852], yaw_deg: -160.832}
-  - {name: tube4, shape: model, class: red, model: 'everyday:tubes:193', position: [0.53586, 0.12136], yaw_deg: -111.073}
-  - {name: bottle5, shape: model, class: green, model: 'everyday:bottles:198', position: [0.42038, -0.0929], yaw_deg: -85.165}
-  - {name: pouch6, shape: model, class: green, model: 'everyday:pouches:184', position: [0.49092, -0.16585], yaw_deg: -33.362}
-  - {name: mug7, shape: model, class: green, model: 'everyday:mugs:171', position: [0.61553, -0.11156], yaw_deg: 80.254}
-  - {name: box8, shape: model, class: green, model: 'everyday:boxes:179', position: [0.60467, 0.0873], yaw_deg: -178.538}
-  - {name: tray9, shape: model, class: green, model: 'everyday:trays:183', position: [0.53589, -0.01853, 0.09333], rpy_deg: [0.003, 0.005, 129.379]}
+  - {name: tray0, shape: model, class: yellow, model: 'everyday:trays:188', position: [0.56668, -0.04325], yaw_deg: -123.819}
+  - {name: box1, shape: model, class: yellow, model: 'everyday:boxes:173', position: [0.50419, 0.03561], yaw_deg: -53.283}
+  - {name: pouch2, shape: model, class: green, model: 'everyday:pouches:188', position: [0.4483, 0.1212], yaw_deg: 19.13}
+  - {name: can3, shape: model, class: green, model: 'everyday:cans:176', position: [0.38083, -0.131], yaw_deg: -59.862}
+  - {name: box4, shape: model, class: green, model: 'everyday:boxes:184', position: [0.40687, -0.06336], yaw_deg: -52.545}
+  - {name: bottle5, shape: model, class: green, model: 'everyday:bottles:177', position: [0.43125, 0.00281], yaw_deg: -45.915}
+  - {name: can6, shape: model, class: blue, model: 'everyday:cans:191', position: [0.61078, 0.07163], yaw_deg: 155.097}
+  - {name: bottle7, shape: model, class: blue, model: 'everyday:bottles:195', position: [0.49598, -0.17159], yaw_deg: 128.728}
+  - {name: tube8, shape: model, class: red, model: 'everyday:tubes:184', position: [0.61659, 0.16509], yaw_deg: -43.387}
+  - {name: tray9, shape: model, class: red, model: 'everyday:trays:184', position: [0.61399, -0.03383, 0.02311], rpy_deg: [-0.03, -0.052, 177.723]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real

@@ -5,7 +5,7 @@
 # simulator settled the clutter into, so the scene rests as written.
 
 name: everyday_19
-description: 10 everyday products (a bottle, 2 boxes, 2 cans, 3 mugs, a pouch, a tube), 2 touching pairs, 2 on others
+description: 10 everyday products (3 boxes, a can, a mug, 3 trays, 2 tubes), 2 touching pairs, 3 on others
 seed: 19
 tree: active_pick_and_sort
 cell:
@@ -14,16 +14,16 @@ cell:
     - {name: left, center: [0.25, 0.45], size: [0.26, 0.26]}
     - {name: right, center: [0.25, -0.45], size: [0.26, 0.26]}
 objects:
-  - {name: can0, shape: model, class: red, model: 'everyday:cans:181', position: [0.44002, 0.03821], yaw_deg: 20.61}
-  - {name: tube1, shape: model, class: yellow, model: 'everyday:tubes:176', position: [0.50041, 0.01262], yaw_deg: -110.407}
-  - {name: mug2, shape: model, class: yellow, model: 'everyday:mugs:171', position: [0.59016, 0.00129], yaw_deg: 166.264}
-  - {name: mug3, shape: model, class: red, model: 'everyday:mugs:180', position: [0.45077, -0.08694], yaw_deg: -52.007}
-  - {name: bottle4, shape: model, class: blue, model: 'everyday:bottles:198', position: [0.51777, -0.07276], yaw_deg: 84.75}
-  - {name: can5, shape: model, class: green, model: 'everyday:cans:176', position: [0.53154, 0.1107], yaw_deg: -55.452}
-  - {name: mug6, shape: model, class: blue, model: 'everyday:mugs:183', position: [0.36699, 0.00095], yaw_deg: 120.422}
-  - {name: pouch7, shape: model, class: yellow, model: 'everyday:pouches:196', position: [0.56626, 0.00416, 0.08552], rpy_deg: [2.552, 3.032, 33.319]}
-  - {name: box8, shape: model, class: red, model: 'everyday:boxes:183', position: [0.50584, -0.0707, 0.11495], rpy_deg: [0.077, -2.66, -17.858]}
-  - {name: box9, shape: model, class: green, model: 'everyday:boxes:175', position: [0.63144, 0.15113, 0.00099], rpy_deg: [-89.997, -0.0, -62.531]}
+  - {name: tray0, shape: model, class: red, model: 'everyday:trays:172', position: [0.52434, -0.02832], yaw_deg: 10.785}
+  - {name: box1, shape: model, class: green, model: 'everyday:boxes:189', position: [0.49219, 0.06386], yaw_deg: -99.987}
+  - {name: tube2, shape: model, class: blue, model: 'everyday:tubes:178', position: [0.4108, 0.08289], yaw_deg: -126.19}
+  - {name: tube3, shape: model, class: green, model: 'everyday:tubes:199', position: [0.40871, -0.04141], yaw_deg: 45.938}
+  - {name: box4, shape: model, class: blue, model: 'everyday:boxes:197', position: [0.36372, -0.12032], yaw_deg: 140.668}
+  - {name: mug5, shape: model, class: blue, model: 'everyday:mugs:173', position: [0.64866, -0.00292], yaw_deg: 68.095}
+  - {name: can6, shape: model, class: blue, model: 'everyday:cans:196', position: [0.61387, -0.08209, 0.00172], rpy_deg: [1.823, 0.03, -58.525]}
+  - {name: box7, shape: model, class: yellow, model: 'everyday:boxes:187', position: [0.43794, -0.05055, 0.04302], rpy_deg: [-0.797, -0.825, -179.852]}
+  - {name: tray8, shape: model, class: green, model: 'everyday:trays:196', position: [0.5418, -0.027, 0.04361], rpy_deg: [0.01, -0.019, 78.854]}
+  - {name: tray9, shape: model, class: yellow, model: 'everyday:trays:198', position: [0.48304, 0.08847, 0.03115], rpy_deg: [-0.787, -2.236, -173.528]}
 sort: {red: left, yellow: left, blue: right, green: right}
 policy: dqn
 protocol: paper-real
