@@ -12,7 +12,7 @@ $(BIN)/python:
 
 # Reinstall only when the dependency set changes.
 $(STAMP): $(BIN)/python pyproject.toml constraints.txt | libusb
-	$(BIN)/python -m pip install -q -c constraints.txt -e ".[dev,ur,camera,cluster]"
+	$(BIN)/python -m pip install -q -c constraints.txt -e ".[dev,ur,camera,cluster,line]"
 	touch $(STAMP)
 
 # `dot` renders trees to PNG (pickcell tree --format png, the run report).

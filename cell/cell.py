@@ -39,7 +39,7 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from behaviours.base import CellBehaviour, StepBehaviour, cell_blackboard, leave_hand_safe
+from behaviours.base import BIN_STACKS, CellBehaviour, StepBehaviour, cell_blackboard, leave_hand_safe
 from behaviours.goal import Goal
 from behaviours.services import CellServices, EventHook, RunRecord
 from cell.backends import BackendParts, make_backend
@@ -329,8 +329,59 @@ class Cell:
         self._request("pause")
 
     def resume(self) -> None:
-        """Go on after :meth:`pause`: the held step goes on to its goal (``resumed`` event)."""
+        """Go on after :meth:`pause` (the held step goes on to its goal) or :meth:`interrupt` (a fresh
+        pass starts): ``resumed`` event."""
         self._request("resume")
+
+    def interrupt(self) -> None:
+        """Halt the tree at once as :meth:`stop` does (the arm brakes, the hand is left safe) but keep the
+        run: the cell stays paused (``interrupted`` event) until :meth:`resume`, which starts a fresh
+        pass.  A line's Abort (``cell.line``).  Served like :meth:`stop`."""
+        self._request("interrupt")
+
+    # -- continuous work: a host that runs one cell through many goals (cell.line) -----------------------
+    @property
+    def pass_running(self) -> bool:
+        """True while a pass of the tree is under way (between passes a host may change the goal)."""
+        return self.root.status is Status.RUNNING
+
+    def set_goal(self, goal: Goal | Mapping, sort_rule: Mapping[str, str] | None = None) -> None:
+        """Work toward ``goal`` from the next pass on, sorting by ``sort_rule`` (class -> bin; None:
+        keep the rule).  Call it between passes (:attr:`pass_running` False) from the ticking thread:
+        the pass under way chose its bin by the old rule.  Continue a run that has ended with :meth:`go_on`."""
+        goal = Goal.from_value(goal)
+        if sort_rule is not None:
+            layout = self.services.layout
+            for name in sort_rule.values():
+                layout.bin(name)  # an unknown bin raises here, before anything changes
+            self.services.sort_rule = dict(sort_rule)
+        self.goal = self.services.goal = goal
+
+    def go_on(self) -> None:
+        """Continue a run its tree ended (its goal reached, a guard's or a halt's ``stopped``): the
+        record's ``finished``, ``reached`` and ``stop_reason`` are cleared (its events stay) and the next
+        tick starts a fresh pass.  From the ticking thread, between ticks."""
+        record = self.record
+        record.finished, record.reached, record.stop_reason = False, None, ""
+        self._failed_passes = 0
+        self._attention = True
+
+    def empty_bin(self, name: str) -> list[str]:
+        """The bin ``name`` was emptied (an operator took its tote away): the next carries stack from its
+        floor again, and where the backend has an oracle (the simulator) the objects in it leave the
+        world.  Returns the names of the objects taken out (empty without an oracle).  From the ticking
+        thread, between ticks; KeyError for an unknown bin."""
+        self.services.layout.bin(name)
+        stacks = dict(self.blackboard.get(BIN_STACKS))
+        stacks.pop(name, None)
+        self.blackboard.set(BIN_STACKS, stacks)
+        taken = []
+        if self.judge is not None:
+            for state in self.judge.oracle.ground_truth():
+                if state.location == f"bin:{name}":
+                    self.judge.oracle.remove_object(state.name)
+                    taken.append(state.name)
+        return taken
 
     def _request(self, kind: str, reason: str = "") -> None:
         with self._lock:
@@ -351,6 +402,10 @@ class Cell:
                     behaviour.pause()
                 self.paused = True
                 self.services.emit("paused")
+            elif kind == "interrupt":
+                self._halt(None)
+                self.paused = True
+                self.services.emit("interrupted")
             elif kind == "resume" and self.paused and not self.done:
                 for behaviour in self._running_steps():
                     behaviour.resume()

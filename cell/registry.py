@@ -60,6 +60,8 @@ PHI_VARIANTS = ("boundary", "paper")
 CAMERA_SENSORS = ("ideal", "kinect_v1", "d415", "d435")
 #: Where the cell runs (``backend.kind``): the PyBullet simulation, a real UR arm, URSim.
 BACKENDS = ("sim", "ur", "ur-emulated")
+#: Named object sets a line's simulated totes are drawn from (``supply.set``; cell/line/supply.py defines them).
+SUPPLY_SETS = ("toy_blocks", "mixed")
 
 #: Built-in tree name -> "module:function" of its factory.
 BUILTIN_TREES: dict[str, str] = {

@@ -182,6 +182,7 @@ class Scenario:
         policy, protocol: see :data:`POLICIES` and :data:`PROTOCOLS`.
         goal: what done means, or None for "every object in its bin".
         sensor: the camera's noise model and pose error; ``backend``: where the cell runs.
+        supply: the ``supply:`` section's values (continuous work, ``cell.line.supply``), or None.
         folder: the folder of the file (relative weight paths and tree modules are looked up there).
     """
 
@@ -202,6 +203,7 @@ class Scenario:
     sensor: Sensor = field(default_factory=Sensor)
     backend: Backend = field(default_factory=Backend)
     folder: Path = field(default_factory=Path)
+    supply: Mapping[str, Any] | None = None
 
     @property
     def object_count(self) -> int:
@@ -291,6 +293,7 @@ def parse_scenario(data: Any, source: str = "<scenario>", folder: str | Path | N
         limits=_read_limits(top.section("limits")),
         goal=_read_goal(top, objects, drop), sensor=sensor,
         backend=Backend(**top.section("backend").values()), folder=folder, **head,
+        supply=top.section("supply").values() if top.has("supply") else None,
     )
     if problems:
         raise ScenarioError(source, problems)

@@ -424,6 +424,23 @@ SCHEMA: tuple[Key, ...] = (
         900.0),
     Key("limits.max_pushes_before_lift", Whole(0, 10_000), "pushes in a row after which the hand lifts whatever "
         "Φ says (0: no limit)", 5),
+    Key("supply", Section(), "continuous work (`pickcell serve`): totes that refill the workspace, bins that fill "
+        "up", default_doc="none", used_by="the line, cell/line"),
+    Key("supply.set", OneOf("object set", registry.SUPPLY_SETS), "the named set a tote's objects are drawn from",
+        "toy_blocks", used_by="the line, cell/line"),
+    Key("supply.tote", Whole(1, 30), "objects per tote", 8, used_by="the line, cell/line"),
+    Key("supply.classes", ListOf("class", CLASSES), "the classes drawn", CLASSES, used_by="the line, cell/line"),
+    Key("supply.when", OneOf("arrival", ("empty", "period")), "`empty`: a tote arrives when nothing the order "
+        "needs is left in the workspace (what is left leaves with the old tote); `period`: every `supply.period`",
+        "empty", used_by="the line, cell/line"),
+    Key("supply.period", Number(1.0, 86_400.0, " s"), "time between totes (with `when: period`)", 60.0,
+        used_by="the line, cell/line"),
+    Key("supply.delay", Number(0.0, 600.0, " s"), "from the cell asking for a tote to its objects on the table",
+        4.0, used_by="the line, cell/line"),
+    Key("supply.max_on_table", Whole(1, 50), "with `when: period`, no tote comes while this many objects are in "
+        "the workspace", 16, used_by="the line, cell/line"),
+    Key("supply.bin_capacity", Whole(1, 1000), "objects a bin holds; full, it blocks the cell until emptied",
+        default_doc="no limit", used_by="the line, cell/line"),
     Key("backend", Section(), "where the cell runs", used_by="the backends"),
     Key("backend.kind", OneOf("backend", registry.BACKENDS), "`sim` (PyBullet), `ur` (a real UR arm), "
         "`ur-emulated` (URSim)", "sim", used_by="the backends"),

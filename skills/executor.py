@@ -39,7 +39,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["Executor", "InlineExecutor", "Job", "JobCancelled", "JobHandle", "ThreadExecutor"]
+__all__ = ["ClockedExecutor", "Executor", "InlineExecutor", "Job", "JobCancelled", "JobHandle", "ThreadExecutor"]
 
 Job = Callable[[], Any]
 
@@ -137,6 +137,54 @@ class InlineExecutor(Executor):
     def submit(self, job: Job, name: str = "job") -> JobHandle:
         handle = JobHandle(name)
         handle._run(job)
+        return handle
+
+
+class _ClockedHandle(JobHandle):
+    """A job that ran inline and is done once the simulated clock reaches ``ready_at`` (s)."""
+
+    def __init__(self, name: str, clock, period: float) -> None:
+        super().__init__(name)
+        self._clock, self._period, self.ready_at = clock, period, 0.0
+
+    def done(self) -> bool:
+        return self.cancelled or self._clock.now() + self._period >= self.ready_at - 1e-9
+
+
+class ClockedExecutor(Executor):
+    """Runs each job inside :meth:`submit`, as :class:`InlineExecutor`, but charges the wall time it
+    took to the simulated clock: the job is done only once the clock has passed the moment it
+    would have ended on a cell that computes while the arm waits (a simulated cell whose rate
+    counts perception and decisions, e.g. a shift: ``benchmarks/shift.py``).
+
+    The jobs run one after another, as on :class:`ThreadExecutor`: a job submitted at clock time
+    ``t`` ends at ``max(t, end of the job before) + its wall time``, and is done in the tick whose
+    control period (``period``, s) covers that moment, so a job shorter than what is left of the
+    period (an arm motion's planning, a few ms) is done in the tick that submitted it, as inline.
+    Runs are not deterministic: the wall times are measured.
+
+    Args:
+        clock: the cell's clock (``now()`` in s), advanced by the runner.
+        period: the runner's control period, s.
+
+    Attributes:
+        charged: the simulated seconds charged for compute so far (the sum of the jobs' wall times).
+    """
+
+    inline = False
+
+    def __init__(self, clock, period: float) -> None:
+        self._clock, self._period = clock, float(period)
+        self._busy_until = 0.0
+        self.charged = 0.0
+
+    def submit(self, job: Job, name: str = "job") -> JobHandle:
+        handle = _ClockedHandle(name, self._clock, self._period)
+        start = time.perf_counter()
+        handle._run(job)
+        took = time.perf_counter() - start
+        self.charged += took
+        handle.ready_at = self._busy_until = max(self._clock.now(), self._busy_until) + took
         return handle
 
 

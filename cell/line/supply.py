@@ -1,0 +1,177 @@
+"""Material for continuous work: the totes that refill the workspace, the bins that fill up, and the
+simulated world's side of it (the conveyor, the operator).
+
+A scenario's ``supply:`` section (keys in ``scenarios/README.md``) says where new objects come from
+and how much a bin holds: :class:`SupplySettings`.  On a real cell the totes come on a conveyor and
+an operator empties the bins and takes the items the cell gave up on; the Line only hears of it
+(``Line.material_arrived``, ``Line.empty_bin``, ``Line.confirm_handoff``).  In simulation
+:class:`SimSupply` plays the conveyor and the operator in the simulated world:
+
+- a tote of ``tote`` objects drawn from a named set (:data:`OBJECT_SETS`) arrives ``delay`` s after
+  the cell asked for one (``when: empty``: it is starved; what is left in the workspace leaves with
+  the old tote) or every ``period`` s (``when: period``, while fewer than ``max_on_table`` objects are
+  in the workspace); objects are dropped over the workspace less 7.5 cm a side and counted as
+  arrived once they had a second to settle;
+- the operator takes a handed-off object out of the world (the one of its class nearest to where
+  the cell gave up, within :data:`HANDOFF_RADIUS`), or an object left in the hand after an Abort.
+
+Every object that leaves the world gets a *fate* (``shipped in bin A``, ``handed off``, ``returned
+with tote 3``), so that a shift can account for every object it ever had.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from cell import registry
+from robots.objects import raise_clear, random_objects
+
+#: Largest distance (m, table plane) from where the cell gave up to the object the operator takes.
+HANDOFF_RADIUS = 0.10
+#: Simulated seconds a dropped tote settles before the cell is told it arrived.
+SETTLE_S = 1.0
+#: Margin (m) between the drop area and the workspace's edges.
+DROP_MARGIN = 0.075
+
+
+@dataclass(frozen=True)
+class ObjectSet:
+    """What a tote can hold: shapes, sides (m) and classes."""
+
+    shapes: tuple[str, ...]
+    size: tuple[float, float]
+    classes: tuple[str, ...] = ("red", "green", "blue", "yellow")
+    drop_height: tuple[float, float] = (0.02, 0.08)
+
+
+#: The named sets (``supply.set``).
+OBJECT_SETS: dict[str, ObjectSet] = {
+    "toy_blocks": ObjectSet(shapes=("box",), size=(0.04, 0.055)),
+    "mixed": ObjectSet(shapes=("box", "cylinder", "prism"), size=(0.03, 0.07)),
+}
+assert tuple(OBJECT_SETS) == registry.SUPPLY_SETS
+
+
+@dataclass(frozen=True)
+class SupplySettings:
+    """A scenario's ``supply:`` section (see the module docstring); ``bin_capacity`` None: no limit."""
+
+    set: str = "toy_blocks"
+    tote: int = 8
+    classes: tuple[str, ...] = ("red", "green", "blue", "yellow")
+    when: str = "empty"
+    period: float = 60.0
+    delay: float = 4.0
+    max_on_table: int = 16
+    bin_capacity: int | None = None
+
+    @classmethod
+    def from_section(cls, values: Mapping[str, Any] | None) -> SupplySettings | None:
+        """The settings of a validated ``supply:`` section (``Scenario.supply``), None without one."""
+        return None if values is None else cls(**{k: (tuple(v) if isinstance(v, list) else v)
+                                                  for k, v in values.items()})
+
+
+@dataclass
+class SimSupply:
+    """The conveyor and the operator of a simulated cell (the simulator's ground truth acts for them).
+
+    Args:
+        settings: the scenario's supply section.
+        sim: the simulated cell (:class:`robots.pybullet.cell.SimCell`): ``add_objects``,
+            ``remove_object``, ``ground_truth``.
+        layout: the cell layout (the drop area).
+        rng: draws the totes.
+
+    Attributes:
+        fates: name -> where an object that left the world went.
+        totes: totes delivered (the scene's own objects are tote 0).
+        returned: objects that left with their tote.
+    """
+
+    settings: SupplySettings
+    sim: Any
+    layout: Any
+    rng: np.random.Generator
+    fates: dict[str, str] = field(default_factory=dict)
+    totes: int = 0
+    _due: float | None = None  # clock s the next tote is dropped
+    _settled_at: float | None = None  # clock s the dropped tote counts as arrived
+    _last_period: float | None = None
+
+    # -- the conveyor -------------------------------------------------------------------------------
+    def request(self, now: float) -> bool:
+        """The cell is starved (``when: empty``): send the old tote off with what is left in the
+        workspace and the next one after ``delay``.  False when a tote is on its way already or the
+        supply comes on a period."""
+        if self.settings.when != "empty" or self._due is not None or self._settled_at is not None:
+            return False
+        for state in self.sim.ground_truth():
+            if state.location == "workspace":
+                self.sim.remove_object(state.name)
+                self.fates[state.name] = f"returned with tote {self.totes}"
+        self._due = now + self.settings.delay
+        return True
+
+    def poll(self, now: float) -> bool:
+        """Drop the tote that is due, and say whether one arrived (settled) now."""
+        if self.settings.when == "period" and self._due is None and self._settled_at is None:
+            if self._last_period is None:
+                self._last_period = now
+            if now - self._last_period >= self.settings.period:
+                self._last_period = now
+                if self.on_table() < self.settings.max_on_table:
+                    self._due = now
+        if self._due is not None and now >= self._due:
+            self._drop()
+            self._due, self._settled_at = None, now + SETTLE_S
+        if self._settled_at is not None and now >= self._settled_at:
+            self._settled_at = None
+            return True
+        return False
+
+    @property
+    def on_its_way(self) -> bool:
+        return self._due is not None or self._settled_at is not None
+
+    def on_table(self) -> int:
+        return sum(state.location == "workspace" for state in self.sim.ground_truth())
+
+    def _drop(self) -> None:
+        self.totes += 1
+        kind = OBJECT_SETS[self.settings.set]
+        classes = tuple(c for c in kind.classes if c in self.settings.classes) or kind.classes
+        lo, hi = self.layout.workspace_bounds(DROP_MARGIN)
+        specs = random_objects(self.rng, self.settings.tote, tuple((lo + hi) / 2), tuple(hi - lo), kind.shapes,
+                               classes, kind.size, kind.drop_height, prefix=f"tote{self.totes}_")
+        self.sim.add_objects(raise_clear([], specs), settle=0.0)
+
+    # -- the operator -------------------------------------------------------------------------------
+    def take_handoff(self, position: list[float] | None, cls: str | None) -> str | None:
+        """Take the handed-off object out of the world: the object of class ``cls`` (any, if None) in
+        the workspace nearest ``position`` (within :data:`HANDOFF_RADIUS`; anywhere in it if None).
+        Its name, or None when there is none."""
+        best, best_d = None, np.inf
+        for state in self.sim.ground_truth():
+            if state.location not in ("workspace", "table") or (cls is not None and state.cls != cls):
+                continue
+            d = 0.0 if position is None else float(np.linalg.norm(state.pose[:2, 3] - np.asarray(position)[:2]))
+            if d < best_d and (position is None or d <= HANDOFF_RADIUS):
+                best, best_d = state.name, d
+        if best is not None:
+            self.sim.remove_object(best)
+            self.fates[best] = "handed off"
+        return best
+
+    def take_from_hand(self) -> str | None:
+        """Take the object the suction cup holds (after an Abort) out of the world; its name or None."""
+        held = next((s.name for s in self.sim.ground_truth() if s.location == "held"), None)
+        if held is not None:
+            self.sim.remove_object(held)
+            self.fates[held] = "handed off (taken from the hand)"
+        return held
+

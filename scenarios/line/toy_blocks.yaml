@@ -1,0 +1,16 @@
+# A cell on a line (`pickcell serve`): toy blocks arrive in totes of 8, orders send them to totes A and B.
+
+name: line_toy_blocks
+description: toy blocks of four colours refilled by totes of 8, sorted by order into two totes of 20
+seed: 11
+tree: active_pick_and_sort   # not used by `pickcell serve`: a line runs its own tree (cell/line/tree.py)
+cell:
+  workspace: {center: [0.5, 0.0], size: [0.45, 0.45]}
+  camera: {width: 320, height: 240}
+  bins:
+    - {name: A, center: [0.25, 0.42], size: [0.18, 0.18]}
+    - {name: B, center: [0.25, -0.42], size: [0.18, 0.18]}
+random_objects: {count: 8, shapes: [box], size: [0.04, 0.055], classes: [red, green, blue, yellow]}
+sort: {default: A}
+policy: dqn
+supply: {set: toy_blocks, tote: 8, when: empty, delay: 4, bin_capacity: 20}
