@@ -32,6 +32,7 @@ HANDLERS: dict[str, str] = {
     "emulate-ur": "cell.backends:emulate_command",
     "calibrate": "cell.calibration:calibrate_command",
     "reference": "cell.reference:reference_command",
+    "serve": "cell.line.command:serve_command",
 }
 
 
@@ -204,7 +205,10 @@ def build_parser() -> argparse.ArgumentParser:
                            help="where: the simulated cell (default), the emulated UR through the real client, "
                                 "or a real cell (the scenario's backend settings)")
 
+    from cell.line.command import add_arguments as serve_arguments
     from robots.ur.emulator.command import add_arguments as emulate_ur_arguments
+
+    serve_arguments(commands.add_parser("serve", help="serve a scenario's cell to a line: PackML, orders, OPC UA"))
 
     emulate = commands.add_parser("emulate-ur", help="run a loopback UR controller for the ur-rtde "
                                   "client (a dry run before a real arm) until Ctrl-C")

@@ -60,7 +60,7 @@ class HandOffAfterFailedLifts(CellBehaviour):
             where = self.read(LAST_FAILED_LIFT)
             services.emit("handoff", reason=f"{failed} consecutive failed lifts at the same object",
                           position=None if where is None else np.round(where, 4).tolist(),
-                          object_class=self.read(OBJECT_CLASS))
+                          object_class=self.read(OBJECT_CLASS) if self.bb.exists(OBJECT_CLASS) else None)
             self.write(FAILED_LIFTS, 0)
             self.write(LAST_FAILED_LIFT, None)
         return Status.SUCCESS

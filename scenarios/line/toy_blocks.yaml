@@ -11,6 +11,6 @@ cell:
     - {name: A, center: [0.25, 0.42], size: [0.18, 0.18]}
     - {name: B, center: [0.25, -0.42], size: [0.18, 0.18]}
 random_objects: {count: 8, shapes: [box], size: [0.04, 0.055], classes: [red, green, blue, yellow]}
-sort: {default: A}
+sort: {red: A, green: A, blue: B, yellow: B}   # the scene's rule; each order names its own bins
 policy: dqn
 supply: {set: toy_blocks, tote: 8, when: empty, delay: 4, bin_capacity: 20}

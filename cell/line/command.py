@@ -1,0 +1,151 @@
+"""``pickcell serve``: a scenario's cell as a line's cell, commanded over OPC UA (see docs/line.md).
+
+::
+
+    pickcell serve SCENARIO [--opcua opc.tcp://127.0.0.1:4840] [--users FILE] [--report DIR]
+    pickcell serve --make-certificate [--certificate FILE --private-key FILE]
+    pickcell serve --users FILE --add-user NAME --role operator|viewer      (the password on stdin)
+
+The line ticks on its own thread (at the wall clock's pace, or ``--speed max``); the server runs on
+the main thread's asyncio loop until SIGINT or SIGTERM.  Then the cell is stopped safely (the tree
+halts, the arm brakes and settles, the hand holds what it holds), ``--report DIR`` gets the shift's
+``report.json``, and the process ends; its last line says how still the arm was.  A killed process
+(SIGKILL) takes the simulated cell with it; on ``ur-emulated`` and ``ur`` the controller stops the
+arm when the client's RTDE link goes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import getpass
+import json
+import logging
+import signal
+import sys
+import time
+from pathlib import Path
+
+from cell.errors import UserError
+
+DEFAULT_URL = "opc.tcp://127.0.0.1:4840"
+DEFAULT_CERTIFICATE = Path("pickcell-opcua/server_cert.der")
+DEFAULT_PRIVATE_KEY = Path("pickcell-opcua/server_key.pem")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments of ``pickcell serve`` (``cell.cli`` registers the subcommand)."""
+    from cell import registry
+
+    parser.add_argument("scenario", nargs="?", metavar="SCENARIO.yaml", help="the cell to serve")
+    parser.add_argument("--opcua", default=DEFAULT_URL, metavar="URL",
+                        help=f"where the OPC UA server listens (default {DEFAULT_URL}); any address but loopback, "
+                             "or --users, needs Basic256Sha256 SignAndEncrypt and user names")
+    parser.add_argument("--users", metavar="FILE", help="the users file (roles operator and viewer); with it, "
+                        "anonymous sessions may only read")
+    parser.add_argument("--certificate", type=Path, default=DEFAULT_CERTIFICATE, metavar="FILE",
+                        help=f"the server's certificate, DER (default {DEFAULT_CERTIFICATE})")
+    parser.add_argument("--private-key", type=Path, default=DEFAULT_PRIVATE_KEY, metavar="FILE",
+                        help=f"its private key, PEM (default {DEFAULT_PRIVATE_KEY})")
+    parser.add_argument("--trust", type=Path, metavar="DIR",
+                        help="accept only the client certificates in DIR (default: any, the users still log in)")
+    parser.add_argument("--make-certificate", action="store_true",
+                        help="write a self-signed certificate and key to --certificate / --private-key and exit")
+    parser.add_argument("--hostname", help="the host name in the certificate (default this machine's)")
+    parser.add_argument("--add-user", metavar="NAME", help="add or replace a user in --users (password on stdin) "
+                                                           "and exit")
+    parser.add_argument("--role", choices=("operator", "viewer"), default="operator", help="with --add-user")
+    parser.add_argument("--speed", choices=("realtime", "max"), default="realtime",
+                        help="simulated cells: tick at the wall clock's pace (default) or as fast as they compute")
+    parser.add_argument("--free-compute", action="store_true",
+                        help="simulated cells: perception and decisions cost no simulated time (deterministic runs); "
+                             "by default their wall time is charged to the simulated clock")
+    parser.add_argument("--seed", type=int, help="seed of the run (default: the scenario's)")
+    parser.add_argument("--backend", choices=registry.BACKENDS, help="where the cell runs instead of the scenario's")
+    parser.add_argument("--report", metavar="DIR", help="write DIR/report.json (the shift) when the server stops")
+
+
+def serve_command(args: argparse.Namespace) -> int:
+    """Run ``pickcell serve`` (see the module docstring)."""
+    from cell.line.security import UserFile, make_certificate, needs_security
+
+    if args.make_certificate:
+        make_certificate(args.certificate, args.private_key, args.hostname)
+        print(f"wrote {args.certificate} and {args.private_key}")
+        return 0
+    if args.add_user:
+        if not args.users:
+            raise UserError("--add-user needs --users FILE")
+        prompt = f"password for {args.add_user}: "
+        password = getpass.getpass(prompt) if sys.stdin.isatty() else sys.stdin.readline().rstrip("\n")
+        UserFile(args.users).add(args.add_user, args.role, password)
+        print(f"{args.users}: {args.add_user} ({args.role})")
+        return 0
+    if not args.scenario:
+        raise UserError("pickcell serve: give a SCENARIO (or --make-certificate, or --users FILE --add-user NAME)")
+    secure = needs_security(args.opcua, args.users)
+    users = None
+    if secure:
+        if not args.users:
+            raise UserError(f"--opcua {args.opcua} is not a loopback address: give --users FILE (operators, viewers)")
+        if not Path(args.users).is_file():
+            raise UserError(f"--users {args.users}: no such file (add users with --users FILE --add-user NAME)")
+        users = UserFile(args.users)
+        for path in (args.certificate, args.private_key):
+            if not Path(path).is_file():
+                raise UserError(f"{path}: no such file; make the server's certificate with pickcell serve "
+                                "--make-certificate (or give --certificate and --private-key)")
+    logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    logging.getLogger("pickcell.serve").setLevel(logging.INFO)
+    from cell.line.line import Line
+
+    line = Line(args.scenario, seed=args.seed, backend=args.backend, count_compute=not args.free_compute)
+    line.on_event(_print_event)
+    try:
+        asyncio.run(_serve(line, args, users, secure))
+    finally:
+        speed = line.close("the server was stopped")
+    if args.report:
+        folder = Path(args.report)
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "report.json").write_text(json.dumps(line.report(), indent=1, default=str))
+        print(f"report: {folder / 'report.json'}")
+    print(f"stopped: the cell is halted, the arm braked (largest joint speed {speed:.4f} rad/s)", flush=True)
+    if line.failure is not None:
+        print(f"the line failed: {type(line.failure).__name__}: {line.failure}", file=sys.stderr)
+        return 1
+    return 0
+
+
+async def _serve(line, args, users, secure: bool) -> None:
+    from cell.line.opcua_server import LineServer
+
+    server = LineServer(line, args.opcua, users, secure, args.certificate, args.private_key, args.trust)
+    await server.start()
+    stop = asyncio.Event()
+    loop = asyncio.get_running_loop()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        loop.add_signal_handler(sig, stop.set)
+    line.run_in_thread(realtime=args.speed == "realtime")
+    mode = "Basic256Sha256 SignAndEncrypt, users from " + args.users if secure else "no security (loopback bench)"
+    print(f"serving {line.scenario.name} on {args.opcua} ({mode}); state {line.state.label}", flush=True)
+    watch = asyncio.create_task(_watch(line, stop))
+    try:
+        await server.run(stop)
+    finally:
+        watch.cancel()
+        await server.stop()
+
+
+async def _watch(line, stop: asyncio.Event) -> None:
+    """End the server when the line's thread failed."""
+    while not stop.is_set():
+        if line.failure is not None:
+            stop.set()
+        await asyncio.sleep(0.2)
+
+
+def _print_event(event: dict) -> None:
+    if event["event"] in ("state", "order_started", "order_ended", "handoff", "bin_full", "bin_emptied", "refused"):
+        fields = " ".join(f"{k}={v}" for k, v in event.items() if k not in ("t", "event", "lines"))
+        print(f"[{time.strftime('%H:%M:%S')} t={event['t']:.1f}s] {event['event']} {fields}", flush=True)
