@@ -430,15 +430,22 @@ SCHEMA: tuple[Key, ...] = (
         "toy_blocks", used_by="the line, cell/line"),
     Key("supply.tote", Whole(1, 30), "objects per tote", 8, used_by="the line, cell/line"),
     Key("supply.classes", ListOf("class", CLASSES), "the classes drawn", CLASSES, used_by="the line, cell/line"),
-    Key("supply.when", OneOf("arrival", ("empty", "period")), "`empty`: a tote arrives when nothing the order "
-        "needs is left in the workspace (what is left leaves with the old tote); `period`: every `supply.period`",
-        "empty", used_by="the line, cell/line"),
+    Key("supply.when", OneOf("arrival", ("starved", "low", "period")), "`starved`: a tote arrives `supply.delay` "
+        "after the cell found nothing the order needs; `low`: also, at once, whenever fewer than `supply.low` objects "
+        "(with `draw: orders`, or none of a class the orders need) are left in the workspace after a placement (the "
+        "arm is over a bin) and there is room; `period`: every `supply.period`",
+        "starved", used_by="the line, cell/line"),
+    Key("supply.low", Whole(0, 50), "with `when: low`, the workspace's objects below which a tote is tipped in", 4,
+        used_by="the line, cell/line"),
+    Key("supply.draw", OneOf("draw", ("random", "orders")), "`random`: each object's class from `supply.classes`; "
+        "`orders`: in proportion to what the stored orders still need (a warehouse sending the right totes)",
+        "random", used_by="the line, cell/line"),
     Key("supply.period", Number(1.0, 86_400.0, " s"), "time between totes (with `when: period`)", 60.0,
         used_by="the line, cell/line"),
     Key("supply.delay", Number(0.0, 600.0, " s"), "from the cell asking for a tote to its objects on the table",
         4.0, used_by="the line, cell/line"),
-    Key("supply.max_on_table", Whole(1, 50), "with `when: period`, no tote comes while this many objects are in "
-        "the workspace", 16, used_by="the line, cell/line"),
+    Key("supply.max_on_table", Whole(1, 50), "no tote is added to this many objects in the workspace: when the cell "
+        "is starved the old tote leaves with them first", 16, used_by="the line, cell/line"),
     Key("supply.bin_capacity", Whole(1, 1000), "objects a bin holds; full, it blocks the cell until emptied",
         default_doc="no limit", used_by="the line, cell/line"),
     Key("backend", Section(), "where the cell runs", used_by="the backends"),

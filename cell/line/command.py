@@ -31,6 +31,8 @@ from cell.errors import UserError
 DEFAULT_URL = "opc.tcp://127.0.0.1:4840"
 DEFAULT_CERTIFICATE = Path("pickcell-opcua/server_cert.der")
 DEFAULT_PRIVATE_KEY = Path("pickcell-opcua/server_key.pem")
+#: The interpreter's thread switch interval while serving, s.
+SWITCH_INTERVAL = 0.0005
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -100,16 +102,22 @@ def serve_command(args: argparse.Namespace) -> int:
     from cell.line.line import Line
 
     line = Line(args.scenario, seed=args.seed, backend=args.backend, count_compute=not args.free_compute)
+    # The cell ticks on its thread without a pause at --speed max: let the server's thread have the
+    # interpreter within half a millisecond of asking (Python's default is 5 ms), so calls stay quick.
+    sys.setswitchinterval(SWITCH_INTERVAL)
     line.on_event(_print_event)
     try:
         asyncio.run(_serve(line, args, users, secure))
     finally:
-        speed = line.close("the server was stopped")
-    if args.report:
-        folder = Path(args.report)
-        folder.mkdir(parents=True, exist_ok=True)
-        (folder / "report.json").write_text(json.dumps(line.report(), indent=1, default=str))
-        print(f"report: {folder / 'report.json'}")
+        speed = line.halt("the server was stopped")
+        try:
+            if args.report:
+                folder = Path(args.report)
+                folder.mkdir(parents=True, exist_ok=True)
+                (folder / "report.json").write_text(json.dumps(line.report(), indent=1, default=str))
+                print(f"report: {folder / 'report.json'}")
+        finally:
+            line.close()
     print(f"stopped: the cell is halted, the arm braked (largest joint speed {speed:.4f} rad/s)", flush=True)
     if line.failure is not None:
         print(f"the line failed: {type(line.failure).__name__}: {line.failure}", file=sys.stderr)

@@ -223,6 +223,8 @@ class Line:
         self._hold_cause: tuple[str, str] | None = None  # (stop-reason kind, message) of a cause seen in a tick
         self._tree_stop: str | None = None
         self._closing = False
+        self._final_speed = 0.0
+        self._placed_now = False  # a placement in the latest tick (the arm is over a bin)
         self._home: Step | None = None
         self._bin_fill = {b.name: 0 for b in layout.bins}
         self._processed, self._defective = _Counters(), _Counters()
@@ -233,6 +235,9 @@ class Line:
         self._stop_reason: tuple[int, str] = (0, "")
         self._reset_at = 0.0
         self._now = self.cell.robot.clock.now()
+        self._state_seconds: collections.Counter = collections.Counter()  # state -> clock s spent in it
+        self._state_since = self._now
+        self._orders_ended: collections.Counter = collections.Counter()  # end state -> orders
         self._thread: threading.Thread | None = None
         self._stop_thread = threading.Event()
         self.failure: BaseException | None = None
@@ -251,6 +256,13 @@ class Line:
         """The latest line events (at most :data:`EVENTS_KEPT`)."""
         with self._lock:
             return list(self._events)
+
+    def state_seconds(self) -> dict[str, float]:
+        """Clock seconds spent in each state since the line was made (the current one up to now)."""
+        with self._lock:
+            spent = collections.Counter(self._state_seconds)
+            spent[self.state] += self._now - self._state_since
+            return {state.label: round(seconds, 3) for state, seconds in spent.items() if seconds > 0}
 
     def order(self, order_id: str) -> Order:
         with self._lock:
@@ -470,18 +482,24 @@ class Line:
             except BaseException:  # noqa: BLE001
                 pass
 
-    def close(self, reason: str = "the line was shut down") -> float:
-        """Stop ticking, stop the cell safely (the arm brakes and settles, the hand holds what it holds)
-        and close it; returns the arm's largest joint speed at the end, rad/s.  Idempotent."""
+    def halt(self, reason: str = "the line was shut down") -> float:
+        """Stop ticking and stop the cell safely (the tree halts, the arm brakes and settles, the hand
+        holds what it holds); :meth:`report` still works.  Returns the arm's largest joint speed at the
+        end, rad/s.  Idempotent."""
         self._stop_thread.set()
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout=30.0)
+        if self._closing:
+            return self._final_speed
         self._closing = True
-        if self.cell._closed:
-            return 0.0
         self.cell.stop(reason)
         self.cell.tick()  # the stop is served: the tree halts, the arm brakes and settles
-        speed = float(np.abs(self.cell.robot.arm.joint_velocities()).max())
+        self._final_speed = float(np.abs(self.cell.robot.arm.joint_velocities()).max())
+        return self._final_speed
+
+    def close(self, reason: str = "the line was shut down") -> float:
+        """:meth:`halt`, then close the cell and its backend; returns the arm's last joint speed, rad/s."""
+        speed = self.halt(reason)
         self.cell.close()
         return speed
 
@@ -493,7 +511,8 @@ class Line:
         report.pop("events", None)
         report.update({
             "line": {"state": status.state.label, "unit_mode": status.unit_mode.label, "picks": status.picks,
-                     "orders": list(status.orders), "handoffs": [h.as_dict() for h in self._handoffs],
+                     "orders": list(status.orders), "orders_ended": dict(self._orders_ended),
+                     "handoffs": [h.as_dict() for h in self._handoffs],
                      "bins": [{"name": b.name, "count": b.count, "capacity": b.capacity} for b in status.bins],
                      "processed": {c.name: c.acc_count for c in status.processed},
                      "defective": {c.name: c.acc_count for c in status.defective},
@@ -501,6 +520,7 @@ class Line:
                      "totes": self.supply.totes if self.supply is not None else None,
                      "events": self.events()},
             "fates": dict(self.supply.fates) if self.supply is not None else {},
+            "state_seconds": self.state_seconds(),
         })
         return report
 
@@ -509,6 +529,8 @@ class Line:
         """Enter ``new`` (under the lock); the ticking thread runs its entry at its next step."""
         old, self.state = self.state, new
         if old is not new:
+            self._state_seconds[old] += self._now - self._state_since
+            self._state_since = self._now
             self._emit("state", state=new.label, number=int(new), previous=old.label, cause=cause)
 
     def _complete(self, expected: State, new: State, cause: str) -> bool:
@@ -626,16 +648,19 @@ class Line:
 
     def _after_tick(self) -> None:
         cell = self.cell
+        placed_now, self._placed_now = self._placed_now, False
         with self._lock:
             state = self.state
         if self.supply is not None:
             if self._starved_for is not None and state in (State.SUSPENDING, State.SUSPENDED):
-                if self.supply.request(self._now):
-                    self._emit("tote_requested", returned=self.supply.totes)
+                if self.supply.request(self._now, self._needs()):
+                    self._emit("tote_requested")
+            if placed_now and self.supply.after_placement(self._needs()):
+                self._emit("tote", number=self.supply.totes, why="low")
             if self.supply.poll(self._now):
                 with self._lock:
                     self._starved_for = None
-                    self._emit("tote", number=self.supply.totes)
+                    self._emit("tote", number=self.supply.totes, why="starved")
         if self._tree_stop is not None:
             reason, self._tree_stop = self._tree_stop, None
             health = cell.parts.health
@@ -693,6 +718,7 @@ class Line:
             self._tree_stop = event.get("reason") or "stopped"
 
     def _placed(self, cls: str | None, bin_name: str, t: float) -> None:
+        self._placed_now = True
         with self._lock:
             self._picks += 1
             self._pick_times.append(t)
@@ -745,10 +771,21 @@ class Line:
 
     def _end_order(self, order: Order, state: OrderState, reason: str = "") -> None:
         self.book.end(order, state, reason)
+        self._orders_ended[state.value] += 1
         if order is self._order:
             self._order = None
         self._emit("order_ended", order=order.id, state=state.value, reason=reason,
                    lines=[r.as_dict() for r in order.results])
+
+    def _needs(self) -> dict[str, int]:
+        """Class -> objects the orders not ended still need (what a warehouse would send)."""
+        with self._lock:
+            needs: collections.Counter = collections.Counter()
+            for order in self.book.orders:
+                if not order.state.ended:
+                    for result in order.open_lines():
+                        needs[result.line.cls] += result.short
+            return dict(needs)
 
     def _open_lines(self) -> bool:
         return self._order is not None and bool(self._order.open_lines())

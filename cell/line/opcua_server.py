@@ -18,7 +18,8 @@ names follow it without importing it)::
                 (PackMLAlarmDataType), Warning (PackMLAlarmDataType[]), AccTimeSinceReset (Duration, ms)
       JobOrderControl/  Store(JobOrderID, Lines), StoreAndStart(JobOrderID, Lines), Cancel(JobOrderID),
                 JobOrderList (PickJobOrder[])
-      Bins (PickBin[]), HandOffs (PickHandOff[]), LastCommandResult (String)
+      Bins (PickBin[]), HandOffs (PickHandOff[]), LastCommandResult (String), CellClock (Double, s: the
+                cell's clock, simulated time on a simulated cell)
       Start() Stop() Hold() Unhold() Suspend() Unsuspend() Reset() Abort() Clear()
       SetUnitMode(Mode: Int32), EmptyBin(Bin: String), ConfirmHandOff(HandOffID: UInt32), MaterialArrived()
 """
@@ -150,6 +151,7 @@ class LineServer:
         await self._variable(cell, "", "Bins", [], V.ExtensionObject, self.types["PickBin"], True)
         await self._variable(cell, "", "HandOffs", [], V.ExtensionObject, self.types["PickHandOff"], True)
         await self._variable(cell, "", "LastCommandResult", "", V.String)
+        await self._variable(cell, "", "CellClock", 0.0, V.Double)
 
         line = self.line
         for command in Command:
@@ -251,6 +253,7 @@ class LineServer:
                 s.PickOrderLineResult(r["class"], r["count"], r["bin"], r["picked"], r["short"], r["handed_off"])
                 for r in o["lines"]]) for o in st.orders], None),
             "Bins": ([s.PickBin(b.name, b.count, b.capacity or 0, b.full) for b in st.bins], None),
+            "CellClock": (st.clock, V.Double),
             "HandOffs": ([s.PickHandOff(h.id, h.object_class or "", list(h.position or []), h.reason)
                           for h in st.handoffs], None),
         }

@@ -7,11 +7,15 @@ an operator empties the bins and takes the items the cell gave up on; the Line o
 (``Line.material_arrived``, ``Line.empty_bin``, ``Line.confirm_handoff``).  In simulation
 :class:`SimSupply` plays the conveyor and the operator in the simulated world:
 
-- a tote of ``tote`` objects drawn from a named set (:data:`OBJECT_SETS`) arrives ``delay`` s after
-  the cell asked for one (``when: empty``: it is starved; what is left in the workspace leaves with
-  the old tote) or every ``period`` s (``when: period``, while fewer than ``max_on_table`` objects are
-  in the workspace); objects are dropped over the workspace less 7.5 cm a side and counted as
-  arrived once they had a second to settle;
+- a tote of ``tote`` objects drawn from a named set (:data:`OBJECT_SETS`; each object's class at
+  random, or in proportion to what the stored orders still need: ``draw: orders``) arrives
+  ``delay`` s after the cell asked for one because it is starved; if the workspace has no room for
+  it (``max_on_table``), what is left there leaves with the old tote first.  With ``when: low`` a
+  tote is also tipped in at once whenever fewer than ``low`` objects (or, with ``draw: orders``,
+  none of a class the orders need) are left in the workspace after a placement, while the arm is
+  over a bin and there is room (a station that stages the next tote meanwhile);
+  with ``when: period``, every ``period`` s.  Objects are dropped over the workspace less 7.5 cm a
+  side, and a tote the cell waits for counts as arrived once it had a second to settle;
 - the operator takes a handed-off object out of the world (the one of its class nearest to where
   the cell gave up, within :data:`HANDOFF_RADIUS`), or an object left in the hand after an Abort.
 
@@ -63,7 +67,9 @@ class SupplySettings:
     set: str = "toy_blocks"
     tote: int = 8
     classes: tuple[str, ...] = ("red", "green", "blue", "yellow")
-    when: str = "empty"
+    when: str = "starved"
+    low: int = 4
+    draw: str = "random"
     period: float = 60.0
     delay: float = 4.0
     max_on_table: int = 16
@@ -102,32 +108,50 @@ class SimSupply:
     _due: float | None = None  # clock s the next tote is dropped
     _settled_at: float | None = None  # clock s the dropped tote counts as arrived
     _last_period: float | None = None
+    _needs: dict = field(default_factory=dict)
 
     # -- the conveyor -------------------------------------------------------------------------------
-    def request(self, now: float) -> bool:
-        """The cell is starved (``when: empty``): send the old tote off with what is left in the
-        workspace and the next one after ``delay``.  False when a tote is on its way already or the
-        supply comes on a period."""
-        if self.settings.when != "empty" or self._due is not None or self._settled_at is not None:
+    def request(self, now: float, needs: Mapping[str, int]) -> bool:
+        """The cell is starved: the next tote comes after ``delay`` (``needs``: class -> objects the
+        stored orders still need, for ``draw: orders``); if the workspace has no room for it, what is
+        left there leaves with the old tote now.  False when a tote is on its way already or totes
+        come on a period only."""
+        if self.settings.when == "period" or self.on_its_way:
             return False
-        for state in self.sim.ground_truth():
-            if state.location == "workspace":
+        left = [s for s in self.sim.ground_truth() if s.location == "workspace"]
+        if len(left) + self.settings.tote > self.settings.max_on_table:
+            for state in left:
                 self.sim.remove_object(state.name)
                 self.fates[state.name] = f"returned with tote {self.totes}"
-        self._due = now + self.settings.delay
+        self._due, self._needs = now + self.settings.delay, dict(needs)
+        return True
+
+    def after_placement(self, needs: Mapping[str, int]) -> bool:
+        """The arm has just placed an object (it is over a bin): with ``when: low``, tip a tote in at
+        once if fewer than ``low`` objects are left in the workspace, or (``draw: orders``) none of a
+        class the stored orders need, as long as there is room for it.  True if one was."""
+        if self.settings.when != "low" or self.on_its_way:
+            return False
+        left = [s.cls for s in self.sim.ground_truth() if s.location == "workspace"]
+        if len(left) + self.settings.tote > self.settings.max_on_table:
+            return False
+        missing = self.settings.draw == "orders" and any(n > 0 and c not in left for c, n in needs.items())
+        if len(left) >= self.settings.low and not missing:
+            return False
+        self._drop(needs)
         return True
 
     def poll(self, now: float) -> bool:
-        """Drop the tote that is due, and say whether one arrived (settled) now."""
-        if self.settings.when == "period" and self._due is None and self._settled_at is None:
+        """Drop the tote that is due, and say whether a tote the cell waits for arrived (settled) now."""
+        if self.settings.when == "period" and not self.on_its_way:
             if self._last_period is None:
                 self._last_period = now
             if now - self._last_period >= self.settings.period:
                 self._last_period = now
-                if self.on_table() < self.settings.max_on_table:
+                if self.on_table() + self.settings.tote <= self.settings.max_on_table:
                     self._due = now
         if self._due is not None and now >= self._due:
-            self._drop()
+            self._drop(self._needs)
             self._due, self._settled_at = None, now + SETTLE_S
         if self._settled_at is not None and now >= self._settled_at:
             self._settled_at = None
@@ -141,10 +165,13 @@ class SimSupply:
     def on_table(self) -> int:
         return sum(state.location == "workspace" for state in self.sim.ground_truth())
 
-    def _drop(self) -> None:
+    def _drop(self, needs: Mapping[str, int]) -> None:
         self.totes += 1
         kind = OBJECT_SETS[self.settings.set]
         classes = tuple(c for c in kind.classes if c in self.settings.classes) or kind.classes
+        wanted = [c for c, n in needs.items() if c in classes for _ in range(max(0, int(n)))]
+        if self.settings.draw == "orders" and wanted:
+            classes = tuple(wanted)  # drawn in proportion to what the orders still need
         lo, hi = self.layout.workspace_bounds(DROP_MARGIN)
         specs = random_objects(self.rng, self.settings.tote, tuple((lo + hi) / 2), tuple(hi - lo), kind.shapes,
                                classes, kind.size, kind.drop_height, prefix=f"tote{self.totes}_")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -152,7 +153,10 @@ def test_stop_lets_the_carry_end_and_fails_the_order_and_abort_clear_reset_home_
     assert np.abs(line.cell.robot.arm.joint_positions() - home).max() < 0.01
 
 
-def test_starved_suspends_and_a_tote_brings_it_back(line):
+def test_starved_suspends_and_a_tote_brings_it_back():
+    scenario = load_scenario(SCENARIO)
+    supply = {**scenario.supply, "when": "starved", "draw": "random", "max_on_table": 8}
+    line = Line(replace(scenario, supply=supply))  # a tote only when starved; the old one leaves first
     idle(line)
     line.store_and_start("o1", [("red", 3, "A")])  # two red on the table
     assert line.run_until(lambda x: x.state is State.SUSPENDED, 120)
@@ -163,7 +167,8 @@ def test_starved_suspends_and_a_tote_brings_it_back(line):
     assert "tote" in kinds and kinds.index("tote") < len(kinds) - 1 - kinds[::-1].index("state")
     states = [e["state"] for e in line.events() if e["event"] == "state"]
     assert states[-6:] == ["Suspending", "Suspended", "Unsuspending", "Execute", "Completing", "Complete"]
-    assert any(fate.startswith("returned with tote 0") for fate in line.supply.fates.values())
+    assert list(line.supply.fates.values()).count("returned with tote 0") == 6
+    line.close()
 
 
 def test_a_full_bin_blocks_until_it_is_emptied():

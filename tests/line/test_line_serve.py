@@ -186,9 +186,8 @@ def test_with_users_only_an_operator_may_call_and_anonymous_sessions_only_read(t
                        text=True, cwd=ROOT, check=True, capture_output=True)
     assert "s3cret" not in users.read_text() and "scrypt$" in users.read_text()
     client_cert, client_key = tmp_path / "client.der", tmp_path / "client.pem"
-    from cryptography.x509.oid import ExtendedKeyUsageOID
-
     from asyncua.crypto.cert_gen import setup_self_signed_certificate
+    from cryptography.x509.oid import ExtendedKeyUsageOID
 
     asyncio.run(setup_self_signed_certificate(client_key, client_cert, "urn:pickcell:test-client", "localhost",
                                               [ExtendedKeyUsageOID.CLIENT_AUTH], {"commonName": "test client"}))
