@@ -225,6 +225,8 @@ class Line:
         self._closing = False
         self._final_speed = 0.0
         self._placed_now = False  # a placement in the latest tick (the arm is over a bin)
+        self._pass_started_at: float | None = None  # clock s the latest pass was let start (MachSpeed)
+        self._pacing = False  # the cell is paused between passes to keep MachSpeed
         self._home: Step | None = None
         self._bin_fill = {b.name: 0 for b in layout.bins}
         self._processed, self._defective = _Counters(), _Counters()
@@ -346,8 +348,9 @@ class Line:
             self._emit("unit_mode", mode=mode.label)
 
     def set_speed(self, picks_per_minute: float) -> None:
-        """Set the pick rate (``MachSpeed``): no pass starts sooner than 60 / rate s after the last one
-        started; 0: as fast as the cell can.  LineError ``BadInvalidArgument`` below 0."""
+        """Set the speed (``MachSpeed``), operations per minute: no pass (one lift or push) starts
+        sooner than 60 / speed s after the one before started; 0: as fast as the cell can.  LineError
+        ``BadInvalidArgument`` below 0."""
         if not isinstance(picks_per_minute, int | float) or not picks_per_minute >= 0:
             raise LineError(f"the speed must be a number of picks per minute >= 0, not {picks_per_minute!r}")
         with self._lock:
@@ -644,7 +647,23 @@ class Line:
                 self._go(State.SUSPENDING, "blocked")
                 return True
         self._set_goal()
+        self._pace()
         return False
+
+    def _pace(self) -> None:
+        """With a speed set (``MachSpeed``), hold the cell between passes until 60 / speed s after the
+        previous pass started; a pass is one operation (a lift or a push)."""
+        with self._lock:
+            speed = self.mach_speed
+        if speed > 0 and self._pass_started_at is not None and self._now < self._pass_started_at + 60.0 / speed:
+            if not self.cell.paused:
+                self.cell.pause()
+                self._pacing = True
+            return
+        if self._pacing:
+            self.cell.resume()
+            self._pacing = False
+        self._pass_started_at = self._now
 
     def _after_tick(self) -> None:
         cell = self.cell

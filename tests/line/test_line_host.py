@@ -203,3 +203,14 @@ def test_three_failed_lifts_hand_the_object_off_and_hold_until_the_operator_conf
     line.unhold()
     assert line.run_until(lambda x: x.state is State.COMPLETE, 60)
     assert line.order("o1").results[0].picked == 1
+
+
+def test_machspeed_spaces_the_operations(line):
+    idle(line)
+    line.set_speed(6.0)  # one operation every 10 s at most
+    line.store_and_start("o1", [("red", 2, "A")])
+    assert line.run_until(lambda x: x.state is State.COMPLETE, 60)
+    starts = [e["t"] for e in events(line, "lift_attempt")]
+    assert len(starts) == 2 and starts[1] - starts[0] >= 9.5
+    with pytest.raises(LineError):
+        line.set_speed(-1)
