@@ -276,7 +276,7 @@ def test_every_key_read_is_in_the_table():
 
     assert len(KEYS) == len(SCHEMA), "a key is listed twice"
     assert set(children("")) == {"name", "description", "seed", "tree", "cell", "objects", "random_objects", "sort",
-                                 "perception", "policy", "protocol", "goal", "limits", "backend"}
+                                 "perception", "policy", "protocol", "goal", "limits", "backend", "supply"}
     assert set(children("objects[]")) == {"name", "shape", "class", "size", "position", "yaw_deg", "rpy_deg",
                                           "mass", "friction"}
 
