@@ -55,6 +55,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_SCENARIO = ROOT / "scenarios" / "line" / "toy_blocks.yaml"
 NS = "urn:pickcell:line"
 CLASSES = ("red", "green", "blue", "yellow")
+#: A shift with no pick for this long (s of the cell's clock) is stuck: the benchmark fails.
+STALL_S = 600.0
 
 
 def rss_mb(pid: int) -> float:
@@ -76,6 +78,7 @@ class Plant:
         self.full_since: dict[str, float] = {}
         self.held_since: float | None = None
         self.bins_emptied = 0
+        self.last_done, self.last_progress = 0, 0.0
 
     def node(self, name: str):
         return self.client.get_node(ua.NodeId(f"PickCell.{name}", self.idx))
@@ -117,6 +120,7 @@ class Plant:
         while (await self.read("Status.StateCurrent"))[0] != 4:
             await asyncio.sleep(0.05)
         start_clock = (await self.read("CellClock"))[0]
+        self.last_progress = start_clock
         await self.call("JobOrderControl.StoreAndStart", *self.new_order())
         stop = asyncio.Event()
         probe = asyncio.create_task(self.probe(stop))
@@ -126,6 +130,10 @@ class Plant:
                     "Status.StateCurrent", "CellClock", "Admin.ProdProcessedCount", "JobOrderControl.JobOrderList",
                     "Bins", "HandOffs")
                 done = sum(c.AccCount for c in processed)
+                if done > self.last_done:
+                    self.last_done, self.last_progress = done, clock
+                elif clock - self.last_progress > STALL_S:
+                    raise RuntimeError(f"no pick for {STALL_S:.0f} s of the cell's clock (state {state}) after {done}")
                 if self.rss_at_100 is None and done >= 100:
                     self.rss_at_100 = rss_mb(self.pid)
                 if done >= picks:
@@ -225,12 +233,13 @@ def main() -> int:
             time.sleep(0.2)
         plant, start_clock = asyncio.run(shift(args, url, server.pid))
         rss_end = rss_mb(server.pid)
-        server.send_signal(signal.SIGTERM)
-        server.wait(timeout=120)
-        print("".join(log.read_text().splitlines(True)[-3:]), end="", file=sys.stderr)
     finally:
-        if server.poll() is None:
+        server.send_signal(signal.SIGTERM)  # the server stops the cell and writes its report
+        try:
+            server.wait(timeout=120)
+        except subprocess.TimeoutExpired:
             server.kill()
+        print("".join(log.read_text().splitlines(True)[-3:]), end="", file=sys.stderr)
     report = json.loads((report_dir / "report.json").read_text())
     line = report["line"]
     sim = report["sim_seconds"] - start_clock

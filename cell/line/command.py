@@ -85,6 +85,11 @@ def serve_command(args: argparse.Namespace) -> int:
         return 0
     if not args.scenario:
         raise UserError("pickcell serve: give a SCENARIO (or --make-certificate, or --users FILE --add-user NAME)")
+    try:
+        import asyncua  # noqa: F401
+    except ImportError:
+        raise UserError("pickcell serve needs the OPC UA package of the 'line' extra: pip install 'pickcell[line]'") \
+            from None
     secure = needs_security(args.opcua, args.users)
     users = None
     if secure:

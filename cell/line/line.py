@@ -221,7 +221,6 @@ class Line:
         self._starved_for: frozenset[str] | None = None  # the wanted classes when the tree found none of them
         self._suspended_by_command = False
         self._hold_cause: tuple[str, str] | None = None  # (stop-reason kind, message) of a cause seen in a tick
-        self._tree_stop: str | None = None
         self._closing = False
         self._final_speed = 0.0
         self._placed_now = False  # a placement in the latest tick (the arm is over a bin)
@@ -616,11 +615,15 @@ class Line:
             health = cell.parts.health
             if health is not None and health():
                 return False  # the fault is still there: Clearing waits (Abort is still allowed)
-            if self.supply is not None:
+            hand, why = cell.robot.hand, "in the hand when the cell was aborted"
+            if self.supply is not None:  # the simulated operator takes it out of the cup
                 taken = self.supply.take_from_hand()
                 if taken is not None:
-                    self._record_handoff(None, None, "in the hand when the cell was aborted", taken=taken)
-            leave_hand_safe(cell.robot.hand)
+                    self._record_handoff(None, None, why, taken=taken)
+            elif hand.vacuum_sealed() or hand.holding():  # a real operator: reported, to be confirmed
+                self._record_handoff(None, None, why)
+                self._hold_cause = None  # nothing to hold: the cell is stopped
+            leave_hand_safe(hand)
             return self._complete(state, State.STOPPED, "state complete")
         return False
 
@@ -680,24 +683,15 @@ class Line:
                 with self._lock:
                     self._starved_for = None
                     self._emit("tote", number=self.supply.totes, why="starved")
-        if self._tree_stop is not None:
-            reason, self._tree_stop = self._tree_stop, None
-            health = cell.parts.health
-            if health is not None and health():
-                with self._lock:
-                    self._stop_reason = (STOP_REASONS["robot fault"], reason)
-                    if self.state not in (State.ABORTING, State.ABORTED):
-                        self._go(State.ABORTING, "robot fault")
-                return
-            last = next((e for e in reversed(cell.record.events) if e["event"] in ("lift_attempt", "push")), {})
-            self._record_handoff(None, last.get("position") or last.get("start"), f"the cell gave up: {reason}")
-        if self._hold_cause is not None:
+        if state is State.EXECUTE and cell.done and not self._closing and self._hold_cause is None:
+            self._cell_ended(cell.record.stop_reason or "its run ended")
+            return
+        if self._hold_cause is not None and state is State.EXECUTE:  # else it waits until Execute
             kind, message = self._hold_cause
             self._hold_cause = None
             with self._lock:
                 self._stop_reason = (STOP_REASONS[kind], message)
-                if self.state is State.EXECUTE:
-                    self._go(State.HOLDING, "internal cause")
+                self._go(State.HOLDING, "internal cause")
             return
         if state is State.HOLDING and self._cell_held():
             self._complete(state, State.HELD, "state complete")
@@ -733,8 +727,6 @@ class Line:
                 self._starved_for = frozenset(self._wanted)
         elif kind == "handoff":
             self._record_handoff(event.get("object_class"), event.get("position"), event["reason"])
-        elif kind == "stopped" and not self._closing:
-            self._tree_stop = event.get("reason") or "stopped"
 
     def _placed(self, cls: str | None, bin_name: str, t: float) -> None:
         self._placed_now = True
@@ -755,6 +747,19 @@ class Line:
             else:
                 self._emit("unordered_pick", object_class=cls, bin=bin_name,
                            order=order.id if order is not None else None)
+
+    def _cell_ended(self, reason: str) -> None:
+        """The cell's run ended in Execute (a guard's stop, failed passes, a robot fault): a fault aborts
+        the line; anything else is an object the cell gave up on, handed off (the cell is Held until the
+        operator confirms, and Unhold lets it go on)."""
+        health = self.cell.parts.health
+        if health is not None and health():
+            with self._lock:
+                self._stop_reason = (STOP_REASONS["robot fault"], reason)
+                self._go(State.ABORTING, "robot fault")
+            return
+        last = next((e for e in reversed(self.cell.record.events) if e["event"] in ("lift_attempt", "push")), {})
+        self._record_handoff(None, last.get("position") or last.get("start"), f"the cell gave up: {reason}")
 
     def _record_handoff(self, cls: str | None, position, reason: str, taken: str | None = None) -> None:
         with self._lock:

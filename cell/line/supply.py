@@ -180,19 +180,22 @@ class SimSupply:
     # -- the operator -------------------------------------------------------------------------------
     def take_handoff(self, position: list[float] | None, cls: str | None) -> str | None:
         """Take the handed-off object out of the world: the object of class ``cls`` (any, if None) in
-        the workspace nearest ``position`` (within :data:`HANDOFF_RADIUS`; anywhere in it if None).
-        Its name, or None when there is none."""
-        best, best_d = None, np.inf
-        for state in self.sim.ground_truth():
-            if state.location not in ("workspace", "table") or (cls is not None and state.cls != cls):
-                continue
-            d = 0.0 if position is None else float(np.linalg.norm(state.pose[:2, 3] - np.asarray(position)[:2]))
-            if d < best_d and (position is None or d <= HANDOFF_RADIUS):
-                best, best_d = state.name, d
-        if best is not None:
-            self.sim.remove_object(best)
-            self.fates[best] = "handed off"
-        return best
+        the workspace nearest ``position`` within :data:`HANDOFF_RADIUS`, else the workspace's object
+        nearest it (where the cell gave up is where the trouble is).  Its name, or None when the
+        workspace is empty."""
+        candidates = [s for s in self.sim.ground_truth() if s.location in ("workspace", "table")]
+        if position is None or not candidates:
+            near = [s for s in candidates if s.location == "workspace" and (cls is None or s.cls == cls)]
+        else:
+            def distance(state) -> float:
+                return float(np.linalg.norm(state.pose[:2, 3] - np.asarray(position, float)[:2]))
+            near = sorted((s for s in candidates if distance(s) <= HANDOFF_RADIUS and (cls is None or s.cls == cls)),
+                          key=distance) or sorted((s for s in candidates if s.location == "workspace"), key=distance)
+        if not near:
+            return None
+        self.sim.remove_object(near[0].name)
+        self.fates[near[0].name] = "handed off"
+        return near[0].name
 
     def take_from_hand(self) -> str | None:
         """Take the object the suction cup holds (after an Abort) out of the world; its name or None."""

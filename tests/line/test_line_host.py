@@ -214,3 +214,32 @@ def test_machspeed_spaces_the_operations(line):
     assert len(starts) == 2 and starts[1] - starts[0] >= 9.5
     with pytest.raises(LineError):
         line.set_speed(-1)
+
+
+def test_a_run_the_tree_ends_is_handed_off_even_right_after_an_unhold(line):
+    """A guard that stops the run (as the pushes-without-a-lift-point rule does) holds the line with a
+    hand-off; the same stop in the first tick after Unhold holds it again instead of leaving the line
+    in Execute over a cell that no longer runs."""
+    from py_trees.common import Status
+
+    from cell.line.tree import HandOffAfterFailedLifts
+
+    guard = next(b for b in line.cell.root.iterate() if isinstance(b, HandOffAfterFailedLifts))
+    stops = [2]
+
+    def stopping_update():
+        if stops[0] == 0:
+            return Status.SUCCESS
+        stops[0] -= 1
+        guard.services.emit("stopped", reason="nothing the cup can seal on")
+        return Status.FAILURE
+
+    guard.update = stopping_update
+    idle(line)
+    line.store_and_start("o1", [("red", 1, "A")])
+    for _ in range(2):
+        assert line.run_until(lambda x: x.state is State.HELD, 5)
+        assert line.status().handoffs[0].reason == "the cell gave up: nothing the cup can seal on"
+        line.confirm_handoff()
+        line.unhold()
+    assert line.run_until(lambda x: x.state is State.COMPLETE, 30)

@@ -133,6 +133,12 @@ def test_the_adapter_maps_methods_refusals_orders_and_counters_and_dies_safely()
 
             await call(client, "Reset")
             await wait_state(client, 4)  # Idle
+            clock = await node(client, "CellClock")
+            seen = set()
+            for _ in range(10):  # the values follow the cell at 20 Hz: ten reads 0.1 s apart see ten values
+                seen.add(await clock.read_value())
+                await asyncio.sleep(0.1)
+            assert len(seen) >= 8
             await call(client, "JobOrderControl.StoreAndStart", "o2", lines(("blue", 1, "B"), ("red", 1, "A")))
             await wait_state(client, 17, 120)  # Complete
             processed = {c.Name: c.Count for c in await (await node(client, "Admin.ProdProcessedCount")).read_value()}
