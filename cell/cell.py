@@ -39,7 +39,14 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from behaviours.base import BIN_STACKS, CellBehaviour, StepBehaviour, cell_blackboard, leave_hand_safe
+from behaviours.base import (
+    BIN_STACKS,
+    DECISION_STATE,
+    CellBehaviour,
+    StepBehaviour,
+    cell_blackboard,
+    leave_hand_safe,
+)
 from behaviours.goal import Goal
 from behaviours.services import CellServices, EventHook, RunRecord
 from cell.backends import BackendParts, make_backend
@@ -365,6 +372,15 @@ class Cell:
         record.finished, record.reached, record.stop_reason = False, None, ""
         self._failed_passes = 0
         self._attention = True
+
+    def forget_decisions(self) -> None:
+        """Reset the tree's memory of the latest operations (pushes since the last lift, failed lifts in
+        a row and where, failed suction spots) to its start values, the bins' stacks kept: after an
+        operator changed the workspace (took an object the cell gave up on).  From the ticking thread,
+        between ticks."""
+        for key, value in DECISION_STATE.items():
+            if key != BIN_STACKS:
+                self.blackboard.set(key, value)
 
     def empty_bin(self, name: str) -> list[str]:
         """The bin ``name`` was emptied (an operator took its tote away): the next carries stack from its

@@ -226,6 +226,7 @@ class Line:
         self._placed_now = False  # a placement in the latest tick (the arm is over a bin)
         self._pass_started_at: float | None = None  # clock s the latest pass was let start (MachSpeed)
         self._pacing = False  # the cell is paused between passes to keep MachSpeed
+        self._handed_off_since_hold = False  # Unhold then clears the tree's memory of recent operations
         self._home: Step | None = None
         self._bin_fill = {b.name: 0 for b in layout.bins}
         self._processed, self._defective = _Counters(), _Counters()
@@ -557,6 +558,7 @@ class Line:
         cell = self.cell
         if state is State.RESETTING:
             self._cancel_home()
+            self._hold_cause = None  # a cause seen on the way down is over (a pending hand-off stays listed)
             if cell.done:
                 cell.go_on()
             cell.pause()
@@ -579,6 +581,9 @@ class Line:
         elif state is State.UNHOLDING:
             if cell.done:
                 cell.go_on()
+            if self._handed_off_since_hold:  # the operator took what the cell gave up on: a fresh look
+                cell.forget_decisions()
+                self._handed_off_since_hold = False
             cell.resume()
         elif state is State.UNSUSPENDING:
             with self._lock:
@@ -778,6 +783,7 @@ class Line:
             self._emit("handoff", **handoff.as_dict())
             if taken is None:
                 self._hold_cause = ("handoff", f"hand-off {handoff.id}: {reason}")
+                self._handed_off_since_hold = True
 
     # -- helpers (under the lock unless said) ---------------------------------------------------------------------
     def _emit(self, event: str, **data) -> None:

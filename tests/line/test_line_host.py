@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from behaviours.base import FAILED_LIFTS, LAST_FAILED_LIFT
+from behaviours.base import FAILED_LIFTS, LAST_FAILED_LIFT, PUSHES_SINCE_LIFT
 from cell.line.line import Line
 from cell.line.orders import LineError, OrderState
 from cell.line.states import TRANSITIONS, Command, State, UnitMode
@@ -236,10 +236,13 @@ def test_a_run_the_tree_ends_is_handed_off_even_right_after_an_unhold(line):
 
     guard.update = stopping_update
     idle(line)
+    line.cell.blackboard.set(PUSHES_SINCE_LIFT, 7)
     line.store_and_start("o1", [("red", 1, "A")])
     for _ in range(2):
         assert line.run_until(lambda x: x.state is State.HELD, 5)
         assert line.status().handoffs[0].reason == "the cell gave up: nothing the cup can seal on"
         line.confirm_handoff()
         line.unhold()
+        line.step()
+        assert line.cell.blackboard.get(PUSHES_SINCE_LIFT) == 0  # the operator changed the scene: a fresh look
     assert line.run_until(lambda x: x.state is State.COMPLETE, 30)
