@@ -213,8 +213,9 @@ def main() -> int:
     parser.add_argument("scenario", nargs="?", default=str(DEFAULT_SCENARIO))
     parser.add_argument("--picks", type=int, default=1000, help="objects to place (default 1000)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the orders")
-    parser.add_argument("--operator", type=float, default=20.0, help="s before an operator takes a handed-off item")
-    parser.add_argument("--bin-swap", type=float, default=10.0, help="s before a full tote is swapped")
+    parser.add_argument("--operator", type=float, default=15.0, help="s before an operator takes a handed-off item")
+    parser.add_argument("--bin-swap", type=float, default=5.0, help="s before a full tote is swapped (a conveyor's "
+                        "tote exchange)")
     args = parser.parse_args()
     with socket.socket() as s:
         s.bind(("127.0.0.4", 0))
@@ -250,7 +251,8 @@ def main() -> int:
     orders = line["orders_ended"]
     method = np.asarray(plant.method_ms)
     result = {
-        "scenario": report["scenario"], "picks": picks, "picks_per_hour": round(picks / sim * 3600, 1),
+        "scenario": report["scenario"], "operator_s": args.operator, "bin_swap_s": args.bin_swap,
+        "picks": picks, "picks_per_hour": round(picks / sim * 3600, 1),
         "motion_only_picks_per_hour": round(picks / moving * 3600, 1), "sim_seconds": round(sim, 1),
         "compute_seconds": round(compute, 1), "waiting_seconds": waiting,
         "orders_completed": orders.get("Completed", 0), "orders_failed": orders.get("Failed", 0),

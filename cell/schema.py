@@ -433,7 +433,7 @@ SCHEMA: tuple[Key, ...] = (
     Key("supply.when", OneOf("arrival", ("starved", "low", "period")), "`starved`: a tote arrives `supply.delay` "
         "after the cell found nothing the order needs; `low`: also, at once, whenever fewer than `supply.low` objects "
         "(with `draw: orders`, or none of a class the orders need) are left in the workspace after a placement (the "
-        "arm is over a bin) and there is room; `period`: every `supply.period`",
+        "arm is over a bin; the old tote leaves first if there is no room); `period`: every `supply.period`",
         "starved", used_by="the line, cell/line"),
     Key("supply.low", Whole(0, 50), "with `when: low`, the workspace's objects below which a tote is tipped in", 4,
         used_by="the line, cell/line"),

@@ -13,7 +13,8 @@ an operator empties the bins and takes the items the cell gave up on; the Line o
   it (``max_on_table``), what is left there leaves with the old tote first.  With ``when: low`` a
   tote is also tipped in at once whenever fewer than ``low`` objects (or, with ``draw: orders``,
   none of a class the orders need) are left in the workspace after a placement, while the arm is
-  over a bin and there is room (a station that stages the next tote meanwhile);
+  over a bin (a station that stages the next source tote meanwhile): if there is no room for it,
+  and the orders need what is not there, the old tote leaves with what is left first;
   with ``when: period``, every ``period`` s.  Objects are dropped over the workspace less 7.5 cm a
   side, and a tote the cell waits for counts as arrived once it had a second to settle;
 - the operator takes a handed-off object out of the world (the one of its class nearest to where
@@ -120,9 +121,7 @@ class SimSupply:
             return False
         left = [s for s in self.sim.ground_truth() if s.location == "workspace"]
         if len(left) + self.settings.tote > self.settings.max_on_table:
-            for state in left:
-                self.sim.remove_object(state.name)
-                self.fates[state.name] = f"returned with tote {self.totes}"
+            self._return(left)
         self._due, self._needs = now + self.settings.delay, dict(needs)
         return True
 
@@ -132,14 +131,22 @@ class SimSupply:
         class the stored orders need, as long as there is room for it.  True if one was."""
         if self.settings.when != "low" or self.on_its_way:
             return False
-        left = [s.cls for s in self.sim.ground_truth() if s.location == "workspace"]
-        if len(left) + self.settings.tote > self.settings.max_on_table:
-            return False
-        missing = self.settings.draw == "orders" and any(n > 0 and c not in left for c, n in needs.items())
+        left = [s for s in self.sim.ground_truth() if s.location == "workspace"]
+        missing = self.settings.draw == "orders" and any(n > 0 and c not in {s.cls for s in left}
+                                                          for c, n in needs.items())
         if len(left) >= self.settings.low and not missing:
             return False
+        if len(left) + self.settings.tote > self.settings.max_on_table:
+            if not missing:
+                return False
+            self._return(left)  # the orders need what is not there: the station swaps the source tote
         self._drop(needs)
         return True
+
+    def _return(self, left: list) -> None:
+        for state in left:
+            self.sim.remove_object(state.name)
+            self.fates[state.name] = f"returned with tote {self.totes}"
 
     def poll(self, now: float) -> bool:
         """Drop the tote that is due, and say whether a tote the cell waits for arrived (settled) now."""

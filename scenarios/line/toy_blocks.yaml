@@ -8,8 +8,8 @@ cell:
   workspace: {center: [0.5, 0.0], size: [0.45, 0.45]}
   camera: {width: 320, height: 240}
   bins:
-    - {name: A, center: [0.25, 0.42], size: [0.24, 0.24], wall_height: 0.1}   # 9 places, two layers
-    - {name: B, center: [0.25, -0.42], size: [0.24, 0.24], wall_height: 0.1}
+    - {name: A, center: [0.42, 0.41], size: [0.24, 0.24], wall_height: 0.1}   # 9 places, two layers, beside the workspace
+    - {name: B, center: [0.42, -0.41], size: [0.24, 0.24], wall_height: 0.1}
 random_objects: {count: 8, shapes: [box], size: [0.04, 0.055], classes: [red, green, blue, yellow]}
 sort: {red: A, green: A, blue: B, yellow: B}   # the scene's rule; each order names its own bins
 policy: dqn
