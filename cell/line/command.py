@@ -10,8 +10,8 @@ The line ticks on its own thread (at the wall clock's pace, or ``--speed max``);
 the main thread's asyncio loop until SIGINT or SIGTERM.  Then the cell is stopped safely (the tree
 halts, the arm brakes and settles, the hand holds what it holds), ``--report DIR`` gets the shift's
 ``report.json``, and the process ends; its last line says how still the arm was.  A killed process
-(SIGKILL) takes the simulated cell with it, and the emulated controller of ``ur-emulated`` (a child
-that ends when its pipe closes); on a real UR arm pickcell sets no ur_rtde watchdog yet.
+(SIGKILL) takes the simulated cell with it; on ``ur`` and ``ur-emulated`` the servo-streaming child
+(``robots.ur.streamer``) sees its parent go and stops the arm, and the emulator ends with its pipe.
 """
 
 from __future__ import annotations
