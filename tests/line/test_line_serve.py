@@ -181,15 +181,17 @@ def test_the_adapter_maps_methods_refusals_orders_and_counters_and_dies_safely()
         served.close()
 
 
-def test_with_users_only_an_operator_may_call_and_anonymous_sessions_only_read(tmp_path):
+def test_with_users_only_an_operator_may_call_and_anonymous_sessions_only_read(tmp_path, monkeypatch):
+    import io
+
+    from cell.cli import main
+
     cert, key = tmp_path / "server.der", tmp_path / "server.pem"
     users = tmp_path / "users.yaml"
-    run = [sys.executable, "-m", "cell.cli", "serve"]
-    subprocess.run([*run, "--make-certificate", "--certificate", str(cert), "--private-key", str(key)], cwd=ROOT,
-                   check=True, capture_output=True)
+    assert main(["serve", "--make-certificate", "--certificate", str(cert), "--private-key", str(key)]) == 0
     for name, role, password in (("ops", "operator", "s3cret"), ("eve", "viewer", "look")):
-        subprocess.run([*run, "--users", str(users), "--add-user", name, "--role", role], input=password + "\n",
-                       text=True, cwd=ROOT, check=True, capture_output=True)
+        monkeypatch.setattr(sys, "stdin", io.StringIO(password + "\n"))
+        assert main(["serve", "--users", str(users), "--add-user", name, "--role", role]) == 0
     assert "s3cret" not in users.read_text() and "scrypt$" in users.read_text()
     client_cert, client_key = tmp_path / "client.der", tmp_path / "client.pem"
     from asyncua.crypto.cert_gen import setup_self_signed_certificate
