@@ -238,7 +238,7 @@ class LineServer:
             self._stop_reason, self._alarm_time = st.stop_reason, datetime.now(timezone.utc)
         s = ua
         values = {
-            "Status.StateCurrent": (int(st.state), V.Int32), "Status.UnitModeCurrent": (int(st.unit_mode), V.Int32),
+            "Status.UnitModeCurrent": (int(st.unit_mode), V.Int32),
             "Status.MachSpeed": (float(st.mach_speed), V.Float),
             "Status.CurMachSpeed": (float(st.cur_mach_speed), V.Float),
             "Status.EquipmentBlocked": (st.blocked, V.Boolean), "Status.EquipmentStarved": (st.starved, V.Boolean),
@@ -256,6 +256,8 @@ class LineServer:
             "CellClock": (st.clock, V.Double),
             "HandOffs": ([s.PickHandOff(h.id, h.object_class or "", list(h.position or []), h.reason)
                           for h in st.handoffs], None),
+            # last: a client that sees a new state reads the rest of the same snapshot already written
+            "Status.StateCurrent": (int(st.state), V.Int32),
         }
         for key, (value, kind) in values.items():
             if self._written.get(key) == value:

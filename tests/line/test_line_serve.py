@@ -92,12 +92,17 @@ async def refused(client: Client, name: str, *args) -> str:
     raise AssertionError(f"{name}{args} was not refused")
 
 
-async def wait_state(client: Client, number: int, timeout: float = 60.0) -> None:
-    state = await node(client, "Status.StateCurrent")
+async def wait_value(client: Client, name: str, wanted, timeout: float = 60.0) -> None:
+    """Until node ``name`` reads ``wanted`` (the nodes follow the line at 20 Hz)."""
+    variable = await node(client, name)
     deadline = time.monotonic() + timeout
-    while (value := await state.read_value()) != number:
-        assert time.monotonic() < deadline, f"StateCurrent {value}, waited for {number}"
+    while (value := await variable.read_value()) != wanted:
+        assert time.monotonic() < deadline, f"{name} {value}, waited for {wanted}"
         await asyncio.sleep(0.05)
+
+
+async def wait_state(client: Client, number: int, timeout: float = 60.0) -> None:
+    await wait_value(client, "Status.StateCurrent", number, timeout)
 
 
 def lines(*triples):
@@ -127,8 +132,9 @@ def test_the_adapter_maps_methods_refusals_orders_and_counters_and_dies_safely()
             assert await refused(client, "ConfirmHandOff", ua.Variant(7, ua.VariantType.UInt32)) == "BadNotFound"
             assert await refused(client, "SetUnitMode", ua.Variant(9, ua.VariantType.Int32)) == "BadInvalidArgument"
             await call(client, "SetUnitMode", ua.Variant(2, ua.VariantType.Int32))
-            assert await (await node(client, "Status.UnitModeCurrent")).read_value() == 2
+            await wait_value(client, "Status.UnitModeCurrent", 2, 2.0)
             await call(client, "SetUnitMode", ua.Variant(1, ua.VariantType.Int32))
+            await wait_value(client, "Status.UnitModeCurrent", 1, 2.0)
             assert await (await node(client, "Status.StateCurrent")).read_value() == 2  # nothing changed
 
             await call(client, "Reset")
