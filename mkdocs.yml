@@ -52,6 +52,7 @@ nav:
       - Writing trees: writing-trees.md
       - Tree reference: tree-reference.md
       - Embedding in a controller: embedding.md
+      - The cell on a line (PackML, OPC UA): line.md
       - Real cells: real-cell.md
   - How it works:
       - Perception and Φ: perception.md

@@ -1,4 +1,4 @@
-"""The ``pickcell`` command line: one subcommand per job (run, tree, check, eval, train-*).
+"""The ``pickcell`` command line: one subcommand per job (run, tree, check, eval, train-*, serve, ...).
 
 Each subcommand parses its arguments here and hands the ``argparse.Namespace`` to the function of
 ``cell.commands`` that owns the job, imported only when that subcommand runs (:data:`HANDLERS`).  A
@@ -18,6 +18,7 @@ import importlib
 import re
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import NoReturn
 
 from cell import registry
@@ -41,6 +42,7 @@ HANDLERS: dict[str, str] = {
     "emulate-ur": "cell.commands.emulate:emulate_command",
     "calibrate": "cell.commands.calibrate:calibrate_command",
     "reference": "cell.commands.reference:reference_command",
+    "serve": "cell.commands.serve:serve_command",
 }
 
 
@@ -226,6 +228,37 @@ def build_parser() -> OneLineParser:
     calibrate.add_argument("--backend", choices=backend_names(), default="sim",
                            help="where: the simulated cell (default), the emulated UR through the real client, "
                                 "a real cell (the scenario's backend settings), or another registered backend")
+
+    from cell.commands.serve import DEFAULT_CERTIFICATE, DEFAULT_PRIVATE_KEY, DEFAULT_URL
+
+    serve = commands.add_parser("serve", help="serve a scenario's cell to a line: PackML states, orders, OPC UA "
+                                "(the line extra), until Ctrl-C or SIGTERM")
+    serve.add_argument("scenario", nargs="?", metavar="SCENARIO.yaml", help="the cell to serve")
+    serve.add_argument("--opcua", default=DEFAULT_URL, metavar="URL",
+                       help=f"where the OPC UA server listens (default {DEFAULT_URL}); any address but loopback, "
+                            "or --users, needs Basic256Sha256 SignAndEncrypt and user names")
+    serve.add_argument("--users", metavar="FILE", help="the users file (roles operator and viewer); with it, "
+                       "anonymous sessions may only read")
+    serve.add_argument("--certificate", type=Path, default=DEFAULT_CERTIFICATE, metavar="FILE",
+                       help=f"the server's certificate, DER (default {DEFAULT_CERTIFICATE})")
+    serve.add_argument("--private-key", type=Path, default=DEFAULT_PRIVATE_KEY, metavar="FILE",
+                       help=f"its private key, PEM (default {DEFAULT_PRIVATE_KEY})")
+    serve.add_argument("--trust", type=Path, metavar="DIR",
+                       help="accept only the client certificates in DIR (default: any, the users still log in)")
+    serve.add_argument("--make-certificate", action="store_true",
+                       help="write a self-signed certificate and key to --certificate / --private-key and exit")
+    serve.add_argument("--hostname", help="the host name in the certificate (default this machine's)")
+    serve.add_argument("--add-user", metavar="NAME", help="add or replace a user in --users (password on stdin) "
+                       "and exit")
+    serve.add_argument("--role", choices=("operator", "viewer"), default="operator", help="with --add-user")
+    serve.add_argument("--speed", choices=("realtime", "max"), default="realtime",
+                       help="simulated cells: tick at the wall clock's pace (default) or as fast as they compute")
+    serve.add_argument("--free-compute", action="store_true",
+                       help="simulated cells: perception and decisions cost no simulated time (deterministic runs); "
+                            "by default their wall time is charged to the simulated clock")
+    serve.add_argument("--seed", type=natural, help="seed of the run (default: the scenario's)")
+    _backend(serve)
+    serve.add_argument("--report", metavar="DIR", help="write DIR/report.json (the shift) when the server stops")
 
     from robots.ur.emulator.command import add_arguments as emulate_ur_arguments
 

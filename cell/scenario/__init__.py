@@ -23,6 +23,7 @@ each key is declared; lengths in metres, angles in degrees)::
     goal: {objects: 3, classes: [blue, green]}      # what done means (default: every object sorted)
     limits: {max_operations: 60}
     backend: {kind: sim, settings: {...}}           # the backend's own settings (cell.backends)
+    supply: {tote: 8, when: low, bin_capacity: 16}  # continuous work on a line (pickcell serve, cell.line)
 
 :func:`load_scenario` validates a file and returns a frozen :class:`Scenario`, or raises
 :class:`~cell.errors.ScenarioError` listing every problem, each as ``file: key.path: reason``; list
@@ -59,6 +60,7 @@ from cell.scenario.sections import (
     PerceptionSection,
     RandomObjectsSection,
     ScenarioFile,
+    SupplySection,
     WeightFiles,
 )
 from cell.settings import Node
@@ -91,6 +93,7 @@ class Scenario:
         limits: when a run gives up.
         goal: what done means, or None for "every object in its bin".
         backend: where the cell runs: the backend's name and its declared settings.
+        supply: the ``supply:`` section (continuous work on a line, :mod:`cell.line.supply`), or None.
         folder: the folder of the file (relative weight paths and tree modules are looked up there).
     """
 
@@ -110,6 +113,7 @@ class Scenario:
     goal: Goal | None = None
     backend: BackendSection = field(default_factory=BackendSection)
     folder: Path = field(default_factory=Path)
+    supply: SupplySection | None = None
 
     @property
     def object_count(self) -> int:
@@ -282,7 +286,7 @@ def parse_scenario(data: Any, source: str = "<scenario>", folder: str | Path | N
         perception=top.section("perception").read(), policy=top.get("policy"), protocol=top.get("protocol"),
         limits=top.section("limits").read(), goal=checks.goal(top, goal_section, placed, drop),
         backend=replace(backend, given=MappingProxyType(dict(given) if isinstance(given, dict) else {})),
-        folder=folder, **head,
+        folder=folder, supply=top.section("supply").read() if top.has("supply") else None, **head,
     )
     if problems:
         raise ScenarioError(source, problems)

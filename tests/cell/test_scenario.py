@@ -265,7 +265,8 @@ def test_every_key_is_declared_once_and_the_backends_settings_are_in_the_table()
     paths = [(key.path, key.only_with) for key in keys(ScenarioFile)]
     assert len(paths) == len(set(paths)), "a key is declared twice"
     assert set(declared(ScenarioFile)) == {"name", "description", "seed", "tree", "cell", "objects", "random_objects",
-                                           "sort", "perception", "policy", "protocol", "goal", "limits", "backend"}
+                                           "sort", "perception", "policy", "protocol", "goal", "limits", "backend",
+                                           "supply"}
     assert set(declared(ObjectSection)) == {"name", "shape", "class", "size", "position", "yaw_deg", "rpy_deg",
                                             "mass", "friction", "model", "scale"}
     for name, cls in settings_classes().items():  # every backend's settings, each under its kind
