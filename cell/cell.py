@@ -18,18 +18,18 @@ every tick and its fault stops the run.  The runner owns time: each tick advance
 control period after ticking the tree; behaviours never block.
 
 Holding and ending a run: :meth:`Cell.stop` (end it now, with a reason), :meth:`Cell.pause` and
-:meth:`Cell.resume` (hold it, then go on).  All three may be called from an event hook or from
-another thread: they post a request that the ticking thread serves (at the end of the tick under
-way, or at the next tick); called on the ticking thread between ticks, they act at once.  Every
-cell has its own blackboard namespace (``/cell_N``) and services, so several cells can run in one
-process, ticked in any interleaving.
+:meth:`Cell.resume` (hold it, then go on), :meth:`Cell.interrupt` (halt the pass, keep the run).
+All four may be called from an event hook or from another thread: they post a request
+(:mod:`cell.requests`) that the ticking thread serves (at the end of the tick under way, or at the
+next tick); called on the ticking thread between ticks, they act at once.  The report is assembled
+by :mod:`cell.run_report`.  Every cell has its own blackboard namespace (``/cell_N``) and services,
+so several cells can run in one process, ticked in any interleaving.
 """
 
 from __future__ import annotations
 
 import itertools
 import os
-import threading
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -51,18 +51,10 @@ from behaviours.goal import Goal
 from behaviours.services import CellServices, EventHook, RunRecord
 from cell.backends import BackendParts, backend, build_backend
 from cell.errors import UserError
-from cell.judge import (
-    DONE_VERDICTS,
-    IN_A_BIN,
-    IN_ANOTHER_BIN,
-    IN_ITS_BIN,
-    UNKNOWN,
-    VERDICT_OF_LOCATION,
-    SimJudge,
-    check_goal,
-)
+from cell.judge import DONE_VERDICTS, IN_A_BIN, IN_ANOTHER_BIN, IN_ITS_BIN, VERDICT_OF_LOCATION, SimJudge
 from cell.models import make_affordance, make_policy
-from cell.report import tree_pushes
+from cell.requests import RequestBox
+from cell.run_report import judge_goal, object_accounting, run_report
 from cell.scenario import Scenario, load_scenario
 from cell.trees import build_tree
 from robots.display import display_problem
@@ -183,12 +175,10 @@ class Cell:
         self._fault_since: float | None = None
         self._wall = 0.0
         self.passes = 0
-        # stop / pause / resume requests, served on the ticking thread (see the module docstring)
-        self._lock = threading.Lock()
-        self._requests: list[tuple[str, str]] = []
-        self._attention = False  # True while a request is pending, the cell is paused or the run is over
-        self._ticking = False
-        self._owner = threading.get_ident()
+        # stop / pause / resume / interrupt, served on the ticking thread (cell.requests)
+        self._requests = RequestBox()
+        self._handlers = {"stop": self._halt, "pause": self._hold, "resume": self._go_on_after_hold,
+                          "interrupt": self._interrupt}
         self.paused = False
         self._closed = False
 
@@ -236,17 +226,18 @@ class Cell:
         Paused or done, the tree is not ticked; the clock still advances.
         """
         start = time.perf_counter()
-        if not self._attention or self._serve():
-            self._ticking = True
+        requests = self._requests
+        if not requests.attention or self._serve():
+            requests.ticking = True
             try:
                 self._tick_tree()
             finally:
-                self._ticking = False
+                requests.ticking = False
             status = self.root.status
             if status is not Status.RUNNING:
                 self.passes += 1
                 self._end_of_pass(status)
-            if self._attention:
+            if requests.attention:
                 self._serve()  # a stop or pause asked during this tick (an event hook) acts before time moves on
             self._check_health(status)
         self.robot.clock.advance(self.robot.control_period)
@@ -291,7 +282,7 @@ class Cell:
 
     def _end_of_pass(self, status: Status) -> None:
         if self.done:
-            self._attention = True
+            self._requests.attend()
             return
         if status is Status.SUCCESS:
             self._failed_passes = 0
@@ -305,7 +296,7 @@ class Cell:
 
     def run(self, progress: Callable[[Cell], None] | None = None) -> dict:
         """Tick until done (``progress(cell)`` after every pass); returns :meth:`report`."""
-        self._owner = threading.get_ident()
+        self._requests.own()
         passes = self.passes
         while not self.done:
             self.tick()
@@ -367,7 +358,7 @@ class Cell:
         record = self.record
         record.finished, record.reached, record.stop_reason = False, None, ""
         self._failed_passes = 0
-        self._attention = True
+        self._requests.attend()
 
     def forget_decisions(self) -> None:
         """Reset the tree's memory of the latest operations (pushes since the last lift, failed lifts in
@@ -396,38 +387,34 @@ class Cell:
         return taken
 
     def _request(self, kind: str, reason: str = "") -> None:
-        with self._lock:
-            self._requests.append((kind, reason))
-            self._attention = True
-        if threading.get_ident() == self._owner and not self._ticking:
+        if self._requests.post(kind, reason):  # the ticking thread, between ticks: at once
             self._serve()
 
     def _serve(self) -> bool:
         """Serve the pending requests (ticking thread only); True when the tree may be ticked."""
-        with self._lock:
-            requests, self._requests = self._requests, []
-        for kind, reason in requests:
-            if kind == "stop":
-                self._halt(reason)
-            elif kind == "pause" and not self.paused and not self.done:
-                for behaviour in self._running_steps():
-                    behaviour.pause()
-                self.paused = True
-                self.services.emit("paused")
-            elif kind == "interrupt":
-                self._halt(None)
-                self.paused = True
-                self.services.emit("interrupted")
-            elif kind == "resume" and self.paused and not self.done:
-                for behaviour in self._running_steps():
-                    behaviour.resume()
-                self.paused = False
-                self.services.emit("resumed")
-        with self._lock:
-            ready = not (self._requests or self.paused or self.done)
-            if ready:
-                self._attention = False
-        return ready
+        return self._requests.serve(self._handlers, lambda: self.paused or self.done)
+
+    def _hold(self, _reason: str = "") -> None:
+        """``pause``: the running steps brake and hold, the tree is no longer ticked."""
+        if not self.paused and not self.done:
+            for behaviour in self._running_steps():
+                behaviour.pause()
+            self.paused = True
+            self.services.emit("paused")
+
+    def _go_on_after_hold(self, _reason: str = "") -> None:
+        """``resume``: the held steps go on to their goals (after an interrupt, a fresh pass starts)."""
+        if self.paused and not self.done:
+            for behaviour in self._running_steps():
+                behaviour.resume()
+            self.paused = False
+            self.services.emit("resumed")
+
+    def _interrupt(self, _reason: str = "") -> None:
+        """``interrupt``: halt the tree, keep the run, stay paused."""
+        self._halt(None)
+        self.paused = True
+        self.services.emit("interrupted")
 
     def _running_steps(self) -> list[StepBehaviour]:
         return [b for b in self.root.iterate() if isinstance(b, StepBehaviour) and b.status is Status.RUNNING]
@@ -446,7 +433,7 @@ class Cell:
             if self.parts.health is None or not self.parts.health():
                 raise
             self.services.emit("halt_incomplete", reason=str(exc))
-        self._attention = True
+        self._requests.attend()
         if settle:
             clock, arm = self.robot.clock, self.robot.arm
             deadline = clock.now() + SETTLE_TIMEOUT
@@ -483,21 +470,17 @@ class Cell:
     def object_accounting(self) -> dict[str, dict]:
         """Where every object ended and whether it is where the sort rule wants it (the judge's
         verdicts); without a judge (a real cell) every scenario object with location and verdict
-        "unknown"."""
-        if self.judge is not None:
-            return self.judge.object_accounting(self.services.bin_for)
-        return {spec.name: {"class": spec.cls, "location": UNKNOWN, "wanted_bin": self.services.bin_for(spec.cls),
-                            "verdict": UNKNOWN, "position": None} for spec in self.scenario.object_specs(self.seed)}
+        "unknown" (:func:`cell.run_report.object_accounting`)."""
+        return object_accounting(self.judge, self.services.bin_for, self.scenario, self.seed)
 
     def judge_goal(self, objects: dict[str, dict]) -> tuple[bool, str]:
         """Whether the goal the tree reported reached holds in the judge's verdicts (see
         :func:`cell.judge.check_goal`); without a judge the tree's word is all there is."""
-        if self.judge is None:
-            return self.record.reached is not None, ""
-        return check_goal(self.record.reached, objects)
+        return judge_goal(self.judge, self.record, objects)
 
     def report(self) -> dict:
-        """The run's report (``report.json``; docs/getting-started.md lists the keys).
+        """The run's report (``report.json``; docs/getting-started.md lists the keys), assembled by
+        :func:`cell.run_report.run_report`.
 
         ``success``: the goal was reached (``goal_reached``) and the judge's ground truth agrees
         (:meth:`judge_goal`); ``stop_reason`` says why whenever ``success`` is false.  Without a judge
@@ -506,50 +489,4 @@ class Cell:
         ``policy`` is never asked).  ``clock``: "simulated" or "robot (wall time)" (the robot clock's
         ``simulated``), ``clock_seconds`` the run's time on it, ``sim_seconds`` the same on a
         simulated clock and None on wall time."""
-        record = self.record
-        objects = self.object_accounting()
-        verdicts = [o["verdict"] for o in objects.values()]
-        known = self.judge is not None
-        picked = sum(v in IN_A_BIN for v in verdicts) if known else UNKNOWN
-        removed = verdicts.count("removed") if known else UNKNOWN
-        success, judged = self.judge_goal(objects)
-        success = success and record.finished
-        stop_reason = "" if success else (record.stop_reason or judged or "not finished (the run is still going)")
-        clock_seconds = round(self.robot.clock.now(), 3)
-        simulated = bool(getattr(self.robot.clock, "simulated", False))  # a host's clock without it: wall time
-        return {
-            "scenario": self.scenario.source,
-            "scenario_name": self.scenario.name,
-            "seed": self.seed,
-            "protocol": self.protocol,
-            "tree": self.scenario.tree if self.protocol != "paper-sim" else "paper_sim",
-            "tree_pushes": tree_pushes(self.root),
-            "policy": self.policy_name,
-            "affordance": self.affordance_name,
-            "backend": self.backend,
-            "judged_by": self.judge.source if known else "the tree (a real cell has no oracle)",
-            "goal": self.goal.describe(),
-            "goal_reached": record.reached is not None,
-            "sensor": self.scenario.cell.camera.sensor,
-            "success": bool(success),
-            "stop_reason": stop_reason,
-            "operations": record.operations,
-            "pushes": record.pushes,
-            "lift_attempts": record.lift_attempts,
-            "lifts_succeeded": record.lifts_succeeded,
-            "lift_attempts_by_mode": {**dict.fromkeys(self.services.grasp_modes, 0), **record.lift_attempts_by_mode},
-            "lifts_succeeded_by_mode": {**dict.fromkeys(self.services.grasp_modes, 0),
-                                        **record.lifts_succeeded_by_mode},
-            "objects_total": len(objects),
-            "objects_picked": picked,
-            "objects_removed": removed,
-            "objects_sorted_correctly": verdicts.count(IN_ITS_BIN) if known else UNKNOWN,
-            "objects_lost": sum(v in ("dropped", "out of the workspace") for v in verdicts) if known else UNKNOWN,
-            "objects": objects,
-            "phi_history": list(record.phi_history),
-            "clock": "simulated" if simulated else "robot (wall time)",
-            "clock_seconds": clock_seconds,
-            "sim_seconds": clock_seconds if simulated else None,
-            "wall_seconds": round(self.wall_seconds, 3),
-            "events": list(record.events),
-        }
+        return run_report(self)
