@@ -246,3 +246,19 @@ def test_a_run_the_tree_ends_is_handed_off_even_right_after_an_unhold(line):
         line.step()
         assert line.cell.blackboard.get(PUSHES_SINCE_LIFT) == 0  # the operator changed the scene: a fresh look
     assert line.run_until(lambda x: x.state is State.COMPLETE, 30)
+
+
+def test_the_line_runs_on_the_emulated_ur_through_the_real_client():
+    """Any registered backend serves: on ``ur-emulated`` (the real ur-rtde client, the cell's clock the
+    wall's) an order completes; the supply is the floor's (no simulated world to tip totes into) and
+    no compute is charged (the clock is not simulated)."""
+    pytest.importorskip("rtde_control")
+    line = Line(SCENARIO, backend="ur-emulated", count_compute=True)
+    try:
+        assert line.cell.backend == "ur-emulated" and line.supply is None and line.executor is None
+        idle(line)
+        line.store_and_start("o1", [("red", 1, "A")])
+        assert line.run_until(lambda x: x.state is State.COMPLETE, 90)
+        assert line.order("o1").results[0].picked == 1 and line.status().bins[0].count == 1
+    finally:
+        assert line.close() < 0.01  # the arm is still
