@@ -3,14 +3,19 @@
 A line's cell works through one order after another (:mod:`cell.line.line`), so its tree differs
 from a scenario's in three ways, each a behaviour here or a stock building block:
 
-- the map is masked to the classes of the cell's goal (:class:`KeepOnlyGoalClasses`): the Line
-  sets the goal to the classes the current order still needs and can place (their bins not full),
-  so "the tree picks what the order needs and leaves the rest";
+- the suction map is masked to the classes of the cell's goal (:class:`KeepOnlyGoalClasses`): the
+  Line sets the goal to the classes the current order still needs and can place (their bins not
+  full), so "the tree picks what the order needs and leaves the rest" (a finger grasp is chosen
+  only on an object of a goal class too: ``GraspView.wanted``);
 - when none of those classes is left in the workspace the pass ends after
   :class:`~behaviours.perception.WorkspaceEmpty` (its ``workspace_empty`` event tells the Line the
   cell is starved), instead of the run ending with ``goal_reached``;
 - the same-object rule hands the object to an operator (:class:`HandOffAfterFailedLifts`, the
   ``handoff`` event) instead of ending the run, and there is no operations budget: a shift has none.
+
+Everything else is the scenario trees' own: :func:`cell.trees.lift_or_push` lifts by the grasp modes
+(``skills.grasp_modes``, run stage by stage by ``behaviours.lifting``: the fingers pinch where the
+cup cannot, the cup lifts where Φ passes) or pushes.
 """
 
 from __future__ import annotations

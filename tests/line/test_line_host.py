@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from behaviours.base import FAILED_LIFTS, LAST_FAILED_LIFT, PUSHES_SINCE_LIFT
+from behaviours.lifting import ChooseGrasp
 from cell.line.line import Line
 from cell.line.orders import LineError, OrderState
 from cell.line.states import TRANSITIONS, Command, State, UnitMode
@@ -107,6 +108,9 @@ def test_an_order_runs_from_start_to_complete_picking_only_what_it_needs(line):
     left = sorted(c for c, loc in after.values() if loc == "workspace")
     assert left == ["blue", "green", "green", "yellow", "yellow"]  # the rest stays on the table
     assert {b.name: b.count for b in status.bins} == {"A": 2, "B": 1}
+    modes = {b.mode_name for b in line.cell.root.iterate() if isinstance(b, ChooseGrasp)}
+    assert modes == {"suction", "fingers"}  # the line's lifts are the grasp modes' (behaviours.lifting)
+    assert {e["mode"] for e in events(line, "lift_succeeded")} <= modes
 
 
 def test_hold_during_a_carry_drops_nothing_and_unhold_finishes_it(line):
