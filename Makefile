@@ -16,9 +16,9 @@ $(BIN)/python:
 # Reinstall only when the dependency set changes.  pip shows what it collects and installs.
 $(STAMP): $(BIN)/python pyproject.toml constraints.txt | libusb
 	@echo "== installing pickcell (editable) and its dependencies, pinned by constraints.txt: torch (CPU),"
-	@echo "   pybullet, pinocchio, py_trees, OpenCV, ur-rtde, pyrealsense2, ray and the test tools"
+	@echo "   pybullet, pinocchio, py_trees, OpenCV, ur-rtde, pyrealsense2, ray, asyncua and the test tools"
 	@echo "   (about 2.7 GB installed): about 3-5 minutes with pip's cache warm, longer when it downloads"
-	$(BIN)/python -m pip install -c constraints.txt -e ".[dev,ur,camera,cluster,docs]"
+	$(BIN)/python -m pip install -c constraints.txt -e ".[dev,ur,camera,cluster,docs,line]"
 	touch $(STAMP)
 	@echo "== installed: $(BIN)/pickcell, $(BIN)/python -m pytest"
 

@@ -58,6 +58,8 @@ GAUSSIANS = ("isotropic", "full")
 PHI_VARIANTS = ("boundary", "paper")
 #: Depth-camera models (``cell.camera.sensor``): an ideal pinhole, or a named sensor's noise model.
 CAMERA_SENSORS = ("ideal", "kinect_v1", "d415", "d435")
+#: Named object sets a line's simulated totes are drawn from (``supply.set``; cell/line/supply.py defines them).
+SUPPLY_SETS = ("toy_blocks", "mixed")
 
 #: Built-in tree name -> "module:function" of its factory.
 BUILTIN_TREES: dict[str, str] = {

@@ -302,6 +302,41 @@ class LimitsSection:
         return self.max_pushes_before_lift or None
 
 
+_LINE = "the line, cell/line"
+
+
+@dataclass(frozen=True)
+class SupplySection:
+    """Continuous work (``pickcell serve``, :mod:`cell.line.supply`): where new objects come from
+    (totes of ``tote`` objects of the named set, key ``set``, drawn from ``classes`` at random or as
+    the orders need them), when a tote comes (``when``: starved, low, or every ``period`` s; ``delay``
+    s after the cell asked), how many objects the workspace takes (``max_on_table``) and how many
+    objects a bin holds (``bin_capacity``, None: no limit)."""
+
+    object_set: str = setting(OneOf("object set", registry.SUPPLY_SETS), "the named set a tote's objects are drawn "
+                              "from", "toy_blocks", key="set", used_by=_LINE)
+    tote: int = setting(Whole(1, 30), "objects per tote", 8, used_by=_LINE)
+    classes: tuple[str, ...] = setting(ListOf("class", CLASSES), "the classes drawn", CLASSES, used_by=_LINE)
+    when: str = setting(OneOf("arrival", ("starved", "low", "period")), "`starved`: a tote arrives `supply.delay` "
+                        "after the cell found nothing the order needs; `low`: also, at once, whenever fewer than "
+                        "`supply.low` objects (with `draw: orders`, or none of a class the orders need) are left in "
+                        "the workspace after a placement (the arm is over a bin; the old tote leaves first if there is "
+                        "no room); `period`: every `supply.period`", "starved", used_by=_LINE)
+    low: int = setting(Whole(0, 50), "with `when: low`, the workspace's objects below which a tote is tipped in", 4,
+                       used_by=_LINE)
+    draw: str = setting(OneOf("draw", ("random", "orders")), "`random`: each object's class from `supply.classes`; "
+                        "`orders`: in proportion to what the stored orders still need (a warehouse sending the right "
+                        "totes)", "random", used_by=_LINE)
+    period: float = setting(Number(1.0, 86_400.0, " s"), "time between totes (with `when: period`)", 60.0,
+                            used_by=_LINE)
+    delay: float = setting(Number(0.0, 600.0, " s"), "from the cell asking for a tote to its objects on the table",
+                           4.0, used_by=_LINE)
+    max_on_table: int = setting(Whole(1, 50), "no tote is added to this many objects in the workspace: when the cell "
+                                "is starved the old tote leaves with them first", 16, used_by=_LINE)
+    bin_capacity: int | None = setting(Whole(1, 1000), "objects a bin holds; full, it blocks the cell until emptied",
+                                       default_doc="no limit", used_by=_LINE)
+
+
 @dataclass(frozen=True)
 class BackendSection:
     """Where the cell runs (``kind``) and that backend's own declared ``settings``."""
@@ -347,4 +382,7 @@ class ScenarioFile:
                                        optional=True, default_doc="none", allowed_doc="`objects` and/or `classes`",
                                        used_by="the run's success rule")
     limits: LimitsSection = section(LimitsSection, "when a run gives up")
+    supply: SupplySection | None = section(SupplySection, "continuous work (`pickcell serve`): totes that refill "
+                                           "the workspace, bins that fill up", optional=True, default_doc="none",
+                                           used_by=_LINE)
     backend: BackendSection = section(BackendSection, "where the cell runs", used_by="the backends")

@@ -66,6 +66,9 @@ RAY_DAEMON = ("starts or joins a Ray cluster's daemons (other machines); the qui
               "below start a local Ray for themselves instead")
 BENCHMARK = "a measurement of {} on a 2-core machine with no option to make it smaller; `make bench` runs it"
 TRAIN_QUICK = "--steps 2 --validation-every 0 --resolution 160x120"
+SERVES = ("serves until SIGINT or SIGTERM; tests/line/test_line_serve.py serves the scenario on a free 127.0.0.x and "
+          "drives it with the asyncua client, and the page's asyncua block runs against one "
+          "(tests/docs/test_python_blocks.py)")
 
 
 def quick(*steps: str, writes: tuple[str, ...] = (), says: str = "",
@@ -147,6 +150,15 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "pickcell calibrate scenarios/demo.yaml --backend ur-emulated --poses 12 --out calibration.yaml": quick(
         "pickcell calibrate scenarios/demo.yaml --backend ur-emulated --poses 4 --out {tmp}/calibration.yaml",
         writes=("calibration.yaml",)),
+    # -- the line (pickcell serve) ----------------------------------------------------------------------------------
+    "pickcell serve scenarios/line/toy_blocks.yaml": NotRun(SERVES),
+    "pickcell serve scenarios/line/toy_blocks.yaml --opcua opc.tcp://127.0.0.1:4841 --speed max": NotRun(SERVES),
+    "pickcell serve --make-certificate": quick(
+        "pickcell serve --make-certificate --certificate {tmp}/opcua/cert.der --private-key {tmp}/opcua/key.pem",
+        writes=("opcua/cert.der", "opcua/key.pem"), says="wrote"),
+    "pickcell serve scenarios/line/toy_blocks.yaml --opcua opc.tcp://0.0.0.0:4840 --users users.yaml": NotRun(
+        "listens on every address of the machine (a plant server); tests/line/test_line_serve.py serves with --users "
+        "on a loopback address, tests/line/test_line_security.py checks what a plant address needs"),
     # -- the paper's experiments ----------------------------------------------------------------------------------
     "pickcell eval scenarios/challenging/*.yaml --protocol paper-sim --policy random --policy dqn --episodes 36 "
     "--jitter --workers 2 --out reports/eval_paper_sim": quick(
@@ -233,6 +245,7 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "python benchmarks/phi_calibration.py --depth-noise 0.001 --scenes 6": quick(
         "python benchmarks/phi_calibration.py --depth-noise 0.001 --scenes 1 --kinds isolated",
         says='"lifted_at_threshold"'),
+    "python benchmarks/shift.py --picks 200": quick("python benchmarks/shift.py --picks 2", says='"picks_per_hour"'),
     "python benchmarks/resolution.py --maps 100": quick("python benchmarks/resolution.py --maps 1",
                                                         says='"lift_point_agreement"'),
     "python benchmarks/resolution.py --maps 100 --low 160x120 --peak-tie 0.1": quick(

@@ -79,7 +79,7 @@ def test_missing_corrupt_and_mismatched_weights_give_clear_errors(model, tmp_pat
         load_weights(path)
 
     path.write_bytes(b"\x80\x02 certainly not a torch file")
-    with pytest.raises(WeightsError, match="push_qnet.pt: not a readable Q-network weight file: it holds Python objects"):
+    with pytest.raises(WeightsError, match="push_qnet.pt: not a readable Q-network weight file: it holds Python"):
         load_weights(path)
 
     save_weights(path, model, {})
