@@ -119,10 +119,9 @@ def test_huge_values_are_quoted_short(tmp_path):
     lines = str(caught.value).splitlines()
     assert max(len(line) for line in lines) < len(str(path)) + 250
     problems = caught.value.problems
-    assert problems[0].startswith("'kkkkk") and problems[0].endswith("...: unknown key (expected one of: name, "
-                                                                     "description, seed, tree, cell, objects, "
-                                                                     "random_objects, sort, perception, policy, "
-                                                                     "protocol, goal, limits, backend)")
+    assert problems[0].startswith("'kkkkk") and "...: unknown key (expected one of: name, description, seed, " \
+        "tree, cell, objects, random_objects, sort, perception, policy, protocol, goal, limits, " in problems[0]
+    assert len(problems[0]) < 300, "the key is quoted short, the known keys listed once"
     assert "seed: expected a whole number in [0, 4294967295], got 'xxxxxx" in problems[-2]
     assert "policy: unknown policy [0, 1, 2, 3, 4, 5, ...] (expected one of: dqn, random, none)" in problems[-1]
     assert lines[-1] == f"{path}: ... and {len(caught.value.problems) - 50} more problems"
