@@ -26,7 +26,7 @@ from skills.bins import inside_walls, release_yaw
 from skills.lift_point import LiftPoint
 from skills.motion import ArmMotions, pose, yaw_down
 from skills.perception.finger_map import PAD_THICKNESS, PAD_WIDTH
-from skills.perception.reach import HandClearance
+from skills.perception.reach import PALM_LENGTH, PALM_WIDTH, HandClearance
 from skills.steps import ConditionStep, HandMotionStep, ParallelStep, SequenceStep, Step
 
 #: Clearance of the pre-grasp pose above the reach of the extended rod, m.
@@ -246,7 +246,8 @@ class GraspSkill:
         the object's length (any yaw where that is None).  Where the object and the closed fingers
         round it fit inside the walls there (:func:`~skills.bins.inside_walls`), they go down
         inside the bin, the object let go RELEASE_CLEARANCE above what is stacked there rather
-        than above the walls' top."""
+        than above the walls' top; no lower than keeps the palm RELEASE_CLEARANCE above the walls
+        where the palm does not fit inside them too."""
         x, y = target.center if place_xy is None else place_xy
         turn = release_yaw(target, np.array([x, y]), None if held_size is None else max(held_size))
         free_yaw = turn is None
@@ -255,7 +256,13 @@ class GraspSkill:
         inside = held_size is not None and inside_walls(
             target, np.array([x, y]), turn, (held_size[0] / 2 + PAD_THICKNESS, max(held_size[1], PAD_WIDTH) / 2))
         floor = stack_height if inside else max(target.wall_height, stack_height)
-        lower_by = CARRY_HEIGHT - (floor + max(held_height, finger_reach) + RELEASE_CLEARANCE)
+        lowest = floor + max(held_height, finger_reach) + RELEASE_CLEARANCE  # of the cup's face, m
+        if inside and not inside_walls(target, np.array([x, y]), turn, (PALM_LENGTH / 2, PALM_WIDTH / 2)):
+            # the palm is longer than the closed fingers: it stays RELEASE_CLEARANCE above the walls
+            # (a 24 cm tote's corner place: the palm came down onto the wall's top)
+            palm_above_cup = self.geometry.cup_tip_z_retracted - PALM_DEPTH
+            lowest = max(lowest, target.wall_height + RELEASE_CLEARANCE - palm_above_cup)
+        lower_by = CARRY_HEIGHT - lowest
         if lower_by <= 0.0:
             return self.motions.to_pose(f"carry to bin {target.name}", above, CUP_TIP_FRAME, free_yaw=free_yaw)
         # passing the point above the bin straight down into the lowering: the object is above the

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robots.layout import Bin
+from robots.layout import Bin, CellLayout
 from robots.pybullet import ObjectSpec
 from skills.bins import bin_slots, choose_place, inside_walls, release_yaw
 from skills.grasp import RELEASE_CLEARANCE, GraspSkill
@@ -119,6 +119,22 @@ def test_the_object_is_lowered_into_its_place_before_release(make_cell, kin):
     assert run_steps(cell.robot, [grasp.release()]).success
     cell.world.advance(1.0)
     assert cell.ground_truth()[0].location == "bin:left"
+
+
+def test_where_only_the_closed_fingers_fit_inside_a_deep_bin_the_palm_stays_above_its_walls(make_cell, kin):
+    """A tote's corner place (24 cm inside, 10 cm walls): the block and the closed fingers fit inside
+    the walls there but the 14 cm palm does not; it came down onto the wall's top and the arm stuck."""
+    tote = Bin("A", (0.42, 0.41), (0.24, 0.24), wall_height=0.1)
+    cell = make_cell(objects=[BOX], layout=CellLayout(bins=(tote,)))
+    grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
+    place = bin_slots(tote)[0]
+    assert inside_walls(tote, place, 0.0, (0.025 + 0.012, 0.025)) and not inside_walls(tote, place, None, (0.07, 0.025))
+    pick = SuctionMode(grasp).pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05]))
+    assert run_steps(cell.robot, pick + [grasp.move_to_bin(tote, place, held_height=0.05, held_size=(0.05, 0.05))]
+                     ).success, "lowered without meeting the wall"
+    assert run_steps(cell.robot, [grasp.release()]).success
+    cell.world.advance(1.0)
+    assert cell.ground_truth()[0].location == "bin:A"
 
 
 def test_grasp_reports_the_failed_step_and_why(make_cell, kin):
