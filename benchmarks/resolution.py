@@ -158,8 +158,8 @@ def main(argv: list[str] | None = None) -> None:
         seed = args.seed + k
         scenario = source.sample(np.random.default_rng(seed))
         if args.peak_tie is not None:
-            scenario = dataclasses.replace(
-                scenario, perception=dataclasses.replace(scenario.perception, peak_tie=args.peak_tie))
+            phi = dataclasses.replace(scenario.perception.phi, peak_tie=args.peak_tie)
+            scenario = dataclasses.replace(scenario, perception=dataclasses.replace(scenario.perception, phi=phi))
         result = compare_map(scenario, seed, resolutions)
         results.append(result)
         push = result["push"]

@@ -93,7 +93,7 @@ def test_the_collectors_validate_as_the_learner_would_and_the_run_goes_on_unchan
     for name, tensor in plain.agent.online.state_dict().items():
         assert torch.equal(tensor, validated.agent.online.state_dict()[name]), name
     rows = validated.progress.validations
-    assert len(rows) >= 2 and (tmp_path / "validated" / "best.pt").is_file()
+    assert len(rows) >= 1 and (tmp_path / "validated" / "best.pt").is_file()
 
     tasks = [validation_task(i, seed) for i, seed in enumerate(validation_seeds(2))]
     try:

@@ -49,8 +49,11 @@ def test_the_cell_loads_the_weight_files_it_is_given(new_cell, tmp_path):
 def test_the_cli_hands_the_weight_files_to_the_cell(run_command, tmp_path, capsys):
     not_weights = tmp_path / "fake.pt"
     not_weights.write_text("version https://git-lfs.github.com/spec/v1\n")
-    assert run_command("run", DEMO, "--affordance", "convnet", "--affordance-weights", not_weights) == 2
-    assert "fake.pt" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as refused:  # refused by the command line's parser, before any cell is built
+        run_command("run", DEMO, "--affordance", "convnet", "--affordance-weights", not_weights)
+    assert refused.value.code == 2
+    err = capsys.readouterr().err
+    assert "fake.pt: not a weight file: it is a Git LFS pointer" in err and len(err.strip().splitlines()) == 1
 
 
 def _listener(reply: bytes | None) -> tuple[socket.socket, int]:

@@ -113,7 +113,7 @@ COMMANDS: dict[str, Quick | NotRun] = {
         writes=("demo/report.json", "demo/phi.png", "demo/run.gif", "demo/overlays/decision_000.png"),
         check=report_has_the_documented_keys),
     "pickcell run scenarios/failure_gathering.yaml --policy none": quick(
-        "pickcell run {quick:scenarios/failure_gathering.yaml} --policy none", says="policy none"),
+        "pickcell run {quick:scenarios/failure_gathering.yaml} --policy none", says="no push policy"),
     "pickcell run scenarios/demo.yaml --sensor d435": quick("pickcell run {quick:scenarios/demo.yaml} --sensor d435"),
     "pickcell run scenarios/demo.yaml --seed 3": quick("pickcell run {quick:scenarios/demo.yaml} --seed 3",
                                                        says="seed 3"),
@@ -448,7 +448,7 @@ def test_the_foreground_emulator_answers_the_ur_rtde_client():
         client.disconnect()
         assert len(joints) == 6
         emulator.send_signal(signal.SIGINT)
-        assert emulator.wait(timeout=30) == 0
+        assert emulator.wait(timeout=30) == 130, "Ctrl-C: the interrupted status, as for every command"
     finally:
         if emulator.poll() is None:
             emulator.kill()
