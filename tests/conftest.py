@@ -129,13 +129,22 @@ def settle():
     return settle_check
 
 
+def ctrl_c_as_a_terminal_sends_it() -> None:
+    """In a child before it starts: SIGINT back to its default, so that the child's Python turns it
+    into KeyboardInterrupt as under a terminal.  A suite started in the background of a shell script
+    (``make test &``) inherits SIGINT ignored, and a child then never sees the Ctrl-C a test sends."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.fixture
 def child_process():
     """``child_process(program, *args, timeout=120, **kwargs)``: ``program ARGS`` in a child process,
     its output captured as text (a :class:`subprocess.CompletedProcess`); ``child_process.python(*args,
     ...)`` runs this interpreter (``python ARGS``), as a user runs pickcell; ``child_process.popen(*args,
     **kwargs)`` starts ``python ARGS`` without waiting (a :class:`subprocess.Popen`, killed at teardown
-    if it still runs)."""
+    if it still runs; SIGINT reaches it as from a terminal: :func:`ctrl_c_as_a_terminal_sends_it`)."""
     import subprocess
     import sys
 
@@ -146,6 +155,7 @@ def child_process():
                               timeout=timeout, **kwargs)
 
     def popen(*args, **kwargs) -> subprocess.Popen:
+        kwargs.setdefault("preexec_fn", ctrl_c_as_a_terminal_sends_it)
         started.append(subprocess.Popen([sys.executable, *(str(arg) for arg in args)], **kwargs))
         return started[-1]
 

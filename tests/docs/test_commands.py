@@ -40,6 +40,7 @@ import pytest
 import yaml
 
 from cell.registry import ALLOW_IMPORT_ENV
+from tests.conftest import ctrl_c_as_a_terminal_sends_it
 from tests.docs.pages import DOCS, ROOT, documented_commands
 
 
@@ -431,7 +432,7 @@ def test_the_foreground_emulator_answers_the_ur_rtde_client():
     host = free_loopback_host()
     emulator = subprocess.Popen([sys.executable, "-m", "cell.cli", "emulate-ur", "--host", host, "--scenario",
                                  "scenarios/demo.yaml"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True)
+                                text=True, preexec_fn=ctrl_c_as_a_terminal_sends_it)
     try:
         lines = []
         deadline = time.monotonic() + 120
