@@ -185,6 +185,10 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "--episodes 40 --workers 2 --out reports/eval_everyday": quick(
         "pickcell eval {quick:scenarios/everyday/everyday_01.yaml} --protocol paper-real --jitter "
         "--policy static --policy dqn --episodes 1 --out {tmp}/eval", writes=("eval/summary.json",)),
+    "pickcell eval scenarios/everyday/*.yaml --protocol paper-real --jitter --policy static --policy dqn "
+    "--episodes 20 --workers 2 --out reports/eval_everyday": quick(
+        "pickcell eval {quick:scenarios/everyday/everyday_03.yaml} --protocol paper-real --jitter "
+        "--policy static --policy dqn --episodes 1 --out {tmp}/eval", writes=("eval/summary.json",)),
     "pickcell eval scenarios/challenging/*.yaml --protocol paper-sim --policy dqn --episodes 36 --jitter --workers 2 "
     "--policy-weights runs/push_mask35_s0/best.pt": quick(
         f"pickcell train-push --out {{tmp}}/push {TRAIN_QUICK}",
@@ -210,6 +214,10 @@ COMMANDS: dict[str, Quick | NotRun] = {
         quick("pickcell train-push --out {tmp}/tune --init-weights skills/policy/weights/push_dqn.pt "
               f"--epsilon-start 0.5 --envs 2 --round-episodes 2 --pipeline --sensors ideal,d415,d435 {TRAIN_QUICK}",
               writes=("tune/push_dqn.pt",)),
+    "pickcell train-push --out runs/tune_s0 --steps 1500 --seed 0 --init-weights skills/policy/weights/push_dqn.pt "
+    "--epsilon-start 0.5 --validation-every 500 --validation-scenes 6 --sensors ideal,d415,d435":
+        quick("pickcell train-push --out {tmp}/tune --seed 0 --init-weights skills/policy/weights/push_dqn.pt "
+              f"--epsilon-start 0.5 --sensors ideal,d415,d435 {TRAIN_QUICK}", writes=("tune/push_dqn.pt",)),
     # -- clusters -------------------------------------------------------------------------------------------------
     "ray start --head --port 6379": NotRun(RAY_DAEMON),
     "ray start --address HEAD:6379": NotRun(RAY_DAEMON),
