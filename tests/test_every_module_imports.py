@@ -34,7 +34,7 @@ def test_the_list_holds_every_layer_and_the_modules_split_by_job():
 @pytest.mark.parametrize("name", module_names())
 def test_the_module_imports(name):
     try:
-        importlib.import_module(name)
+        assert importlib.import_module(name).__name__ == name
     except ModuleNotFoundError as missing:
         extra = OPTIONAL.get((missing.name or "").partition(".")[0])
         if extra is None:

@@ -101,6 +101,12 @@ def summary_has_the_documented_keys(tmp: Path) -> None:
     assert {"policy", "scenario", "seed", "success", "operations", "objects_picked", "stop_reason"} <= set(episode)
 
 
+
+def paper_real_eval(scene: str, jitter: bool = False) -> Quick:
+    """The quick form of a paper-real evaluation of both trees: one test of ``scene``, its summary written."""
+    return quick(f"pickcell eval {{quick:{scene}}} --protocol paper-real {'--jitter ' if jitter else ''}"
+                 "--policy static --policy dqn --episodes 1 --out {tmp}/eval", writes=("eval/summary.json",))
+
 COMMANDS: dict[str, Quick | NotRun] = {
     # -- set-up and the checks ------------------------------------------------------------------------------------
     "make demo": quick("make -n demo", says="pickcell run scenarios/demo.yaml --report reports/demo"),
@@ -174,21 +180,16 @@ COMMANDS: dict[str, Quick | NotRun] = {
     "--jitter --workers 2": quick(
         "pickcell eval {isolated} --protocol paper-sim --policy random --policy dqn --episodes 1 --jitter"),
     "pickcell eval scenarios/clutter10/*.yaml --protocol paper-real --policy static --policy dqn --episodes 24 "
-    "--workers 2 --out reports/eval_paper_real": quick(
-        "pickcell eval {quick:scenarios/clutter10/bricks.yaml} --protocol paper-real --policy static --policy dqn "
-        "--episodes 1 --out {tmp}/eval", writes=("eval/summary.json",)),
+    "--workers 2 --out reports/eval_paper_real": paper_real_eval("scenarios/clutter10/bricks.yaml"),
     "pickcell eval scenarios/mixed_tight/*.yaml --protocol paper-real --jitter --policy static --policy dqn "
-    "--episodes 48 --workers 2 --out reports/eval_mixed_tight": quick(
-        "pickcell eval {quick:scenarios/mixed_tight/mixed_tight_01.yaml} --protocol paper-real --jitter "
-        "--policy static --policy dqn --episodes 1 --out {tmp}/eval", writes=("eval/summary.json",)),
+    "--episodes 48 --workers 2 --out reports/eval_mixed_tight":
+        paper_real_eval("scenarios/mixed_tight/mixed_tight_01.yaml", jitter=True),
     "pickcell eval scenarios/everyday/*.yaml --protocol paper-real --jitter --policy static --policy dqn "
-    "--episodes 40 --workers 2 --out reports/eval_everyday": quick(
-        "pickcell eval {quick:scenarios/everyday/everyday_01.yaml} --protocol paper-real --jitter "
-        "--policy static --policy dqn --episodes 1 --out {tmp}/eval", writes=("eval/summary.json",)),
+    "--episodes 40 --workers 2 --out reports/eval_everyday":
+        paper_real_eval("scenarios/everyday/everyday_01.yaml", jitter=True),
     "pickcell eval scenarios/everyday/*.yaml --protocol paper-real --jitter --policy static --policy dqn "
-    "--episodes 20 --workers 2 --out reports/eval_everyday": quick(
-        "pickcell eval {quick:scenarios/everyday/everyday_03.yaml} --protocol paper-real --jitter "
-        "--policy static --policy dqn --episodes 1 --out {tmp}/eval", writes=("eval/summary.json",)),
+    "--episodes 20 --workers 2 --out reports/eval_everyday":
+        paper_real_eval("scenarios/everyday/everyday_03.yaml", jitter=True),
     "pickcell eval scenarios/challenging/*.yaml --protocol paper-sim --policy dqn --episodes 36 --jitter --workers 2 "
     "--policy-weights runs/push_mask35_s0/best.pt": quick(
         f"pickcell train-push --out {{tmp}}/push {TRAIN_QUICK}",
@@ -292,7 +293,8 @@ def test_a_command_not_run_still_parses(command):
     """The real parser accepts what the page shows (an option that is gone fails here)."""
     from cell.cli import build_parser
 
-    build_parser().parse_args(shlex.split(command)[1:])
+    argv = shlex.split(command)[1:]
+    assert build_parser().parse_args(argv).command == argv[0]
 
 
 def test_the_makefile_runs_ruff_the_docs_build_and_pytest():
