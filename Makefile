@@ -3,6 +3,10 @@
 # that builds no simulator and starts no process), `make docs` the documentation site into site/.
 PYTHON ?= python3
 VENV   := .venv
+# pytest's worker processes for `make test` (pytest-xdist): tests build their own simulators, ports
+# and 127.0.0.x addresses, so they run side by side; 2 suits a 2-core machine, `make test WORKERS=1`
+# runs them in one process.
+WORKERS ?= 2
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
@@ -43,7 +47,7 @@ test: $(STAMP) graphviz
 	$(BIN)/ruff check .
 	$(BIN)/lint-imports
 	NO_MKDOCS_2_WARNING=1 $(BIN)/python -m mkdocs build --strict --quiet --site-dir site
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --numprocesses $(WORKERS)
 
 # The documentation site (mkdocs.yml, docs/): a warning fails the build.  Open site/index.html.
 docs: $(STAMP)

@@ -10,7 +10,7 @@ from typing import get_args
 import pytest
 import yaml
 
-from cell.errors import UserError
+from cell.errors import UserError, shown
 from cell.registry import SIGMA_MODES, load_tree_factory
 from cell.scenario import CLASSES, ScenarioError, load_scenario
 from robots.objects import footprint, overlap_depth
@@ -286,7 +286,7 @@ def test_weights_are_paths_relative_to_the_file(tmp_path):
     with pytest.raises(ScenarioError) as caught:
         load_scenario(write(tmp_path, data))
     assert caught.value.problems == [
-        f"perception.weights.affordance: no file 'nets/convnet.pt' (looked for '{tmp_path / 'nets/convnet.pt'}'; "
+        f"perception.weights.affordance: no file 'nets/convnet.pt' (looked for {shown(str(tmp_path / 'nets/convnet.pt'), 160)}; "
         "paths are relative to the scenario file)"]
 
 
