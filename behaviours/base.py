@@ -48,6 +48,7 @@ LIFT_POINT = "lift_point"  # skills.grasp.LiftPoint chosen for the next lift
 OBJECT_CLASS = "object_class"  # str | None: class of the object at the lift point
 PUSH_ACTION = "push_action"  # skills.policy.actions.PushAction chosen by the policy
 FINGER_GRASP = "finger_grasp"  # skills.perception.finger_map.FingerGrasp chosen for the next pinch, or None
+PLACEMENT = "placement"  # skills.grasp_modes.Placement: where the object being carried goes
 #: The decision state: what the tree remembers between operations.
 PUSHES_SINCE_LIFT = "pushes_since_lift"  # int: pushes made since the last lift attempt
 FAILED_LIFTS = "failed_lifts"  # int: failed lifts in a row at the same place
@@ -55,7 +56,7 @@ LAST_FAILED_LIFT = "last_failed_lift"  # np.ndarray (3,) world point of the last
 FAILED_SUCTION_SPOTS = "failed_suction_spots"  # tuple of np.ndarray (3,): failed suction lifts since the last push
 BIN_STACKS = "bin_stacks"  # dict bin name -> list of heights (m) stacked at each place (skills.grasp.bin_slots)
 
-DATA_KEYS = (FRAME, AFFORDANCE, PHI, LIFT_POINT, OBJECT_CLASS, PUSH_ACTION, FINGER_GRASP)
+DATA_KEYS = (FRAME, AFFORDANCE, PHI, LIFT_POINT, OBJECT_CLASS, PUSH_ACTION, FINGER_GRASP, PLACEMENT)
 #: Initial values of the decision state (a fresh copy for each cell).
 DECISION_STATE: dict[str, Any] = {PUSHES_SINCE_LIFT: 0, FAILED_LIFTS: 0, LAST_FAILED_LIFT: None,
                                   FAILED_SUCTION_SPOTS: (), BIN_STACKS: {}}

@@ -2,9 +2,11 @@
 
 A run is finished when its tree says the goal is reached: the building block
 ``cell.trees.finished`` succeeds and the ``goal_reached`` event is sent (by
-:class:`behaviours.guards.EnoughObjects` when the count is reached, or by
-:class:`behaviours.guards.GoalReached` after the tree's own "done" behaviour, by default
-:class:`behaviours.perception.WorkspaceEmpty`: none of the goal's classes left in the workspace).
+:class:`behaviours.guards.GoalReached` once the arm is parked, after
+:class:`behaviours.guards.ObjectsPlaced` when the count is reached, or after the tree's own "done"
+behaviour, by default :class:`behaviours.perception.WorkspaceEmpty`: none of the goal's classes left
+in the workspace; :class:`behaviours.guards.EnoughObjects` is the count and the event at once, for
+trees of one's own).
 """
 
 from __future__ import annotations

@@ -61,32 +61,51 @@ def announce_goal(behaviour: CellBehaviour, objects: int | None) -> None:
                   classes=list(goal.classes) if goal.classes else None, achieved=services.record.achieved(goal))
 
 
-class EnoughObjects(CellBehaviour):
-    """SUCCESS (and ``goal_reached``) once ``count`` objects of the goal's classes were placed in a
-    bin (or removed); ``count`` None: the cell's goal's ``objects`` (FAILURE when it has none)."""
+def goal_count(services, count: int | None) -> int | None:
+    """``count``, or the cell's goal's ``objects`` where it is None (None when that counts none too)."""
+    return count if count is not None else services.goal.objects
+
+
+class ObjectsPlaced(CellBehaviour):
+    """SUCCESS once ``count`` objects of the goal's classes were placed in a bin (or removed);
+    ``count`` None: the cell's goal's ``objects`` (FAILURE when it has none).  Sends nothing:
+    :class:`EnoughObjects` is this and the ``goal_reached`` event at once."""
 
     def __init__(self, count: int | None = None, name: str | None = None) -> None:
-        super().__init__(name or (f"EnoughObjects({count})" if count is not None else "EnoughObjects"))
+        super().__init__(name or (f"{type(self).__name__}({count})" if count is not None else None))
         self.count = count
 
     def update(self) -> Status:
         services = self.services
-        count = self.count if self.count is not None else services.goal.objects
+        count = goal_count(services, self.count)
         if count is None:
             self.feedback_message = "the goal counts no objects"
             return Status.FAILURE
         achieved = services.record.achieved(services.goal)
         self.feedback_message = f"{achieved}/{count} objects"
-        if achieved >= count:
-            announce_goal(self, count)
-            return Status.SUCCESS
-        return Status.FAILURE
+        return Status.SUCCESS if achieved >= count else Status.FAILURE
+
+
+class EnoughObjects(ObjectsPlaced):
+    """SUCCESS (and ``goal_reached``) once ``count`` objects of the goal's classes were placed in a
+    bin (or removed); ``count`` None: the cell's goal's ``objects`` (FAILURE when it has none)."""
+
+    def update(self) -> Status:
+        status = super().update()
+        if status is Status.SUCCESS:
+            announce_goal(self, goal_count(self.services, self.count))
+        return status
 
 
 class GoalReached(CellBehaviour):
-    """Send ``goal_reached`` for the "done" behaviour before it (the workspace is empty, or a
-    tree's own end condition) and succeed: what makes a run finished."""
+    """Send ``goal_reached`` for the condition before it and succeed: what makes a run finished.
+    ``counted``: that condition was :class:`ObjectsPlaced` with ``count`` (the event then names the
+    count); otherwise it was a "done" behaviour (the workspace is empty, or a tree's own end condition)."""
+
+    def __init__(self, counted: bool = False, count: int | None = None, name: str | None = None) -> None:
+        super().__init__(name)
+        self.counted, self.count = counted, count
 
     def update(self) -> Status:
-        announce_goal(self, None)
+        announce_goal(self, goal_count(self.services, self.count) if self.counted else None)
         return Status.SUCCESS

@@ -47,6 +47,7 @@ from behaviours.base import (
     LIFT_POINT,
     OBJECT_CLASS,
     PHI,
+    PLACEMENT,
     PUSHES_SINCE_LIFT,
     CellBehaviour,
     JobBehaviour,
@@ -186,7 +187,7 @@ class CarryToBin(_OfMode, StepBehaviour):
     """
 
     reads = (OBJECT_CLASS, BIN_STACKS)
-    writes = (BIN_STACKS,)
+    writes = (BIN_STACKS, PLACEMENT)
 
     def __init__(self, mode: str, name: str | None = None) -> None:
         self._bind(mode)
@@ -205,13 +206,15 @@ class CarryToBin(_OfMode, StepBehaviour):
         heights[slot] += mode.stack_added(target)
         stacks[bin_.name] = heights
         self.write(BIN_STACKS, stacks)
+        self.write(PLACEMENT, placement)
         return self.stage.make(mode, placement)
 
 
 class Release(_OfMode, StepBehaviour):
-    """Let the object go over the bin (the mode's release stage); send ``placed`` (what was placed where)."""
+    """Let the object go over the bin and rise out of it (the mode's release stage, at the placement
+    :class:`CarryToBin` chose); send ``placed`` (what was placed where)."""
 
-    reads = (OBJECT_CLASS,)
+    reads = (OBJECT_CLASS, PLACEMENT)
 
     def __init__(self, mode: str, name: str | None = None) -> None:
         self._bind(mode)
@@ -219,7 +222,7 @@ class Release(_OfMode, StepBehaviour):
         super().__init__(name or self.stage.name)
 
     def make_step(self) -> Step:
-        return self.stage.make(self.mode, None)
+        return self.stage.make(self.mode, self.read(PLACEMENT) if self.bb.exists(PLACEMENT) else None)
 
     def update(self) -> Status:
         status = super().update()

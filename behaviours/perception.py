@@ -23,13 +23,15 @@ from behaviours.base import (
     JobBehaviour,
     StepBehaviour,
 )
+from skills.arm_view import arm_hides_workspace, seen_height
 from skills.classify import class_mask
 from skills.grasp import hand_clearance
+from skills.kinematics import Kinematics
 from skills.perception.depth_filter import prepared
 from skills.perception.phi import evaluate_phi
 from skills.perception.reach import reach_map
-from skills.steps import Step
-from skills.workspace import occupied_area, workspace_mask
+from skills.steps import ConditionStep, Step
+from skills.workspace import occupied_area, tallest_in, workspace_mask
 
 #: Below this occupied table area (m²) the workspace counts as empty (a 2.5 cm cube covers 6.25 cm²).
 EMPTY_AREA = 2e-4
@@ -48,11 +50,35 @@ def class_pixels(frame, layout, classes: tuple[str, ...]) -> np.ndarray:
 
 
 class MoveToObservePose(StepBehaviour):
-    """Take the arm to its observation pose, out of the camera's view."""
+    """Take the arm to its observation pose, out of the camera's view -- unless, with ``when_in_view``
+    (the default), it hides no part of the workspace where it is (:mod:`skills.arm_view`; e.g. just
+    after a place in a bin beside the workspace): then the step ends at once and the frame is taken
+    from there.  ``when_in_view=False`` always goes there (to park the arm at the end of a run).
+
+    How high over the workspace the camera must see is what the latest frame showed there
+    (:func:`skills.arm_view.seen_height`); before the first frame the arm always goes."""
+
+    reads = (FRAME,)
+
+    def __init__(self, name: str | None = None, when_in_view: bool = True) -> None:
+        super().__init__(name)
+        self.when_in_view = when_in_view
+        self._kinematics: Kinematics | None = None  # the ticking thread's own (a Kinematics is not thread-safe)
 
     def make_step(self) -> Step:
         services = self.services
+        if self.when_in_view and self.bb.exists(FRAME) and not self.arm_hides_workspace():
+            return ConditionStep("the arm is out of the workspace's view", services.robot, lambda: True, 0.0, str)
         return services.motions.to_joints("move to the observation pose", np.asarray(services.layout.home_joints))
+
+    def arm_hides_workspace(self) -> bool:
+        """Whether the arm, where it is now, may hide part of the workspace from the camera."""
+        if self._kinematics is None:
+            self._kinematics = Kinematics()
+        services = self.services
+        frame, robot, bounds = self.read(FRAME), services.robot, services.layout.workspace_bounds()
+        return arm_hides_workspace(self._kinematics, robot.arm.joint_positions(), robot.world_T_base,
+                                   frame.world_T_camera, bounds, seen_height(tallest_in(frame, bounds)))
 
 
 class Capture(JobBehaviour):

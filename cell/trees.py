@@ -38,7 +38,7 @@ from py_trees.decorators import FailureIsSuccess, Inverter
 
 from behaviours.finger import FINGER_GRASP_FLOOR, FingerGraspGood
 from behaviours.goal import Goal
-from behaviours.guards import EnoughObjects, GoalReached, LiftFailureGuard, OperationsBudget
+from behaviours.guards import GoalReached, LiftFailureGuard, ObjectsPlaced, OperationsBudget
 from behaviours.lifting import (
     AbortLift,
     BeginLift,
@@ -88,13 +88,21 @@ def judge(*refine: Behaviour) -> Behaviour:
     return Sequence("judge", memory=True, children=[ScoreAffordance(), *refine, EvaluatePhi()])
 
 
+def park() -> Behaviour:
+    """The arm to its observation pose wherever it is (it may be over a bin: the frame that found the
+    run over was taken from there)."""
+    return MoveToObservePose("park at the observation pose", when_in_view=False)
+
+
 def finished(goal_objects: int | None = None, done: Behaviour | None = None) -> Behaviour:
-    """SUCCESS, with the ``goal_reached`` event, when the run's goal is reached: ``goal_objects``
-    objects of the goal's classes placed (default: the cell's goal's count, if any), or ``done``
-    succeeds (default :class:`~behaviours.perception.WorkspaceEmpty`: none of the goal's classes
-    left in the workspace)."""
-    done_now = Sequence("done?", memory=False, children=[done or WorkspaceEmpty(), GoalReached()])
-    return Selector("finished?", memory=False, children=[EnoughObjects(goal_objects), done_now])
+    """SUCCESS, with the ``goal_reached`` event once the arm is parked (:func:`park`), when the run's
+    goal is reached: ``goal_objects`` objects of the goal's classes placed (default: the cell's
+    goal's count, if any), or ``done`` succeeds (default :class:`~behaviours.perception.WorkspaceEmpty`:
+    none of the goal's classes left in the workspace)."""
+    counted = Sequence("enough objects", memory=True, children=[
+        ObjectsPlaced(goal_objects), park(), GoalReached(counted=True, count=goal_objects)])
+    done_now = Sequence("done", memory=True, children=[done or WorkspaceEmpty(), park(), GoalReached()])
+    return Selector("finished?", memory=False, children=[counted, done_now])
 
 
 def lift(mode: str) -> Behaviour:

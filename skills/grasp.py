@@ -51,6 +51,9 @@ GRIP_FORCE = 30.0
 SEAL_TIMEOUT = 0.3  # s
 #: Height of the held object's bottom above the bin's wall tops when it is let go, m.
 RELEASE_CLEARANCE = 0.03
+#: How far the fingers have opened past the width they held the object at when the hand starts to
+#: rise out of the bin, m (the pads are then off the object; the fingers go on opening).
+RELEASE_OPENING = 0.01
 #: Speeds at the via points, as fractions of the Cartesian speed limit: the cup passes the
 #: pre-grasp pose along the approach axis, the top of the lift straight up, and the point above the
 #: bin straight down at these (1 m/s under ``MotionLimits.fast()``).
@@ -275,14 +278,34 @@ class GraspSkill:
                                               CUP_TIP_FRAME)
         return SequenceStep(f"place in bin {target.name}", [carry, lower])
 
-    def release(self) -> Step:
+    def release(self, target: Bin | None = None) -> Step:
+        """Let the object go (vent the cup, open the fingers); with the bin ``target`` it was lowered
+        into, then rise straight up until the open fingers' tips are RELEASE_CLEARANCE above its walls
+        (at once where they are), so that whatever comes next (a frame taken from there, the
+        approach to the next lift point, its fingers opening) starts clear of the bin and of what
+        was just let go in it."""
         hand = self.robot.hand
 
         def open_and_vent():
             hand.set_vacuum(False)
             return self._move_fingers(self.geometry.finger_max_width)
 
-        return HandMotionStep("release", open_and_vent, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
+        let_go = HandMotionStep("release", open_and_vent, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
+        if target is None:
+            return let_go
+        finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
+        clear = target.wall_height + finger_reach + RELEASE_CLEARANCE  # of the cup's face, m
+        gripped_at = [0.0]  # the fingers' width when they start opening, m
+
+        def pads_off() -> bool:
+            return hand.finger_width() >= gripped_at[0] + RELEASE_OPENING
+
+        # the rise starts once the pads are off the object, while the fingers open on
+        pads_clear = ConditionStep("wait for the pads to leave the object", self.robot, pads_off, SEAL_TIMEOUT,
+                                   lambda: "the fingers did not open", on_start=lambda: gripped_at.__setitem__(
+                                       0, hand.finger_width()))
+        rise = self.motions.rise_to("rise out of the bin", clear, CUP_TIP_FRAME)
+        return ParallelStep("release", [let_go, SequenceStep("rise once let go", [pads_clear, rise])])
 
     def abort_steps(self) -> list[Step]:
         """After a failed lift: vacuum off, rod in, fingers open."""

@@ -113,6 +113,15 @@ class Kinematics:
         pin.forwardKinematics(self.model, self.data, np.asarray(q, float))
         return (pin.updateFramePlacement(self.model, self.data, point.frame_id) * point.offset).homogeneous
 
+    def chain_points(self, q: np.ndarray) -> np.ndarray:
+        """World positions (N x 3, m) along the arm at joint positions ``q`` (rad), base to hand: the
+        six joints' origins, then tool0, the fingers' middle and their tips (the rod retracted)."""
+        pin.forwardKinematics(self.model, self.data, np.asarray(q, float))
+        joints = [self.data.oMi[i].translation for i in range(1, self.model.njoints)]
+        hand = [pin.updateFramePlacement(self.model, self.data, self._frame_ids[name]).translation
+                for name in (TOOL_FRAME, FINGER_MID_FRAME, FINGER_TIP_FRAME)]
+        return np.array([*joints, *hand], float)
+
     def jacobian(self, q: np.ndarray, frame: str = TOOL_FRAME, rod_extension: float = 0.0) -> np.ndarray:
         """(6, 6) Jacobian of ``frame`` in LOCAL_WORLD_ALIGNED: rows (v [m/s], w [rad/s]) per rad/s.
 

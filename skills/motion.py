@@ -179,6 +179,16 @@ class ArmMotions:
 
         return self._line(name, goal, frame, rod_extension, end_speed)
 
+    def rise_to(self, name: str, height: float, frame: str, rod_extension: float = 0.0) -> ArmMotionStep:
+        """Straight up until ``frame``'s origin is ``height`` m above the table, keeping its x, y and
+        orientation (no motion where it is that high already)."""
+        def goal(start_T: np.ndarray) -> np.ndarray:
+            goal_T = start_T.copy()
+            goal_T[2, 3] = max(goal_T[2, 3], height)
+            return goal_T
+
+        return self._line(name, goal, frame, rod_extension, 0.0)
+
     def _line(self, name: str, goal, frame: str, rod_extension: float, end_speed: float) -> ArmMotionStep:
         """A line from the start pose to ``goal(start pose)``; from a moving start only when the
         arm moves along it (otherwise the step waits for rest, ``NeedsRest``)."""

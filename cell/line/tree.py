@@ -27,7 +27,7 @@ from py_trees.composites import Selector, Sequence
 
 from behaviours.base import AFFORDANCE, FAILED_LIFTS, FRAME, LAST_FAILED_LIFT, OBJECT_CLASS, CellBehaviour
 from behaviours.perception import WorkspaceEmpty, class_pixels
-from cell.trees import judge, lift_or_push, observe
+from cell.trees import judge, lift_or_push, observe, park
 
 
 class KeepOnlyGoalClasses(CellBehaviour):
@@ -78,5 +78,6 @@ def line_tree() -> Behaviour:
     return Sequence("pick for the order", memory=True, children=[
         Sequence("guards", memory=False, children=[HandOffAfterFailedLifts()]),
         observe(),
-        Selector("starved, or operate", memory=True, children=[WorkspaceEmpty(), work]),
+        Selector("starved, or operate", memory=True, children=[
+            Sequence("starved", memory=True, children=[WorkspaceEmpty(), park()]), work]),
     ])

@@ -154,8 +154,9 @@ class GraspMode(ABC):
     def place_stages(cls) -> tuple[Stage[Placement], Stage[Placement]]:
         """The placing: carry the held object to its place, the fingers gripping it meanwhile, and
         check it is still held (named :attr:`carry_stage_name`); then let it go (open the fingers,
-        vent the cup)."""
-        return Stage(cls.carry_stage_name, _carry), Stage("Release", lambda mode, place: mode.grasp.release())
+        vent the cup; out of the placement's bin when one is given)."""
+        return Stage(cls.carry_stage_name, _carry), Stage(
+            "Release", lambda mode, place: mode.grasp.release(None if place is None else place.bin))
 
     def place_steps(self, placement: Placement) -> list[Step]:
         """The steps of :meth:`place_stages` for ``placement``, in order."""

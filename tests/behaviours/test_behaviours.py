@@ -30,6 +30,9 @@ from behaviours.perception import (
 )
 from behaviours.pushing import ChoosePush, ExecutePush, LiftFailedSincePush, NoPushPolicy, PushesWithoutLiftPoint
 from cell.scenario import parse_scenario
+from robots.description import CUP_TIP_FRAME
+from skills.kinematics import Kinematics
+from skills.motion import pose, yaw_down
 from skills.policy.actions import decode_action, encode_action
 from skills.policy.patch import extract_patch
 from skills.workspace import table_point
@@ -60,6 +63,29 @@ def cells(new_cell):
 def observe(cell) -> None:
     for behaviour in (MoveToObservePose(), Capture(), ScoreAffordance(), EvaluatePhi()):
         assert run(cell, behaviour) is Status.SUCCESS, behaviour.feedback_message
+
+
+def test_the_observation_pose_is_skipped_where_the_arm_hides_no_part_of_the_workspace(cells):
+    cell = cells([BOX])
+    kin, home = Kinematics(), np.asarray(cell.scenario.layout().home_joints)
+
+    def joints_at(xyz):
+        return kin.ik(pose(np.asarray(xyz, float), yaw_down(0.0)), home, frame=CUP_TIP_FRAME).q
+
+    beside, over = joints_at((0.25, -0.42, 0.15)), joints_at((0.5, 0.0, 0.25))  # over the right bin; the box
+    cell.sim.arm.reset(beside)
+    assert run(cell, MoveToObservePose()) is Status.SUCCESS
+    assert np.allclose(cell.robot.arm.joint_positions(), home, atol=1e-3), "no frame yet: the arm goes"
+    observe(cell)
+    for q, goes in ((beside, False), (over, True)):
+        cell.sim.arm.reset(q)
+        start = cell.robot.clock.now()
+        assert run(cell, MoveToObservePose()) is Status.SUCCESS
+        assert np.allclose(cell.robot.arm.joint_positions(), home if goes else q, atol=1e-3)
+        assert (cell.robot.clock.now() - start > 0.2) is goes
+    cell.sim.arm.reset(beside)
+    assert run(cell, MoveToObservePose(when_in_view=False)) is Status.SUCCESS
+    assert np.allclose(cell.robot.arm.joint_positions(), home, atol=1e-3), "parking always goes"
 
 
 def test_perception_behaviours_fill_the_blackboard(cells):
