@@ -7,7 +7,8 @@ Run from the repository root: ``python benchmarks/motion.py``.  The last line is
 - ``ruckig_us``: one time-optimal 6-DOF Ruckig calculation, µs;
 - ``fk_err_mm``: largest Pinocchio-vs-PyBullet tool-frame error over random configurations, mm;
 - ``pick_sim_s``: simulated time of one steady-state pick-and-place cycle of an isolated box with
-  a 0.5 m carry — from above a bin, pick, carry to the other bin, release — with the production
+  a 0.5 m carry — from a bin the hand has risen out of, pick, carry to the other bin, release and
+  rise out of it — with the production
   limits (``MotionLimits.fast()``), s (target <= 2.5); the arm passes its via points at speed and
   the hand moves during the arm's motions where that is safe (``skills.grasp``, *Cycle time*);
 - ``picks_per_hour``: 3600 / ``pick_sim_s`` (target >= 1440);
@@ -104,8 +105,8 @@ def pick_cycle(kin: Kinematics) -> dict:
         motions = ArmMotions(robot, kin, MotionLimits.fast())
         grasp = GraspSkill(robot, motions)
         left, right = cell.world.layout.bins
-        # the steady state: the previous pick ended above a bin
-        assert run_steps(robot, [grasp.move_to_bin(right)]).success
+        # the steady state: the previous pick ended with a release in a bin (and the rise out of it)
+        assert run_steps(robot, [grasp.move_to_bin(right), grasp.release(right)]).success
         frame = robot.camera.capture()
         row, col = frame.project(np.array([0.5, 0.0, 0.05]))
         lift = lift_point_from_pixel(frame, (int(round(row)), int(round(col))), robot.hand.geometry.cup_radius,

@@ -54,6 +54,8 @@ RELEASE_CLEARANCE = 0.03
 #: How far the fingers have opened past the width they held the object at when the hand starts to
 #: rise out of the bin, m (the pads are then off the object; the fingers go on opening).
 RELEASE_OPENING = 0.01
+#: Longest the fingers' opening may take before the release fails, s (they open fully in about 0.25 s).
+RELEASE_TIMEOUT = 2.0
 #: Speeds at the via points, as fractions of the Cartesian speed limit: the cup passes the
 #: pre-grasp pose along the approach axis, the top of the lift straight up, and the point above the
 #: bin straight down at these (1 m/s under ``MotionLimits.fast()``).
@@ -285,25 +287,28 @@ class GraspSkill:
         approach to the next lift point, its fingers opening) starts clear of the bin and of what
         was just let go in it."""
         hand = self.robot.hand
+        opening: list[MotionHandle] = []  # the fingers' opening, once started
+        gripped_at = [0.0]  # the fingers' width when they start opening, m
 
         def open_and_vent():
             hand.set_vacuum(False)
-            return self._move_fingers(self.geometry.finger_max_width)
+            gripped_at[0] = hand.finger_width()
+            opening[:] = [self._move_fingers(self.geometry.finger_max_width)]
+            return opening[0]
 
         let_go = HandMotionStep("release", open_and_vent, {MotionStatus.SUCCEEDED, MotionStatus.BLOCKED})
         if target is None:
             return let_go
         finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
         clear = target.wall_height + finger_reach + RELEASE_CLEARANCE  # of the cup's face, m
-        gripped_at = [0.0]  # the fingers' width when they start opening, m
 
         def pads_off() -> bool:
-            return hand.finger_width() >= gripped_at[0] + RELEASE_OPENING
+            """The pads have opened RELEASE_OPENING off the object, or the opening has ended."""
+            return bool(opening) and (opening[0].done() or hand.finger_width() >= gripped_at[0] + RELEASE_OPENING)
 
         # the rise starts once the pads are off the object, while the fingers open on
-        pads_clear = ConditionStep("wait for the pads to leave the object", self.robot, pads_off, SEAL_TIMEOUT,
-                                   lambda: "the fingers did not open", on_start=lambda: gripped_at.__setitem__(
-                                       0, hand.finger_width()))
+        pads_clear = ConditionStep("wait for the pads to leave the object", self.robot, pads_off, RELEASE_TIMEOUT,
+                                   lambda: "the fingers did not open")
         rise = self.motions.rise_to("rise out of the bin", clear, CUP_TIP_FRAME)
         return ParallelStep("release", [let_go, SequenceStep("rise once let go", [pads_clear, rise])])
 

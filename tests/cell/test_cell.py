@@ -58,9 +58,12 @@ def test_a_host_drives_the_cell_tick_by_tick(new_cell):
             cell.tick()
             ticks += 1
         report = cell.report()
+        parked = cell.robot.arm.joint_positions()
+        home = np.asarray(cell.scenario.layout().home_joints)
     assert report["success"] and report["stop_reason"] == ""
     assert [e["event"] for e in seen].count("placed") == 2
     assert [e["event"] for e in seen[-2:]] == ["workspace_empty", "goal_reached"]
+    assert np.allclose(parked, home, atol=1e-3), "the run ends with the arm parked at its observation pose"
     settle = 1.0  # the scene settles before the first tick
     assert report["sim_seconds"] == pytest.approx(settle + ticks * 0.02, abs=0.01)
     assert report["clock"] == "simulated" and report["clock_seconds"] == report["sim_seconds"]

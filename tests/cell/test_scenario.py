@@ -286,8 +286,8 @@ def test_weights_are_paths_relative_to_the_file(tmp_path):
     with pytest.raises(ScenarioError) as caught:
         load_scenario(write(tmp_path, data))
     assert caught.value.problems == [
-        f"perception.weights.affordance: no file 'nets/convnet.pt' (looked for {shown(str(tmp_path / 'nets/convnet.pt'), 160)}; "
-        "paths are relative to the scenario file)"]
+        f"perception.weights.affordance: no file 'nets/convnet.pt' "
+        f"(looked for {shown(str(tmp_path / 'nets/convnet.pt'), 160)}; paths are relative to the scenario file)"]
 
 
 @pytest.mark.parametrize(("goal", "problem"), [
