@@ -3,10 +3,13 @@ the episode rows of a policy."""
 
 from __future__ import annotations
 
+import re
+from collections import Counter
 from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from cell.judge import UNKNOWN
 from skills.grasp_modes import grasp_mode_names
 
 
@@ -40,6 +43,30 @@ def grasp_metrics(rows: Sequence[dict]) -> dict:
     }
 
 
+def losses(rows: Sequence[dict]) -> dict:
+    """The objects lost over a policy's tests: ``objects_lost_per_test`` (None where the backend has
+    no ground truth to tell) and ``objects_lost_by``: how many what moved out -- ``push``,
+    ``<mode> lift`` (a lift attempt: the lifted object or a neighbour it knocked), or the verdict where
+    no operation did (e.g. ``dropped``)."""
+    known = [row for row in rows if row["objects_lost"] != UNKNOWN]
+    by: Counter[str] = Counter()
+    for row in known:
+        for lost in row["lost"]:
+            moved = lost.get("moved_out_by") or {}
+            event = moved.get("event")
+            by[f"{moved.get('mode')} lift" if event == "lift_attempt" else event or lost["verdict"]] += 1
+    return {"objects_lost_per_test": _mean(row["objects_lost"] for row in known) if known else None,
+            "objects_lost_by": dict(by.most_common())}
+
+
+def endings(rows: Sequence[dict]) -> dict[str, int]:
+    """How a policy's tests ended: ``success``, or the stop reason with its numbers written N (so that
+    "3 consecutive failed lifts" and "4 consecutive failed lifts" count as one), most frequent first."""
+    counts = Counter("success" if row["success"] else re.sub(r"\d+(\.\d+)?", "N", row["stop_reason"] or "not reached")
+                     for row in rows)
+    return dict(counts.most_common())
+
+
 def summarise(rows: Sequence[dict]) -> dict:
     """One policy's metrics over its episode rows (a row of ``summary.json``, plus a few counts)."""
     increments = [d for row in rows for d in row["phi_increments"]]
@@ -55,6 +82,8 @@ def summarise(rows: Sequence[dict]) -> dict:
         **grasps,
         "pushes_per_test": _mean(row["pushes"] for row in rows),
         "lift_attempts_per_test": _mean(row["lift_attempts"] for row in rows),
+        **losses(rows),
+        "endings": endings(rows),
         "wall_seconds": round(sum(row["wall_seconds"] for row in rows), 1),
     }
 

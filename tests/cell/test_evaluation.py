@@ -8,7 +8,7 @@ from pathlib import Path
 from cell.evaluation import evaluate, phi_increments, plan_episodes, summarise
 
 SUMMARY_KEYS = {"policy", "episodes", "success_rate", "operations_per_test", "phi_increment_per_push",
-                "objects_per_test", "suction_success_rate"}
+                "objects_per_test", "suction_success_rate", "objects_lost_per_test", "objects_lost_by", "endings"}
 
 
 def test_phi_increment_pairs_each_push_with_the_next_map():
@@ -20,10 +20,12 @@ def test_phi_increment_pairs_each_push_with_the_next_map():
 def test_summary_pools_lifts_and_pushes_over_the_tests():
     rows = [{"policy": "dqn", "success": True, "operations": 10, "phi_increments": [0.1, -0.02], "lift_attempts": 4,
              "lifts_succeeded": 3, "lift_attempts_by_mode": {"suction": 4}, "lifts_succeeded_by_mode": {"suction": 3},
-             "objects_picked": 3, "objects_removed": 0, "pushes": 6, "wall_seconds": 1.0},
+             "objects_picked": 3, "objects_removed": 0, "pushes": 6, "wall_seconds": 1.0, "stop_reason": "",
+             "objects_lost": 0, "lost": []},
             {"policy": "dqn", "success": False, "operations": 20, "phi_increments": [0.04], "lift_attempts": 6,
              "lifts_succeeded": 6, "lift_attempts_by_mode": {"suction": 6}, "lifts_succeeded_by_mode": {"suction": 6},
-             "objects_picked": 5, "objects_removed": 0, "pushes": 14, "wall_seconds": 1.0}]
+             "objects_picked": 5, "objects_removed": 0, "pushes": 14, "wall_seconds": 1.0,
+             "stop_reason": "operations budget of 20 spent", "objects_lost": 0, "lost": []}]
     row = summarise(rows)
     assert SUMMARY_KEYS <= set(row)
     assert row["success_rate"] == 0.5 and row["operations_per_test"] == 15.0

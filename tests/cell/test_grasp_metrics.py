@@ -22,7 +22,8 @@ def row(picked, total, operations, attempts, succeeded, success=False):
     return {"policy": "dqn", "success": success, "operations": operations, "phi_increments": [], "pushes": 0,
             "lift_attempts": sum(attempts.values()), "lifts_succeeded": sum(succeeded.values()),
             "lift_attempts_by_mode": attempts, "lifts_succeeded_by_mode": succeeded, "objects_total": total,
-            "objects_picked": picked, "objects_removed": 0, "wall_seconds": 1.0}
+            "objects_picked": picked, "objects_removed": 0, "wall_seconds": 1.0, "stop_reason": "" if success else
+            f"{operations} pushes in a row and no lift point", "objects_lost": 0, "lost": []}
 
 
 ROWS = [row(3, 3, 6, {"suction": 2, "fingers": 2}, {"suction": 1, "fingers": 2}, success=True),
@@ -54,3 +55,19 @@ def test_the_summary_and_the_table_show_the_new_metrics():
     header, _, line = table.splitlines()[1:4]
     assert "Completion" in header and "Grasp success (suction / fingers)" in header and "Objects / operation" in header
     assert "50.0%" in line and "50.0% (33% / 100%)" in line and "0.25" in line
+
+
+def test_the_summary_says_what_lost_each_object_and_how_the_tests_ended():
+    pushed = {"object": "a", "verdict": "out of the workspace", "moved_out_by": {"event": "push"}}
+    knocked = {"object": "b", "verdict": "out of the workspace",
+               "moved_out_by": {"event": "lift_attempt", "mode": "suction"}}
+    fell = {"object": "c", "verdict": "dropped", "moved_out_by": None}
+    rows = [{**ROWS[0], "objects_lost": 2, "lost": [pushed, knocked]},
+            {**ROWS[1], "objects_lost": 1, "lost": [fell]},
+            {**ROWS[1], "operations": 12, "stop_reason": "12 pushes in a row and no lift point"},
+            {**ROWS[1], "objects_lost": "unknown", "lost": "unknown"}]
+    summary = summarise(rows)
+    assert summary["objects_lost_per_test"] == 1.0, "3 lost over the 3 tests whose backend can tell"
+    assert summary["objects_lost_by"] == {"push": 1, "suction lift": 1, "dropped": 1}
+    assert summary["endings"] == {"N pushes in a row and no lift point": 3, "success": 1}
+    assert summarise([ROWS[1] | {"objects_lost": "unknown", "lost": "unknown"}])["objects_lost_per_test"] is None
