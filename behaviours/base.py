@@ -54,12 +54,14 @@ PUSHES_SINCE_LIFT = "pushes_since_lift"  # int: pushes made since the last lift 
 FAILED_LIFTS = "failed_lifts"  # int: failed lifts in a row at the same place
 LAST_FAILED_LIFT = "last_failed_lift"  # np.ndarray (3,) world point of the last failed lift, or None
 FAILED_SUCTION_SPOTS = "failed_suction_spots"  # tuple of np.ndarray (3,): failed suction lifts since the last push
+FAILED_GRASP_SPOTS = "failed_grasp_spots"  # tuple of np.ndarray (3,): the other modes' failed lifts since the last push
 BIN_STACKS = "bin_stacks"  # dict bin name -> list of heights (m) stacked at each place (skills.grasp.bin_slots)
 
 DATA_KEYS = (FRAME, AFFORDANCE, PHI, LIFT_POINT, OBJECT_CLASS, PUSH_ACTION, FINGER_GRASP, PLACEMENT)
 #: Initial values of the decision state (a fresh copy for each cell).
 DECISION_STATE: dict[str, Any] = {PUSHES_SINCE_LIFT: 0, FAILED_LIFTS: 0, LAST_FAILED_LIFT: None,
-                                  FAILED_SUCTION_SPOTS: (), BIN_STACKS: {}}
+                                  FAILED_SUCTION_SPOTS: (), FAILED_GRASP_SPOTS: (),
+                                  BIN_STACKS: {}}
 
 _STATUS = {StepStatus.RUNNING: Status.RUNNING, StepStatus.SUCCESS: Status.SUCCESS,
            StepStatus.FAILURE: Status.FAILURE}

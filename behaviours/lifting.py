@@ -40,6 +40,7 @@ from py_trees.common import Status
 
 from behaviours.base import (
     BIN_STACKS,
+    FAILED_GRASP_SPOTS,
     FAILED_LIFTS,
     FAILED_SUCTION_SPOTS,
     FRAME,
@@ -81,7 +82,7 @@ class ChooseGrasp(_OfMode, JobBehaviour):
     object's class; FAILURE, with the reason, when there is none (the target is then None).  A mode
     may send an event on choosing (the fingers' ``finger_grasp``)."""
 
-    reads = (FRAME, PHI)
+    reads = (FRAME, PHI, FAILED_GRASP_SPOTS)
     writes = (OBJECT_CLASS,)
 
     def __init__(self, mode: str, name: str | None = None) -> None:
@@ -92,7 +93,8 @@ class ChooseGrasp(_OfMode, JobBehaviour):
     def make_job(self) -> Callable[[], Any]:
         services = self.services
         phi = self.read(PHI) if self.bb.exists(PHI) else None
-        view = GraspView(self.read(FRAME), phi, services.layout.workspace_bounds(), services.goal.counts)
+        view = GraspView(self.read(FRAME), phi, services.layout.workspace_bounds(), services.goal.counts,
+                         self.read(FAILED_GRASP_SPOTS), services.same_object_radius)
         mode = self.mode
         return lambda: mode.choose(view)
 
@@ -151,12 +153,12 @@ class LiftSucceeded(_OfMode, CellBehaviour):
     """A successful lift (the object is held after lifting): clear the failed lifts, send
     ``lift_succeeded``."""
 
-    #: A failed suction spot this close (m, table plane) to a lift that succeeded is forgotten: what
-    #: stood there may have been the neighbour that made the seal fail.
+    #: A failed suction (or other grasp) spot this close (m, table plane) to a lift that succeeded is
+    #: forgotten: what stood there may have been the neighbour that made the seal fail.
     CHANGED_RADIUS = 0.08
 
-    reads = (OBJECT_CLASS, FAILED_SUCTION_SPOTS)
-    writes = (FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS)
+    reads = (OBJECT_CLASS, FAILED_SUCTION_SPOTS, FAILED_GRASP_SPOTS)
+    writes = (FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS, FAILED_GRASP_SPOTS)
 
     def __init__(self, mode: str, name: str | None = None) -> None:
         self._bind(mode)
@@ -169,9 +171,9 @@ class LiftSucceeded(_OfMode, CellBehaviour):
         taken = self.target()
         if taken is not None:
             where = self.mode.position(taken)
-            self.write(FAILED_SUCTION_SPOTS, tuple(
-                spot for spot in self.read(FAILED_SUCTION_SPOTS)
-                if np.linalg.norm((spot - where)[:2]) >= self.CHANGED_RADIUS))
+            for key in (FAILED_SUCTION_SPOTS, FAILED_GRASP_SPOTS):
+                self.write(key, tuple(spot for spot in self.read(key)
+                                      if np.linalg.norm((spot - where)[:2]) >= self.CHANGED_RADIUS))
         self.services.emit("lift_succeeded", object_class=self.read(OBJECT_CLASS), mode=self.mode_name)
         return Status.SUCCESS
 
@@ -237,8 +239,8 @@ class AbortLift(_OfMode, StepBehaviour):
     """After a failed lift: the mode's abort (vent, retract, open); count the failure toward the
     same-object rule, and, for a mode whose failures mark the suction map, remember the place."""
 
-    reads = (FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS)
-    writes = (FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS)
+    reads = (FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS, FAILED_GRASP_SPOTS)
+    writes = (FAILED_LIFTS, LAST_FAILED_LIFT, FAILED_SUCTION_SPOTS, FAILED_GRASP_SPOTS)
 
     def __init__(self, mode: str, name: str | None = None) -> None:
         self._bind(mode)
@@ -253,8 +255,10 @@ class AbortLift(_OfMode, StepBehaviour):
         failed = self.read(FAILED_LIFTS) + 1 if same else 1
         self.write(FAILED_LIFTS, failed)
         self.write(LAST_FAILED_LIFT, position.copy())
-        if mode.remembers_failed_spots:  # the cup's map misled there: not again until a push (behaviours.perception)
-            self.write(FAILED_SUCTION_SPOTS, (*self.read(FAILED_SUCTION_SPOTS), position.copy()))
+        # the map misled there: not again until a push (the cup's map: behaviours.perception; the
+        # other modes' choice: GraspView.failed)
+        key = FAILED_SUCTION_SPOTS if mode.remembers_failed_spots else FAILED_GRASP_SPOTS
+        self.write(key, (*self.read(key), position.copy()))
         reason = next((e["reason"] for e in reversed(services.record.events) if e["event"] == "step_failed"), "")
         services.emit("lift_failed", reason=reason, consecutive=failed, mode=self.mode_name)
         return SequenceStep("abort the lift", mode.abort_steps())

@@ -15,6 +15,7 @@ from py_trees.common import Status
 
 from behaviours.base import (
     AFFORDANCE,
+    FAILED_GRASP_SPOTS,
     FAILED_LIFTS,
     FAILED_SUCTION_SPOTS,
     FRAME,
@@ -161,13 +162,14 @@ class ExecutePush(StepBehaviour):
     """
 
     reads = (FRAME, PUSH_ACTION, PUSHES_SINCE_LIFT)
-    writes = (PUSHES_SINCE_LIFT, FAILED_SUCTION_SPOTS)
+    writes = (PUSHES_SINCE_LIFT, FAILED_SUCTION_SPOTS, FAILED_GRASP_SPOTS)
 
     def make_step(self) -> Step:
         services = self.services
         frame, action, layout = self.read(FRAME), self.read(PUSH_ACTION), services.layout
         self.write(PUSHES_SINCE_LIFT, self.read(PUSHES_SINCE_LIFT) + 1)
         self.write(FAILED_SUCTION_SPOTS, ())  # the push may have parted what looked like one face
+        self.write(FAILED_GRASP_SPOTS, ())
         start = table_point(frame, action.image_rc)
         distance = push_distance_m(action)
         services.emit("push", direction=int(action.direction), start=start[:2].round(4).tolist(),

@@ -47,6 +47,10 @@ _START_POSITION_TOLERANCE = 1e-3  # m
 _START_ROTATION_TOLERANCE = np.radians(0.5)  # rad
 #: A line shorter than this (m) and turning less than this (rad) does not move.
 _STILL = 1e-9
+#: A Cartesian line on which a joint would outrun its limit is slowed and planned again, at most this
+#: many times, each time to this fraction of the speed that would just keep the fastest joint at its limit.
+_SLOWER_LINES = 3
+_SLOWER_MARGIN = 0.95
 
 
 
@@ -200,7 +204,8 @@ def plan_cartesian_line(
         start_T, goal_T: world poses of ``frame`` at the ends.
         frame: the hand frame that moves straight (see :data:`skills.kinematics.HAND_FRAMES`).
         rod_extension: push-rod extension during the line, m.
-        limits: Cartesian limits time the line; the joint velocity limits are checked.
+        limits: Cartesian limits time the line; the joint velocity limits are checked, and where a
+            joint would outrun its limit (near a singularity) the line is slowed until none does.
         dt: control period, s.
         v_start: (6,) joint velocities at the start, rad/s (default rest); the frame must be moving
             along the line toward the goal.
@@ -211,21 +216,45 @@ def plan_cartesian_line(
     Raises:
         NeedsRest: ``v_start`` does not move the frame along the line toward the goal.
         MotionPlanningError: ``start_T`` is not the pose of ``q_start``, IK fails at a sample
-            (named), or a joint would exceed its velocity limit (named with the sample).
+            (named), or a joint would exceed its velocity limit even on the line slowed
+            ``_SLOWER_LINES`` times (named with the sample).
     """
     q_start = np.asarray(q_start, float)
     _check_start_pose(kin, q_start, start_T, frame, rod_extension)
     line = _StraightLine(start_T, goal_T)
-    inp = _path_input(line, limits)
     extent = line.length if line.length > _STILL else line.angle
+    if end_speed > 0.0 and extent <= _STILL:
+        raise MotionPlanningError(f"Cartesian line of {frame}: a line that does not move cannot end at speed")
     moving_start = v_start is not None and bool(np.abs(v_start).max() > 1e-9)
-    if moving_start:
-        inp.current_velocity = [_path_rate_along(kin, q_start, np.asarray(v_start, float), line, frame,
-                                                 rod_extension, limits.cartesian_acceleration * dt / 2)]
-    if end_speed > 0.0:
-        if extent <= _STILL:
-            raise MotionPlanningError(f"Cartesian line of {frame}: a line that does not move cannot end at speed")
-        inp.target_velocity = [min(end_speed / extent, inp.max_velocity[0])]
+    start_rate = _path_rate_along(kin, q_start, np.asarray(v_start, float), line, frame, rod_extension,
+                                  limits.cartesian_acceleration * dt / 2) if moving_start else 0.0
+    # Near a singularity a joint outruns its limit at the Cartesian speed: the line is slowed (its
+    # path speed scaled by how far the fastest joint went over, with a margin) and sampled again.
+    speed_scale = 1.0
+    for attempt in range(_SLOWER_LINES + 1):
+        trajectory, excess = _sampled_line(kin, q_start, line, frame, rod_extension, limits, dt, speed_scale,
+                                           start_rate, v_start if moving_start else None, end_speed / extent
+                                           if end_speed > 0.0 else 0.0)
+        if excess <= 1.0 or attempt == _SLOWER_LINES:
+            break
+        speed_scale *= _SLOWER_MARGIN / excess
+    _check_joint_velocities(trajectory.times, trajectory.velocities, limits, f"Cartesian line of {frame}")
+    return trajectory
+
+
+def _sampled_line(kin: Kinematics, q_start: np.ndarray, line: _StraightLine, frame: str, rod_extension: float,
+                  limits: MotionLimits, dt: float, speed_scale: float, start_rate: float,
+                  v_start: np.ndarray | None, end_rate: float) -> tuple[JointTrajectory, float]:
+    """The line of :func:`plan_cartesian_line` at ``speed_scale`` times its path speed limit, sampled
+    and converted to joints, with the largest ratio of a joint's speed to its limit (> 1: too fast).
+    ``start_rate`` / ``end_rate``: the path parameter's rate (1/s) at the ends; ``v_start``: the
+    joint velocities at a moving start (None: at rest)."""
+    inp = _path_input(line, limits)
+    inp.max_velocity = [inp.max_velocity[0] * speed_scale]
+    if v_start is not None:
+        inp.current_velocity = [start_rate]
+    if end_rate > 0.0:
+        inp.target_velocity = [min(end_rate, inp.max_velocity[0])]
         profile = _whole_periods(inp, dt)
     else:
         profile = _time_optimal(inp)
@@ -242,13 +271,13 @@ def plan_cartesian_line(
             )
         positions[i] = result.q
     velocities = _rest_to_rest_velocities(times, positions)
-    if moving_start:
+    if v_start is not None:
         velocities[0] = v_start
-    if end_speed > 0.0 and len(times) > 1:
+    if end_rate > 0.0 and len(times) > 1:
         velocities[-1] = _joint_rates(kin, positions[-1], line.twist(inp.target_velocity[0]), frame, rod_extension)
-    _check_joint_velocities(times, velocities, limits, f"Cartesian line of {frame}")
     accelerations = _rest_to_rest_velocities(times, velocities)
-    return JointTrajectory(times, positions, velocities, accelerations)
+    excess = float((np.abs(velocities) / limits.joint_velocity).max()) if len(times) else 0.0
+    return JointTrajectory(times, positions, velocities, accelerations), excess
 
 
 def _path_rate_along(kin: Kinematics, q: np.ndarray, v: np.ndarray, line: _StraightLine, frame: str,

@@ -73,13 +73,23 @@ class Placement:
 @dataclass(frozen=True)
 class GraspView:
     """What choosing a grasp may look at: the latest ``frame``, Φ's judgement of its affordance map
-    (``phi``; None before one), the workspace's ``bounds`` ((x_min, y_min), (x_max, y_max), m) and
-    ``wanted``, whether an object of a class counts toward the run's goal."""
+    (``phi``; None before one), the workspace's ``bounds`` ((x_min, y_min), (x_max, y_max), m),
+    ``wanted``, whether an object of a class counts toward the run's goal, and ``failed``: the world
+    points (m) where a lift of a mode that does not mark the suction map failed since the last push,
+    each standing for the object within ``failed_radius`` m of it in the table plane."""
 
     frame: RGBDFrame
     phi: PhiResult | None
     bounds: tuple[np.ndarray, np.ndarray]
     wanted: Callable[[str | None], bool]
+    failed: tuple[np.ndarray, ...] = ()
+    failed_radius: float = 0.0
+
+    def failed_near(self, position: np.ndarray) -> bool:
+        """Whether a lift failed within ``failed_radius`` of ``position`` ((x, y) or (x, y, z), m; the
+        table plane counts) since the last push."""
+        xy = np.asarray(position, float)[:2]
+        return any(np.linalg.norm(np.asarray(spot, float)[:2] - xy) < self.failed_radius for spot in self.failed)
 
 
 @dataclass(frozen=True)

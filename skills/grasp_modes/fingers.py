@@ -29,6 +29,10 @@ from skills.perception.finger_map import FingerGrasp, finger_grasp_map
 from skills.steps import HandMotionStep, SequenceStep, Step
 from skills.workspace import tallest_in
 
+#: How many of the best-scoring finger grasps the choice looks through for one on a wanted object
+#: (those where a finger lift failed since the last push not counted).
+FINGER_TRIES = 32
+
 
 class FingerMode(GraspMode):
     """Pinch with the fingers alone (rod in, vacuum off), lift, carry, release; built on the cell's
@@ -42,16 +46,24 @@ class FingerMode(GraspMode):
 
     def choose(self, view: GraspView) -> GraspChoice | str:
         """The best finger grasp of the frame inside the workspace on an object that counts toward
-        the goal (its class, from the colour at the grasp, is wanted)."""
+        the goal (its class, from the colour at the grasp, is wanted) and where no finger lift failed
+        since the last push (``view.failed``: the next object instead of the same one again)."""
         classes: dict[tuple[int, int], str | None] = {}
+        avoided = [0]
 
         def wanted(grasp: FingerGrasp) -> bool:
+            if view.failed_near(grasp.position):
+                avoided[0] += 1
+                return False
             classes[grasp.pixel] = classify_colour(view.frame.rgb, grasp.pixel).cls
             return view.wanted(classes[grasp.pixel])
 
-        best = finger_grasp_map(view.frame, view.bounds, self.geometry).best_where(wanted)
+        grasps = finger_grasp_map(view.frame, view.bounds, self.geometry)
+        near_failed = sum(view.failed_near(xy) for xy in grasps.xy) if view.failed else 0
+        best = grasps.best_where(wanted, tries=FINGER_TRIES + near_failed)  # those skipped do not count
         if best is None:
-            return "no finger grasp"
+            return "no finger grasp" + (" away from where finger lifts failed since the last push"
+                                        if avoided[0] else "")
         best = replace(best, clear_height=tallest_in(view.frame, view.bounds))
         event = ("finger_grasp", {"score": round(best.score, 4), "position": best.position.round(4).tolist(),
                                   "yaw_deg": round(float(np.degrees(best.yaw)), 1), "width": round(best.width, 4)})

@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from py_trees.common import Status
 
-from behaviours.base import FAILED_LIFTS, FINGER_GRASP, LAST_FAILED_LIFT, PUSHES_SINCE_LIFT
+from behaviours.base import (
+    FAILED_GRASP_SPOTS,
+    FAILED_LIFTS,
+    FAILED_SUCTION_SPOTS,
+    FINGER_GRASP,
+    LAST_FAILED_LIFT,
+    PUSHES_SINCE_LIFT,
+)
 from behaviours.finger import FINGER_GRASP_THRESHOLD, FingerGraspGood
 from behaviours.lifting import AbortLift, BeginLift, ChooseGrasp
 from behaviours.perception import Capture, MoveToObservePose
@@ -72,6 +80,34 @@ def test_finger_grasp_good_needs_the_threshold_and_no_failed_lift_there_since_th
     bb.set(LAST_FAILED_LIFT, grasp.position.copy())
     bb.set(PUSHES_SINCE_LIFT, 1)
     assert run(cell, FingerGraspGood()) is Status.SUCCESS
+
+
+def test_after_a_failed_pinch_the_next_one_goes_to_another_object_until_a_push_or_a_success_there(cells):
+    cell = cells([THIN, LYING_CAN])
+    for behaviour in (MoveToObservePose(), Capture()):
+        assert run(cell, behaviour) is Status.SUCCESS
+    bb = cell.blackboard
+    assert run(cell, ChooseGrasp("fingers")) is Status.SUCCESS
+    first = bb.get(FINGER_GRASP)
+    assert run(cell, BeginLift("fingers")) is Status.SUCCESS
+    assert run(cell, AbortLift("fingers")) is Status.SUCCESS
+    assert len(bb.get(FAILED_GRASP_SPOTS)) == 1 and bb.get(FAILED_SUCTION_SPOTS) == ()
+    assert run(cell, ChooseGrasp("fingers")) is Status.SUCCESS
+    second = bb.get(FINGER_GRASP)
+    assert np.linalg.norm((second.position - first.position)[:2]) >= cell.services.same_object_radius
+    assert run(cell, FingerGraspGood()) is Status.SUCCESS, "the other object is not where the lift failed"
+    radius = cell.services.same_object_radius
+    for _ in range(8):  # each failure rules out its place, until none is left
+        assert run(cell, BeginLift("fingers")) is Status.SUCCESS
+        assert run(cell, AbortLift("fingers")) is Status.SUCCESS
+        chooser = ChooseGrasp("fingers")
+        if run(cell, chooser) is Status.FAILURE:
+            break
+        chosen = bb.get(FINGER_GRASP).position
+        assert all(np.linalg.norm((chosen - spot)[:2]) >= radius for spot in bb.get(FAILED_GRASP_SPOTS))
+    assert chooser.feedback_message == "no finger grasp away from where finger lifts failed since the last push"
+    bb.set(FAILED_GRASP_SPOTS, ())  # as a push leaves them (ExecutePush)
+    assert run(cell, ChooseGrasp("fingers")) is Status.SUCCESS
 
 
 def test_a_block_as_wide_as_the_opening_is_not_pinched(cells):

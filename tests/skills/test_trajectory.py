@@ -119,13 +119,28 @@ def test_cartesian_line_out_of_reach_names_the_failing_sample(kin: Kinematics) -
         plan_cartesian_line(kin, PICK_Q, start_T, goal_T, CUP_TIP_FRAME, 0.0, LIMITS, 0.02)
 
 
-def test_cartesian_line_too_fast_for_the_joints_names_the_joint(kin: Kinematics) -> None:
+def test_a_cartesian_line_too_fast_for_the_joints_is_slowed_until_none_outruns_its_limit(kin: Kinematics) -> None:
     start_T = kin.fk(PICK_Q, CUP_TIP_FRAME, 0.03)
     goal_T = start_T.copy()
     goal_T[2, 3] -= 0.1
     slow_joints = MotionLimits(velocity_scale=0.02)
+    fast = plan_cartesian_line(kin, PICK_Q, start_T, goal_T, CUP_TIP_FRAME, 0.03, LIMITS, 0.02)
+    assert np.any(np.abs(fast.velocities) > slow_joints.joint_velocity), "at the Cartesian speed, too fast"
+    slowed = plan_cartesian_line(kin, PICK_Q, start_T, goal_T, CUP_TIP_FRAME, 0.03, slow_joints, 0.02)
+    assert np.all(np.abs(slowed.velocities) <= slow_joints.joint_velocity)
+    assert slowed.times[-1] > 2 * fast.times[-1]
+    np.testing.assert_allclose(kin.fk(slowed.positions[-1], CUP_TIP_FRAME, 0.03), goal_T, atol=1e-4)
+
+
+def test_a_moving_start_already_too_fast_for_the_joints_names_the_joint(kin: Kinematics) -> None:
+    start_T = kin.fk(PICK_Q, CUP_TIP_FRAME, 0.03)
+    goal_T = start_T.copy()
+    goal_T[2, 3] -= 0.1
+    down = np.linalg.pinv(kin.jacobian(PICK_Q, CUP_TIP_FRAME, 0.03)) @ np.array([0.0, 0.0, -0.2, 0.0, 0.0, 0.0])
+    slow_joints = MotionLimits(velocity_scale=0.02)
+    assert np.any(np.abs(down) > slow_joints.joint_velocity)
     with pytest.raises(MotionPlanningError, match=r"_joint would move at .* rad/s at sample \d+"):
-        plan_cartesian_line(kin, PICK_Q, start_T, goal_T, CUP_TIP_FRAME, 0.03, slow_joints, 0.02)
+        plan_cartesian_line(kin, PICK_Q, start_T, goal_T, CUP_TIP_FRAME, 0.03, slow_joints, 0.02, v_start=down)
 
 
 def test_cartesian_line_rejects_a_start_pose_that_is_not_q_start(kin: Kinematics) -> None:
