@@ -668,10 +668,12 @@ class Line:
 
     def _pace(self) -> None:
         """With a speed set (``MachSpeed``), hold the cell between passes until 60 / speed s after the
-        previous pass started; a pass is one operation (a lift or a push)."""
+        previous pass started; a pass is one operation (a lift or a push).  In simulation, hold it too
+        while a tote tipped in at the last placement settles (``SimSupply.settling``)."""
         with self._lock:
             speed = self.mach_speed
-        if speed > 0 and self._pass_started_at is not None and self._now < self._pass_started_at + 60.0 / speed:
+        early = speed > 0 and self._pass_started_at is not None and self._now < self._pass_started_at + 60.0 / speed
+        if early or (self.supply is not None and self.supply.settling(self._now)):
             if not self.cell.paused:
                 self.cell.pause()
                 self._pacing = True
@@ -690,7 +692,7 @@ class Line:
             if self._starved_for is not None and state in (State.SUSPENDING, State.SUSPENDED):
                 if self.supply.request(self._now, self._needs()):
                     self._emit("tote_requested")
-            if placed_now and self.supply.after_placement(self._needs()):
+            if placed_now and self.supply.after_placement(self._now, self._needs()):
                 self._emit("tote", number=self.supply.totes, why="low")
             if self.supply.poll(self._now):
                 with self._lock:

@@ -15,7 +15,9 @@ conveyor and the operator in the simulated world:
   tote is also tipped in at once whenever fewer than ``low`` objects (or, with ``draw: orders``,
   none of a class the orders need) are left in the workspace after a placement, while the arm is
   over a bin (a station that stages the next source tote meanwhile): if there is no room for it,
-  and the orders need what is not there, the old tote leaves with what is left first;
+  and the orders need what is not there, the old tote leaves with what is left first; the next
+  operation waits until its objects have come to rest (at most ``SETTLE_S``), so that its frame shows
+  them where they stay;
   with ``when: period``, every ``period`` s.  Objects are dropped over the workspace less 7.5 cm a
   side, and a tote the cell waits for counts as arrived once it had a second to settle;
 - the operator takes a handed-off object out of the world (the one of its class nearest to where
@@ -38,8 +40,13 @@ from robots.objects import raise_clear, random_objects
 
 #: Largest distance (m, table plane) from where the cell gave up to the object the operator takes.
 HANDOFF_RADIUS = 0.10
-#: Simulated seconds a dropped tote settles before the cell is told it arrived.
+#: Simulated seconds a dropped tote settles before the cell is told it arrived; also the longest a
+#: tote tipped in at a placement holds the next operation (:meth:`SimSupply.settling`).
 SETTLE_S = 1.0
+#: A tote tipped in at a placement has settled once none of its objects moves faster than this, m/s,
+#: FALL_S s after it was (its objects start at rest in the air; from the highest drop, 8 cm, they land
+#: in 0.13 s).
+SETTLED_SPEED, FALL_S = 0.05, 0.2
 #: Margin (m) between the drop area and the workspace's edges.
 DROP_MARGIN = 0.075
 
@@ -88,6 +95,8 @@ class SimSupply:
     _settled_at: float | None = None  # clock s the dropped tote counts as arrived
     _last_period: float | None = None
     _needs: dict = field(default_factory=dict)
+    _tipped: tuple[str, ...] = ()  # the objects of the tote tipped in at the last placement, still settling
+    _tipped_at: float = 0.0  # clock s it was
 
     # -- the conveyor -------------------------------------------------------------------------------
     def request(self, now: float, needs: Mapping[str, int]) -> bool:
@@ -103,10 +112,11 @@ class SimSupply:
         self._due, self._needs = now + self.settings.delay, dict(needs)
         return True
 
-    def after_placement(self, needs: Mapping[str, int]) -> bool:
+    def after_placement(self, now: float, needs: Mapping[str, int]) -> bool:
         """The arm has just placed an object (it is over a bin): with ``when: low``, tip a tote in at
-        once if fewer than ``low`` objects are left in the workspace, or (``draw: orders``) none of a
-        class the stored orders need, as long as there is room for it.  True if one was."""
+        once (clock ``now``, s) if fewer than ``low`` objects are left in the workspace, or (``draw:
+        orders``) none of a class the stored orders need, as long as there is room for it.  True if
+        one was; the cell then waits for it to settle (:meth:`settling`)."""
         if self.settings.when != "low" or self.on_its_way:
             return False
         left = [s for s in self.sim.ground_truth() if s.location == "workspace"]
@@ -118,8 +128,20 @@ class SimSupply:
             if not missing:
                 return False
             self._return(left)  # the orders need what is not there: the station swaps the source tote
-        self._drop(needs)
+        self._tipped, self._tipped_at = self._drop(needs), now
         return True
+
+    def settling(self, now: float) -> bool:
+        """Whether the tote tipped in at the last placement is still settling at clock ``now`` (s):
+        within :data:`FALL_S` of the drop, or one of its objects moves faster than :data:`SETTLED_SPEED`;
+        for at most :data:`SETTLE_S`.  A
+        frame then would show them where they do not stay (the cup then reaches for a face that has
+        moved on); on a real cell the conveyor's "material arrived" says the same."""
+        since = now - self._tipped_at
+        if self._tipped and (since >= SETTLE_S or (since >= FALL_S and self.sim.fastest_speed(self._tipped)
+                                                   <= SETTLED_SPEED)):
+            self._tipped = ()
+        return bool(self._tipped)
 
     def _return(self, left: list) -> None:
         for state in left:
@@ -150,7 +172,8 @@ class SimSupply:
     def on_table(self) -> int:
         return sum(state.location == "workspace" for state in self.sim.ground_truth())
 
-    def _drop(self, needs: Mapping[str, int]) -> None:
+    def _drop(self, needs: Mapping[str, int]) -> tuple[str, ...]:
+        """Tip the next tote in (its classes drawn as ``needs`` says); the names of its objects."""
         self.totes += 1
         kind = OBJECT_SETS[self.settings.object_set]
         classes = tuple(c for c in kind.classes if c in self.settings.classes) or kind.classes
@@ -161,6 +184,7 @@ class SimSupply:
         specs = random_objects(self.rng, self.settings.tote, tuple((lo + hi) / 2), tuple(hi - lo), kind.shapes,
                                classes, kind.size, kind.drop_height, prefix=f"tote{self.totes}_")
         self.sim.add_objects(raise_clear([], specs), settle=0.0)
+        return tuple(spec.name for spec in specs)
 
     # -- the operator -------------------------------------------------------------------------------
     def take_handoff(self, position: list[float] | None, cls: str | None) -> str | None:

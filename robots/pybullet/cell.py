@@ -7,7 +7,7 @@ are for evaluation protocols and tests, never for behaviours.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,14 +90,17 @@ class SimCell:
         if settle > 0:
             self.world.advance(settle)
             spent = settle
-            while spent < SETTLE_MAX_S and self._fastest_speed() > STILL_SPEED:
+            while spent < SETTLE_MAX_S and self.fastest_speed() > STILL_SPEED:
                 self.world.advance(SETTLE_STEP_S)
                 spent += SETTLE_STEP_S
 
-    def _fastest_speed(self) -> float:
-        """The largest speed of an object's centre, m/s (0 without objects)."""
+    def fastest_speed(self, names: Iterable[str] | None = None) -> float:
+        """The largest speed of an object's centre, m/s, among ``names`` (default: every object still
+        in the world; 0 without any)."""
+        wanted = None if names is None else set(names)
         speeds = [np.linalg.norm(pb.getBaseVelocity(body, physicsClientId=self.world.client)[0])
-                  for name, body in self.bodies.items() if name not in self.removed]
+                  for name, body in self.bodies.items()
+                  if name not in self.removed and (wanted is None or name in wanted)]
         return float(max(speeds, default=0.0))
 
     def remove_object(self, name: str) -> None:
