@@ -33,6 +33,7 @@ bins' stacks) lives on the cell's blackboard (``behaviours.base``).
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -208,6 +209,7 @@ class CarryToBin(_OfMode, StepBehaviour):
         heights[slot] += mode.stack_added(target)
         stacks[bin_.name] = heights
         self.write(BIN_STACKS, stacks)
+        placement = replace(placement, bin_top=max(heights))
         self.write(PLACEMENT, placement)
         return self.stage.make(mode, placement)
 

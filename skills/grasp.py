@@ -280,12 +280,13 @@ class GraspSkill:
                                               CUP_TIP_FRAME)
         return SequenceStep(f"place in bin {target.name}", [carry, lower])
 
-    def release(self, target: Bin | None = None) -> Step:
+    def release(self, target: Bin | None = None, stacked: float = 0.0) -> Step:
         """Let the object go (vent the cup, open the fingers); with the bin ``target`` it was lowered
         into, then rise straight up until the open fingers' tips are RELEASE_CLEARANCE above its walls
-        (at once where they are), so that whatever comes next (a frame taken from there, the
-        approach to the next lift point, its fingers opening) starts clear of the bin and of what
-        was just let go in it."""
+        and above ``stacked`` (m above the table: the highest stack in the bin; at once where they
+        are), so that whatever comes next (a frame taken from there, the approach to the next lift
+        point, its fingers opening) starts clear of the bin and of what is in it (from a rise only
+        over the walls, the swing to the next lift point dragged a can stacked above them out)."""
         hand = self.robot.hand
         opening: list[MotionHandle] = []  # the fingers' opening, once started
         gripped_at = [0.0]  # the fingers' width when they start opening, m
@@ -300,7 +301,7 @@ class GraspSkill:
         if target is None:
             return let_go
         finger_reach = self.geometry.finger_tip_z - self.geometry.cup_tip_z_retracted
-        clear = target.wall_height + finger_reach + RELEASE_CLEARANCE  # of the cup's face, m
+        clear = max(target.wall_height, stacked) + finger_reach + RELEASE_CLEARANCE  # of the cup's face, m
 
         def pads_off() -> bool:
             """The pads have opened RELEASE_OPENING off the object, or the opening has ended."""

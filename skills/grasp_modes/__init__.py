@@ -61,13 +61,16 @@ class Placement:
     """Where a held object goes: ``place_xy`` (m, world) in ``bin``, lowered onto ``stack_height``
     (m above the table, what is there already); the object hangs ``hangs`` m below the cup face and
     is ``size`` (its width along the fingers' closing axis, between the pads, and its length across
-    it; m, as the camera saw it on the table; None: not known)."""
+    it; m, as the camera saw it on the table; None: not known); ``bin_top``: the highest stack in the
+    bin once it is there (an upper bound, m above the table; 0: not known), which the hand rises
+    over after the release."""
 
     bin: Bin
     place_xy: np.ndarray
     hangs: float
     stack_height: float
     size: tuple[float, float] | None = None
+    bin_top: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -166,7 +169,7 @@ class GraspMode(ABC):
         check it is still held (named :attr:`carry_stage_name`); then let it go (open the fingers,
         vent the cup; out of the placement's bin when one is given)."""
         return Stage(cls.carry_stage_name, _carry), Stage(
-            "Release", lambda mode, place: mode.grasp.release(None if place is None else place.bin))
+            "Release", lambda mode, place: mode.grasp.release(*(() if place is None else (place.bin, place.bin_top))))
 
     def place_steps(self, placement: Placement) -> list[Step]:
         """The steps of :meth:`place_stages` for ``placement``, in order."""

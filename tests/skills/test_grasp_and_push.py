@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from robots.description import CUP_TIP_FRAME
 from robots.layout import Bin, CellLayout
 from robots.pybullet import ObjectSpec
 from skills.bins import bin_slots, choose_place, inside_walls, release_yaw
@@ -133,6 +134,28 @@ def test_where_only_the_closed_fingers_fit_inside_a_deep_bin_the_palm_stays_abov
     assert run_steps(cell.robot, pick + [grasp.move_to_bin(tote, place, held_height=0.05, held_size=(0.05, 0.05))]
                      ).success, "lowered without meeting the wall"
     assert run_steps(cell.robot, [grasp.release()]).success
+    cell.world.advance(1.0)
+    assert cell.ground_truth()[0].location == "bin:A"
+
+
+def test_the_release_rises_until_the_open_finger_tips_clear_the_walls_and_the_highest_stack(make_cell, kin):
+    tote = Bin("A", (0.42, 0.41), (0.24, 0.24), wall_height=0.1)
+    cell = make_cell(objects=[BOX], layout=CellLayout(bins=(tote,)))
+    grasp = GraspSkill(cell.robot, ArmMotions(cell.robot, kin, MotionLimits.fast()))
+    place = np.array(tote.center)  # the middle: the palm fits inside the walls there
+    pick = SuctionMode(grasp).pick_steps(lift_point_at(cell, [0.5, 0.0, 0.05]))
+    assert run_steps(cell.robot, pick + [grasp.move_to_bin(tote, place, held_height=0.05, held_size=(0.05, 0.05))]
+                     ).success
+    reach = grasp.geometry.finger_tip_z - grasp.geometry.cup_tip_z_retracted  # the tips below the cup face, m
+
+    def tips() -> float:
+        return float(kin.fk(cell.robot.arm.joint_positions(), CUP_TIP_FRAME)[2, 3]) - reach
+
+    assert tips() < tote.wall_height, "let go inside the tote"
+    assert run_steps(cell.robot, [grasp.release(tote, stacked=0.16)]).success
+    assert tips() == pytest.approx(0.16 + RELEASE_CLEARANCE, abs=2e-3), "over a 16 cm stack, not just the walls"
+    assert run_steps(cell.robot, [grasp.release(tote)]).success
+    assert tips() == pytest.approx(0.16 + RELEASE_CLEARANCE, abs=2e-3), "high enough already: no motion"
     cell.world.advance(1.0)
     assert cell.ground_truth()[0].location == "bin:A"
 
