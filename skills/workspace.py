@@ -45,12 +45,18 @@ def occupied_mask(frame: RGBDFrame, layout: CellLayout, min_height: float = OBJE
 
 def tallest_in(frame: RGBDFrame, bounds: tuple[np.ndarray, np.ndarray]) -> float:
     """Height above the table, m, of the highest point the prepared frame shows over the world
-    rectangle ``bounds`` ((x_min, y_min), (x_max, y_max), m); 0 where it shows nothing."""
-    points = prepared(frame).point_cloud()[::2, ::2].reshape(-1, 3)
-    lo, hi = bounds
-    with np.errstate(invalid="ignore"):
-        inside = np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1) & np.isfinite(points[:, 2])
-    return float(max(0.0, points[inside, 2].max())) if inside.any() else 0.0
+    rectangle ``bounds`` ((x_min, y_min), (x_max, y_max), m); 0 where it shows nothing.  Computed
+    once per frame and rectangle, then taken from ``frame.meta`` (the grasp choice computes it on the
+    executor; the observation pose's check on the tick then finds it there)."""
+    key = tuple(float(v) for corner in bounds for v in corner)
+    cache = frame.meta.setdefault("_tallest", {})
+    if key not in cache:
+        points = prepared(frame).point_cloud()[::2, ::2].reshape(-1, 3)
+        lo, hi = bounds
+        with np.errstate(invalid="ignore"):
+            inside = np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1) & np.isfinite(points[:, 2])
+        cache[key] = float(max(0.0, points[inside, 2].max())) if inside.any() else 0.0
+    return cache[key]
 
 
 def occupied_area(frame: RGBDFrame, layout: CellLayout) -> float:

@@ -397,7 +397,9 @@ def run_step(step: str, monkeypatch, capsys) -> str:
     return done.stdout
 
 
-def check_runs(command: str, tmp: Path, monkeypatch, capsys) -> None:
+def assert_documented_command_runs(command: str, tmp: Path, monkeypatch, capsys) -> None:
+    """Run ``command`` (or its quick form) and assert what COMMANDS says of it: the files it writes,
+    what it prints, its own check."""
     how = COMMANDS[command]
     out = ""
     for step in how.steps or (command,):
@@ -414,7 +416,7 @@ def check_runs(command: str, tmp: Path, monkeypatch, capsys) -> None:
 def test_a_documented_command_runs(command, tmp_path, monkeypatch, capsys):
     if "--format png" in command and shutil.which("dot") is None:
         pytest.skip("Graphviz (dot) is not installed: make installs it")
-    check_runs(command, tmp_path, monkeypatch, capsys)
+    assert_documented_command_runs(command, tmp_path, monkeypatch, capsys)
 
 
 @pytest.fixture(scope="module")
@@ -429,7 +431,7 @@ def local_ray():
 @pytest.mark.slow
 @pytest.mark.parametrize("command", RAY, ids=short_id)
 def test_a_documented_ray_command_runs(command, local_ray, tmp_path, monkeypatch, capsys):
-    check_runs(command, tmp_path, monkeypatch, capsys)
+    assert_documented_command_runs(command, tmp_path, monkeypatch, capsys)
 
 
 @pytest.mark.slow
